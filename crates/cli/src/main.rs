@@ -1,0 +1,35 @@
+//! The `coherence` command: thin wiring from flags to the library crates.
+
+mod arena_cmd;
+mod bench_cmd;
+mod io;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+
+/// Teach a simulated Khepera robot by teleoperation and measure how coherent the teaching is.
+#[derive(Parser)]
+#[command(name = "coherence", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Arenas: draw a built-in arena or an arena file.
+    #[command(subcommand)]
+    Arena(arena_cmd::ArenaCommand),
+    /// Benchmarks that print JSON.
+    #[command(subcommand)]
+    Bench(bench_cmd::BenchCommand),
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Some(Command::Arena(c)) => arena_cmd::run(c),
+        Some(Command::Bench(c)) => bench_cmd::run(c),
+        None => arena_cmd::demo(),
+    }
+}

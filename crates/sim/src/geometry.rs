@@ -1,0 +1,213 @@
+//! Plane geometry in millimetres: points, wall segments, ray casts and distances.
+
+use serde::{Deserialize, Serialize};
+
+/// A point or vector in the arena plane, in millimetres.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Vec2 {
+    /// x in mm.
+    pub x: f64,
+    /// y in mm.
+    pub y: f64,
+}
+
+impl Vec2 {
+    /// A point from its coordinates.
+    pub const fn new(x: f64, y: f64) -> Self {
+        Self { x, y }
+    }
+    /// The unit vector at `angle` radians from the x axis.
+    pub fn from_angle(angle: f64) -> Self {
+        let (s, c) = angle.sin_cos();
+        Self { x: c, y: s }
+    }
+    /// Component-wise sum.
+    pub fn plus(self, o: Self) -> Self {
+        Self::new(self.x + o.x, self.y + o.y)
+    }
+    /// Component-wise difference.
+    pub fn minus(self, o: Self) -> Self {
+        Self::new(self.x - o.x, self.y - o.y)
+    }
+    /// Scaled by `k`.
+    pub fn scale(self, k: f64) -> Self {
+        Self::new(self.x * k, self.y * k)
+    }
+    /// Dot product.
+    pub fn dot(self, o: Self) -> f64 {
+        self.x * o.x + self.y * o.y
+    }
+    /// z component of the cross product.
+    pub fn cross(self, o: Self) -> f64 {
+        self.x * o.y - self.y * o.x
+    }
+    /// Euclidean length.
+    pub fn length(self) -> f64 {
+        self.x.hypot(self.y)
+    }
+}
+
+/// A straight wall from `a` to `b`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Segment {
+    /// First end.
+    pub a: Vec2,
+    /// Second end.
+    pub b: Vec2,
+}
+
+impl Segment {
+    /// The segment between two points.
+    pub const fn new(a: Vec2, b: Vec2) -> Self {
+        Self { a, b }
+    }
+
+    /// Length in mm.
+    pub fn length(&self) -> f64 {
+        self.b.minus(self.a).length()
+    }
+
+    /// The point of the segment nearest to `p`.
+    pub fn closest_point(&self, p: Vec2) -> Vec2 {
+        let ab = self.b.minus(self.a);
+        let len2 = ab.dot(ab);
+        if len2 == 0.0 {
+            return self.a;
+        }
+        let t = (p.minus(self.a).dot(ab) / len2).clamp(0.0, 1.0);
+        self.a.plus(ab.scale(t))
+    }
+
+    /// Distance from `p` to the segment.
+    pub fn distance(&self, p: Vec2) -> f64 {
+        p.minus(self.closest_point(p)).length()
+    }
+
+    /// Distance along the ray `origin + t·dir` (`dir` a unit vector) to this segment, if the
+    /// ray meets it within `max` mm.
+    pub fn ray_hit(&self, origin: Vec2, dir: Vec2, max: f64) -> Option<f64> {
+        let e = self.b.minus(self.a);
+        let denom = dir.cross(e);
+        if denom.abs() < 1e-12 {
+            return None; // parallel: a grazing ray reflects nothing back to an IR receiver
+        }
+        let ao = self.a.minus(origin);
+        let t = ao.cross(e) / denom;
+        let u = ao.cross(dir) / denom;
+        if (0.0..=max).contains(&t) && (0.0..=1.0).contains(&u) {
+            Some(t)
+        } else {
+            None
+        }
+    }
+
+    /// Whether two segments share at least one point.
+    pub fn intersects(&self, o: &Segment) -> bool {
+        fn orient(a: Vec2, b: Vec2, c: Vec2) -> f64 {
+            b.minus(a).cross(c.minus(a))
+        }
+        fn on_segment(s: &Segment, p: Vec2) -> bool {
+            p.x >= s.a.x.min(s.b.x)
+                && p.x <= s.a.x.max(s.b.x)
+                && p.y >= s.a.y.min(s.b.y)
+                && p.y <= s.a.y.max(s.b.y)
+        }
+        let d1 = orient(o.a, o.b, self.a);
+        let d2 = orient(o.a, o.b, self.b);
+        let d3 = orient(self.a, self.b, o.a);
+        let d4 = orient(self.a, self.b, o.b);
+        if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
+            && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+        {
+            return true;
+        }
+        (d1 == 0.0 && on_segment(o, self.a))
+            || (d2 == 0.0 && on_segment(o, self.b))
+            || (d3 == 0.0 && on_segment(self, o.a))
+            || (d4 == 0.0 && on_segment(self, o.b))
+    }
+}
+
+/// Whether `p` lies inside the closed polygon `ring` (even–odd rule).
+pub fn point_in_polygon(p: Vec2, ring: &[Vec2]) -> bool {
+    let mut inside = false;
+    let n = ring.len();
+    for i in 0..n {
+        let a = ring[i];
+        let b = ring[(i + 1) % n];
+        if (a.y > p.y) != (b.y > p.y) {
+            let x = a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x);
+            if p.x < x {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}
+
+/// `angle` wrapped into (−π, π].
+pub fn wrap_angle(angle: f64) -> f64 {
+    let two_pi = std::f64::consts::TAU;
+    let mut a = angle % two_pi;
+    if a <= -std::f64::consts::PI {
+        a += two_pi;
+    } else if a > std::f64::consts::PI {
+        a -= two_pi;
+    }
+    a
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ray_hits_wall_in_front_and_misses_behind() {
+        let wall = Segment::new(Vec2::new(10.0, -5.0), Vec2::new(10.0, 5.0));
+        let hit = wall.ray_hit(Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), 50.0);
+        assert!((hit.unwrap_or(f64::NAN) - 10.0).abs() < 1e-12);
+        assert_eq!(
+            wall.ray_hit(Vec2::new(0.0, 0.0), Vec2::new(-1.0, 0.0), 50.0),
+            None
+        );
+        assert_eq!(
+            wall.ray_hit(Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), 5.0),
+            None
+        );
+    }
+
+    #[test]
+    fn distance_to_segment_uses_the_nearest_end_beyond_it() {
+        let wall = Segment::new(Vec2::new(0.0, 0.0), Vec2::new(10.0, 0.0));
+        assert!((wall.distance(Vec2::new(5.0, 3.0)) - 3.0).abs() < 1e-12);
+        assert!((wall.distance(Vec2::new(13.0, 4.0)) - 5.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn crossing_and_touching_segments_intersect() {
+        let s = Segment::new(Vec2::new(0.0, 0.0), Vec2::new(10.0, 10.0));
+        assert!(s.intersects(&Segment::new(Vec2::new(0.0, 10.0), Vec2::new(10.0, 0.0))));
+        assert!(s.intersects(&Segment::new(Vec2::new(5.0, 5.0), Vec2::new(20.0, 0.0))));
+        assert!(!s.intersects(&Segment::new(Vec2::new(1.0, 0.0), Vec2::new(11.0, 10.0))));
+    }
+
+    #[test]
+    fn point_in_square() {
+        let sq = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(10.0, 0.0),
+            Vec2::new(10.0, 10.0),
+            Vec2::new(0.0, 10.0),
+        ];
+        assert!(point_in_polygon(Vec2::new(5.0, 5.0), &sq));
+        assert!(!point_in_polygon(Vec2::new(15.0, 5.0), &sq));
+    }
+
+    #[test]
+    fn wrap_angle_stays_in_range() {
+        for k in -20..20 {
+            let a = wrap_angle(k as f64 * 1.3);
+            assert!(a > -std::f64::consts::PI && a <= std::f64::consts::PI);
+        }
+    }
+}
