@@ -3,6 +3,7 @@
 use anyhow::Result;
 use clap::Subcommand;
 use coherence_sim::{Arena, SimParams};
+use coherence_som::SomParams;
 
 #[derive(Subcommand)]
 pub enum BenchCommand {
@@ -15,6 +16,18 @@ pub enum BenchCommand {
         #[arg(long, default_value = "paper")]
         arena: String,
     },
+    /// Exact incremental MQE vs naive recomputation, µs per example at growing N (8-D data).
+    Mqe {
+        /// Checkpoints N, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "1000,10000,100000")]
+        n: Vec<usize>,
+        /// Map size as WIDTHxHEIGHT.
+        #[arg(long, default_value = "10x10")]
+        map: String,
+        /// Seed of the data stream.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
 }
 
 pub fn run(c: BenchCommand) -> Result<()> {
@@ -24,6 +37,27 @@ pub fn run(c: BenchCommand) -> Result<()> {
             let report = coherence_sim::bench::run(&arena, &SimParams::default(), steps, 64);
             let json =
                 serde_json::json!({ "bench": "sim", "machine": machine(), "result": report });
+            println!("{}", serde_json::to_string_pretty(&json)?);
+            Ok(())
+        }
+        BenchCommand::Mqe { mut n, map, seed } => {
+            let (width, height) = crate::parse_map_size(&map)?;
+            n.sort_unstable();
+            n.dedup();
+            anyhow::ensure!(
+                n.first().is_some_and(|&v| v > 0),
+                "--n needs positive checkpoints"
+            );
+            let config = SomParams::with_grid(width, height).validate()?;
+            let rows = coherence_som::bench::run(config, 8, &n, seed)?;
+            let json = serde_json::json!({
+                "bench": "mqe",
+                "machine": machine(),
+                "map": map,
+                "dim": 8,
+                "data": "sensor-like 2-D manifold in 8-D, i.i.d. order",
+                "rows": rows,
+            });
             println!("{}", serde_json::to_string_pretty(&json)?);
             Ok(())
         }

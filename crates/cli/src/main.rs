@@ -33,3 +33,17 @@ fn main() -> Result<()> {
         None => arena_cmd::demo(),
     }
 }
+
+/// Parses a map size `WIDTHxHEIGHT` such as `10x10`.
+fn parse_map_size(text: &str) -> Result<(usize, usize)> {
+    let parse = |t: &str| t.trim().parse::<usize>().ok().filter(|v| *v > 0);
+    match text.split_once(['x', 'X']) {
+        Some((w, h)) => match (parse(w), parse(h)) {
+            (Some(w), Some(h)) => Ok((w, h)),
+            _ => anyhow::bail!(
+                "map size '{text}': expected WIDTHxHEIGHT with positive numbers, e.g. 10x10"
+            ),
+        },
+        None => anyhow::bail!("map size '{text}': expected WIDTHxHEIGHT, e.g. 10x10"),
+    }
+}

@@ -6,13 +6,21 @@ use crate::common::{is_png, run_in, scratch};
 fn arena_show_draws_a_builtin_as_png_and_svg() {
     let dir = scratch("arena-show");
     let out = run_in(&dir, &["arena", "show", "paper", "--out", "paper.png"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(is_png(&dir.join("paper.png")));
     let out = run_in(&dir, &["arena", "show", "maze", "--out", "maze.svg"]);
     assert!(out.status.success());
     let svg = std::fs::read_to_string(dir.join("maze.svg")).unwrap_or_default();
     assert!(svg.contains("<svg") && svg.contains("20 walls"));
-    let leftovers: Vec<_> = std::fs::read_dir(&dir).unwrap().flatten().filter(|e| e.file_name().to_string_lossy().contains("partial")).collect();
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().contains("partial"))
+        .collect();
     assert!(leftovers.is_empty(), "temporary files left behind");
 }
 
@@ -25,7 +33,11 @@ fn arena_show_reads_a_file_and_reports_a_bad_one() {
     )
     .unwrap();
     let out = run_in(&dir, &["arena", "show", "ok.toml", "--out", "ok.png"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(is_png(&dir.join("ok.png")));
 
     std::fs::write(dir.join("bad.toml"), "outer = [[0,0],[400,0],[400,400],[0,400]]\n[[start]]\nx = 200.0\ny = 200.0\nheading_deg = 0.0\n").unwrap();

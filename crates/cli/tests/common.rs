@@ -22,5 +22,7 @@ pub fn scratch(name: &str) -> PathBuf {
 
 /// Whether `path` is a PNG file of plausible size.
 pub fn is_png(path: &std::path::Path) -> bool {
-    std::fs::read(path).map(|b| b.len() > 1000 && b.starts_with(b"\x89PNG")).unwrap_or(false)
+    std::fs::read(path)
+        .map(|b| b.len() > 1000 && b.starts_with(b"\x89PNG"))
+        .unwrap_or(false)
 }

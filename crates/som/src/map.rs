@@ -1,0 +1,345 @@
+//! The self-organizing map itself: weights, best-matching units, online updates, and the map
+//! quality measures (quantization and topographic error, U-matrix).
+
+use rand::rngs::SmallRng;
+use rand::{RngExt, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+use crate::config::{SomConfig, SomParams};
+use crate::error::SomError;
+use crate::grid::Grid;
+
+/// Euclidean (not squared) distance, the `‖m_i − a_k‖` of eq. 2. Every distance in the crate
+/// goes through this one function, so that the incremental and naive trackers break ties on
+/// bit-identical values.
+#[inline]
+pub fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// An online SOM over `dim`-dimensional data.
+///
+/// Initialisation is zero knowledge: before any example, every node sits near the centre of
+/// the unit cube (inputs are expected scaled to [0, 1]), spread by a seeded uniform
+/// perturbation of ±`init_spread` that breaks the symmetry between nodes. Nothing about the
+/// data is assumed; the first examples pull the winner and its neighbourhood out to them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Som {
+    config: SomConfig,
+    grid: Grid,
+    dim: usize,
+    weights: Vec<f64>,
+    steps: u64,
+}
+
+/// A node moved by one update: its index and how far it moved.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Moved {
+    /// Node index.
+    pub node: u32,
+    /// Distance moved in data units.
+    pub displacement: f64,
+}
+
+#[derive(Serialize, Deserialize)]
+struct WeightsFile {
+    params: SomParams,
+    dim: usize,
+    steps: u64,
+    weights: Vec<Vec<f64>>,
+}
+
+impl Som {
+    /// A fresh map for `dim`-dimensional data.
+    pub fn new(config: SomConfig, dim: usize) -> Result<Self, SomError> {
+        if dim == 0 {
+            return Err(SomError::ZeroDimension);
+        }
+        let p = config.params();
+        let grid = Grid::new(p.width, p.height, p.topology);
+        let mut rng = SmallRng::seed_from_u64(p.seed);
+        let weights = (0..grid.len() * dim)
+            .map(|_| 0.5 + p.init_spread * (2.0 * rng.random::<f64>() - 1.0))
+            .collect();
+        Ok(Self {
+            config,
+            grid,
+            dim,
+            weights,
+            steps: 0,
+        })
+    }
+
+    /// Data dimension n.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+    /// Number of nodes u.
+    pub fn nodes(&self) -> usize {
+        self.grid.len()
+    }
+    /// The lattice.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+    /// Examples trained on so far (the schedules' t).
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    /// The parameters.
+    pub fn config(&self) -> &SomConfig {
+        &self.config
+    }
+    /// Weights of node `i`.
+    pub fn node(&self, i: usize) -> &[f64] {
+        &self.weights[i * self.dim..(i + 1) * self.dim]
+    }
+
+    /// Checks that `x` has the map's dimension and only finite values.
+    pub fn check(&self, x: &[f64]) -> Result<(), SomError> {
+        if x.len() != self.dim {
+            return Err(SomError::Dimension {
+                got: x.len(),
+                expected: self.dim,
+            });
+        }
+        match x.iter().position(|v| !v.is_finite()) {
+            Some(index) => Err(SomError::NotFinite {
+                index,
+                value: x[index],
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// The best-matching unit of `x` and its distance; ties go to the lowest node index.
+    pub fn bmu(&self, x: &[f64]) -> (usize, f64) {
+        let mut best = (0, f64::INFINITY);
+        for (i, w) in self.weights.chunks_exact(self.dim).enumerate() {
+            let d = distance(w, x);
+            if d < best.1 {
+                best = (i, d);
+            }
+        }
+        best
+    }
+
+    /// The best and second-best units of `x` with their distances (the second is
+    /// `(usize::MAX, ∞)` on a one-node map).
+    pub fn best_two(&self, x: &[f64]) -> ((usize, f64), (usize, f64)) {
+        let mut best = (0, f64::INFINITY);
+        let mut second = (usize::MAX, f64::INFINITY);
+        for (i, w) in self.weights.chunks_exact(self.dim).enumerate() {
+            let d = distance(w, x);
+            if d < best.1 {
+                second = best;
+                best = (i, d);
+            } else if d < second.1 {
+                second = (i, d);
+            }
+        }
+        (best, second)
+    }
+
+    /// One online update towards `x`: finds the winner, moves it and its neighbourhood, and
+    /// records every node that moved in `moved` (cleared first). Returns the winner.
+    pub fn train(&mut self, x: &[f64], moved: &mut Vec<Moved>) -> Result<usize, SomError> {
+        self.check(x)?;
+        moved.clear();
+        let p = self.config.params();
+        let alpha = p.learning_rate.at(self.steps);
+        let sigma = p.radius.at(self.steps);
+        let kernel = p.kernel;
+        let (winner, _) = self.bmu(x);
+        for j in 0..self.grid.len() {
+            let h = kernel.weight(self.grid.distance(winner, j), sigma);
+            if h <= 0.0 {
+                continue;
+            }
+            let rate = alpha * h;
+            let w = &mut self.weights[j * self.dim..(j + 1) * self.dim];
+            let mut step2 = 0.0;
+            for (wi, xi) in w.iter_mut().zip(x) {
+                let before = *wi;
+                *wi += rate * (xi - *wi);
+                step2 += (*wi - before) * (*wi - before);
+            }
+            if step2 > 0.0 {
+                moved.push(Moved {
+                    node: j as u32,
+                    displacement: step2.sqrt(),
+                });
+            }
+        }
+        self.steps += 1;
+        Ok(winner)
+    }
+
+    /// Mean distance of the rows of `data` (row-major, `dim` per row) to their BMUs — the
+    /// textbook quantization error, averaged over examples. (The coherence measure, eq. 2,
+    /// divides by the number of nodes instead; see [`crate::MqeTracker`].)
+    pub fn quantization_error(&self, data: &[f64]) -> f64 {
+        let rows = data.len() / self.dim;
+        if rows == 0 {
+            return 0.0;
+        }
+        data.chunks_exact(self.dim)
+            .map(|x| self.bmu(x).1)
+            .sum::<f64>()
+            / rows as f64
+    }
+
+    /// Fraction of rows whose best and second-best units are not lattice neighbours.
+    pub fn topographic_error(&self, data: &[f64]) -> f64 {
+        let rows = data.len() / self.dim;
+        if rows == 0 || self.nodes() < 2 {
+            return 0.0;
+        }
+        let bad = data
+            .chunks_exact(self.dim)
+            .filter(|x| {
+                let ((a, _), (b, _)) = self.best_two(x);
+                !self.grid.adjacent(a, b)
+            })
+            .count();
+        bad as f64 / rows as f64
+    }
+
+    /// For each node, the mean distance of its weights to its lattice neighbours' (the
+    /// U-matrix heights: high values mark cluster borders).
+    pub fn u_matrix(&self) -> Vec<f64> {
+        (0..self.nodes())
+            .map(|i| {
+                let (sum, count) = (0..self.nodes())
+                    .filter(|&j| self.grid.adjacent(i, j))
+                    .fold((0.0, 0usize), |(s, c), j| {
+                        (s + distance(self.node(i), self.node(j)), c + 1)
+                    });
+                if count == 0 {
+                    0.0
+                } else {
+                    sum / count as f64
+                }
+            })
+            .collect()
+    }
+
+    /// The map as JSON: parameters, dimension, steps and weights, so that training can be
+    /// resumed exactly where it stopped.
+    pub fn to_json(&self) -> String {
+        let file = WeightsFile {
+            params: self.config.params().clone(),
+            dim: self.dim,
+            steps: self.steps,
+            weights: self
+                .weights
+                .chunks_exact(self.dim)
+                .map(<[f64]>::to_vec)
+                .collect(),
+        };
+        serde_json::to_string_pretty(&file).unwrap_or_default()
+    }
+
+    /// A map from [`Som::to_json`] output.
+    pub fn from_json(text: &str) -> Result<Self, SomError> {
+        let file: WeightsFile =
+            serde_json::from_str(text).map_err(|e| SomError::Weights(e.to_string()))?;
+        let config = file.params.validate()?;
+        let mut som = Som::new(config, file.dim)?;
+        if file.weights.len() != som.nodes() {
+            return Err(SomError::Weights(format!(
+                "{} weight vectors for a map of {} nodes",
+                file.weights.len(),
+                som.nodes()
+            )));
+        }
+        for (i, w) in file.weights.iter().enumerate() {
+            if w.len() != file.dim {
+                return Err(SomError::Weights(format!(
+                    "node {i} has {} weights, expected {}",
+                    w.len(),
+                    file.dim
+                )));
+            }
+            if w.iter().any(|v| !v.is_finite()) {
+                return Err(SomError::Weights(format!(
+                    "node {i} has a weight that is not finite"
+                )));
+            }
+            som.weights[i * file.dim..(i + 1) * file.dim].copy_from_slice(w);
+        }
+        som.steps = file.steps;
+        Ok(som)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn som(w: usize, h: usize, dim: usize) -> Som {
+        Som::new(SomParams::with_grid(w, h).validate().unwrap(), dim).unwrap()
+    }
+
+    #[test]
+    fn training_pulls_the_winner_towards_the_example() {
+        let mut s = som(3, 3, 2);
+        let x = [1.0, 0.0];
+        let (w, d0) = s.bmu(&x);
+        let mut moved = Vec::new();
+        assert_eq!(s.train(&x, &mut moved).unwrap(), w);
+        assert!(distance(s.node(w), &x) < d0);
+        assert!(moved.iter().any(|m| m.node as usize == w));
+        assert_eq!(s.steps(), 1);
+    }
+
+    #[test]
+    fn bad_examples_are_typed_errors() {
+        let mut s = som(2, 2, 3);
+        let mut moved = Vec::new();
+        assert_eq!(
+            s.train(&[1.0], &mut moved),
+            Err(SomError::Dimension {
+                got: 1,
+                expected: 3
+            })
+        );
+        assert!(matches!(
+            s.train(&[0.0, f64::NAN, 0.0], &mut moved),
+            Err(SomError::NotFinite { index: 1, .. })
+        ));
+        assert_eq!(s.steps(), 0);
+    }
+
+    #[test]
+    fn json_round_trip_resumes_identically() {
+        let mut a = som(4, 3, 2);
+        let mut moved = Vec::new();
+        for i in 0..20 {
+            a.train(&[i as f64 / 20.0, 0.3], &mut moved).unwrap();
+        }
+        let mut b = Som::from_json(&a.to_json()).unwrap();
+        assert_eq!(a, b);
+        a.train(&[0.9, 0.9], &mut moved).unwrap();
+        b.train(&[0.9, 0.9], &mut moved).unwrap();
+        assert_eq!(a, b);
+        assert!(Som::from_json("{}").is_err());
+    }
+
+    #[test]
+    fn topographic_error_is_zero_for_an_ordered_line() {
+        let mut s = som(10, 1, 1);
+        let mut moved = Vec::new();
+        for k in 0..2000 {
+            s.train(&[((k * 37) % 100) as f64 / 100.0], &mut moved)
+                .unwrap();
+        }
+        let data: Vec<f64> = (0..100).map(|i| i as f64 / 100.0).collect();
+        assert!(s.topographic_error(&data) < 0.1);
+        assert!(s.u_matrix().iter().all(|v| v.is_finite()));
+    }
+}

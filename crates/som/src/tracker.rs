@@ -1,0 +1,402 @@
+//! Exact incremental mean quantization error (eq. 2 of the paper) over every example seen.
+//!
+//! `MQE = (1/u) Σ_k (1/n) ‖m_bmu(k) − a_k‖`, the BMU of every past example taken under the
+//! *current* weights, recomputed after every example. Recomputing it naively costs
+//! O(N·u·n) per example. After an update only the nodes in the winner's bounded neighbourhood
+//! have moved, so this tracker revisits only the examples whose answer can have changed:
+//!
+//! - **Examples of a moved node** get their distance recomputed (n operations). Each example
+//!   keeps a lower bound on its distance to every *other* node (Hamerly's k-means bound); all
+//!   bounds shrink by the largest displacement of each step, which is kept as one global
+//!   running `drift` so that untouched examples cost nothing. If the new distance is below the
+//!   bound, the BMU stands. Otherwise the candidates are the nodes within twice that distance
+//!   of the BMU (Elkan's triangle-inequality lemma), scanned in order of their distance from
+//!   it, which also yields a fresh bound.
+//! - **Examples of a node that did not move** keep their distance; only a node that moved can
+//!   have come closer. A whole node is skipped when every moved node is farther from it than
+//!   twice its members' largest distance; otherwise each member is tested against the bound,
+//!   then against the moved nodes near enough to matter.
+//! - Per-node sums of member distances are re-added only for nodes whose members changed, so
+//!   the MQE is a fresh sum, not an accumulation of rounding errors.
+//!
+//! Every shortcut is a strict inequality with a small safety margin for floating-point
+//! rounding, so it can only send more examples to the exact check, never fewer; ties between
+//! equally near nodes go to the lowest node index, as in [`Som::bmu`]. The result equals the
+//! naive recomputation ([`crate::NaiveMqe`]): the same BMU for every example, and the same
+//! MQE up to summation order (tested to a relative 1e-9 on random streams).
+//!
+//! Memory beyond the data: a BMU index, distance, bound and list position per example, and its
+//! entry in its node's member list — 28 bytes per example (see [`MqeTracker::memory_bytes`]).
+
+use crate::config::SomConfig;
+use crate::error::SomError;
+use crate::map::{distance, Moved, Som};
+
+/// The outcome of one training example.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Step {
+    /// BMU of the new example under the updated weights.
+    pub bmu: usize,
+    /// MQE over all examples so far, after this one (eq. 2).
+    pub mqe: f64,
+}
+
+/// A past example whose BMU changed during the last step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BmuChange {
+    /// Example index (order of arrival, from 0).
+    pub example: usize,
+    /// Previous BMU.
+    pub from: usize,
+    /// New BMU.
+    pub to: usize,
+}
+
+/// An online SOM that knows, exactly and cheaply, the MQE and the BMU of every example seen.
+#[derive(Debug, Clone)]
+pub struct MqeTracker {
+    som: Som,
+    data: Vec<f64>,
+    bmu: Vec<u32>,
+    dist: Vec<f64>,
+    /// Lower bound on the distance to any non-BMU node, plus `drift` at the time it was set.
+    lower: Vec<f64>,
+    slot: Vec<u32>,
+    members: Vec<Vec<u32>>,
+    node_sum: Vec<f64>,
+    node_radius: Vec<f64>,
+    drift: f64,
+    mqe: f64,
+    changes: Vec<BmuChange>,
+    scratch: Scratch,
+}
+
+/// Per-step working memory, kept to avoid allocating on every example.
+#[derive(Debug, Clone, Default)]
+struct Scratch {
+    moved: Vec<Moved>,
+    is_moved: Vec<bool>,
+    /// `moved × nodes` distances from each moved node's new weights to every node.
+    moved_to_node: Vec<f64>,
+    /// For moved node `i` (by position in `moved`), other nodes by distance, built on demand.
+    sorted: Vec<Vec<(f64, u32)>>,
+    sorted_ready: Vec<bool>,
+    pending: Vec<Reassign>,
+    dirty: Vec<bool>,
+    dirty_list: Vec<u32>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Reassign {
+    example: u32,
+    to: u32,
+    dist: f64,
+    lower: f64,
+}
+
+/// Safety margin for comparisons of distances (rounding of n-term sums and a square root).
+fn tri_slack(a: f64, b: f64) -> f64 {
+    1e-10 * (1.0 + a.abs() + b.abs())
+}
+
+impl MqeTracker {
+    /// A tracker over a fresh map for `dim`-dimensional data.
+    pub fn new(config: SomConfig, dim: usize) -> Result<Self, SomError> {
+        let som = Som::new(config, dim)?;
+        let u = som.nodes();
+        Ok(Self {
+            som,
+            data: Vec::new(),
+            bmu: Vec::new(),
+            dist: Vec::new(),
+            lower: Vec::new(),
+            slot: Vec::new(),
+            members: vec![Vec::new(); u],
+            node_sum: vec![0.0; u],
+            node_radius: vec![0.0; u],
+            drift: 0.0,
+            mqe: 0.0,
+            changes: Vec::new(),
+            scratch: Scratch {
+                is_moved: vec![false; u],
+                dirty: vec![false; u],
+                ..Scratch::default()
+            },
+        })
+    }
+
+    /// The map.
+    pub fn som(&self) -> &Som {
+        &self.som
+    }
+    /// Examples seen.
+    pub fn len(&self) -> usize {
+        self.bmu.len()
+    }
+    /// Whether no example has been seen.
+    pub fn is_empty(&self) -> bool {
+        self.bmu.is_empty()
+    }
+    /// The current MQE (eq. 2); 0 before any example.
+    pub fn mqe(&self) -> f64 {
+        self.mqe
+    }
+    /// Current BMU of example `k`.
+    pub fn bmu_of(&self, k: usize) -> usize {
+        self.bmu[k] as usize
+    }
+    /// Current BMUs of all examples, in order of arrival.
+    pub fn bmus(&self) -> &[u32] {
+        &self.bmu
+    }
+    /// Current distance of example `k` to its BMU.
+    pub fn distance_of(&self, k: usize) -> f64 {
+        self.dist[k]
+    }
+    /// Example `k`'s values.
+    pub fn example(&self, k: usize) -> &[f64] {
+        let n = self.som.dim();
+        &self.data[k * n..(k + 1) * n]
+    }
+    /// Examples whose BMU is node `i`.
+    pub fn members(&self, i: usize) -> &[u32] {
+        &self.members[i]
+    }
+    /// Past examples whose BMU changed during the last [`MqeTracker::train_one`] (the new
+    /// example itself is not listed).
+    pub fn changes(&self) -> &[BmuChange] {
+        &self.changes
+    }
+
+    /// Bytes held beyond the example data itself (by capacity).
+    pub fn memory_bytes(&self) -> usize {
+        let per = self.bmu.capacity() * 4
+            + self.dist.capacity() * 8
+            + self.lower.capacity() * 8
+            + self.slot.capacity() * 4;
+        let lists: usize = self.members.iter().map(|m| m.capacity() * 4 + 24).sum();
+        per + lists + self.node_sum.len() * 16
+    }
+
+    /// Trains on one example and returns its BMU and the new MQE.
+    pub fn train_one(&mut self, x: &[f64]) -> Result<Step, SomError> {
+        self.som.check(x)?;
+        self.changes.clear();
+        let mut s = std::mem::take(&mut self.scratch);
+        self.som.train(x, &mut s.moved)?;
+        let max_move = s.moved.iter().map(|m| m.displacement).fold(0.0, f64::max);
+        // Inflate slightly so the running sum's own rounding can only make bounds looser.
+        self.drift += max_move * (1.0 + 1e-9) + self.drift * 1e-15;
+        self.prepare(&mut s);
+        self.revisit_moved(&mut s);
+        self.revisit_unmoved(&mut s);
+        let bmu = self.add_example(x, &mut s);
+        self.apply(&mut s);
+        self.refresh_sums(&mut s);
+        for m in &s.moved {
+            s.is_moved[m.node as usize] = false;
+        }
+        self.scratch = s;
+        Ok(Step { bmu, mqe: self.mqe })
+    }
+
+    fn prepare(&self, s: &mut Scratch) {
+        let u = self.som.nodes();
+        s.moved_to_node.clear();
+        for m in &s.moved {
+            let a = self.som.node(m.node as usize);
+            s.moved_to_node
+                .extend((0..u).map(|b| distance(a, self.som.node(b))));
+        }
+        if s.sorted.len() < s.moved.len() {
+            s.sorted.resize(s.moved.len(), Vec::new());
+        }
+        s.sorted_ready.clear();
+        s.sorted_ready.resize(s.moved.len(), false);
+        s.pending.clear();
+        for i in 0..s.moved.len() {
+            let node = s.moved[i].node;
+            s.is_moved[node as usize] = true;
+            mark(s, node);
+        }
+    }
+
+    /// Examples whose BMU moved: new distance, and a new BMU if the bound no longer holds.
+    fn revisit_moved(&mut self, s: &mut Scratch) {
+        let u = self.som.nodes();
+        let n = self.som.dim();
+        for mi in 0..s.moved.len() {
+            let a = s.moved[mi].node as usize;
+            let wa = self.som.node(a);
+            for &k in &self.members[a] {
+                let k = k as usize;
+                let xk = &self.data[k * n..(k + 1) * n];
+                let d = distance(wa, xk);
+                let lb = self.lower[k] - self.drift;
+                if d < lb - self.bound_slack(d) {
+                    self.dist[k] = d;
+                    continue;
+                }
+                if !s.sorted_ready[mi] {
+                    let row = &s.moved_to_node[mi * u..(mi + 1) * u];
+                    let list = &mut s.sorted[mi];
+                    list.clear();
+                    list.extend(
+                        row.iter()
+                            .enumerate()
+                            .filter(|&(c, _)| c != a)
+                            .map(|(c, &g)| (g, c as u32)),
+                    );
+                    list.sort_by(|p, q| p.0.total_cmp(&q.0).then(p.1.cmp(&q.1)));
+                    s.sorted_ready[mi] = true;
+                }
+                let (mut best, mut best_d, mut second) = (a, d, f64::INFINITY);
+                let limit = 2.0 * d + tri_slack(d, d);
+                let mut unscanned = f64::INFINITY;
+                for &(g, c) in &s.sorted[mi] {
+                    if g > limit {
+                        unscanned = g - d;
+                        break;
+                    }
+                    let c = c as usize;
+                    let dc = distance(self.som.node(c), xk);
+                    if dc < best_d || (dc == best_d && c < best) {
+                        second = second.min(best_d);
+                        best = c;
+                        best_d = dc;
+                    } else {
+                        second = second.min(dc);
+                    }
+                }
+                second = second.min(unscanned.max(lb));
+                if best == a {
+                    self.dist[k] = d;
+                    self.lower[k] = second + self.drift;
+                } else {
+                    s.pending.push(Reassign {
+                        example: k as u32,
+                        to: best as u32,
+                        dist: best_d,
+                        lower: second + self.drift,
+                    });
+                }
+            }
+        }
+    }
+
+    /// Examples of nodes that did not move: only a moved node can have taken them.
+    fn revisit_unmoved(&mut self, s: &mut Scratch) {
+        let u = self.som.nodes();
+        let n = self.som.dim();
+        for b in 0..u {
+            if s.is_moved[b] || self.members[b].is_empty() {
+                continue;
+            }
+            let nearest_moved = (0..s.moved.len())
+                .map(|mi| s.moved_to_node[mi * u + b])
+                .fold(f64::INFINITY, f64::min);
+            let r = self.node_radius[b];
+            if nearest_moved > 2.0 * r + tri_slack(nearest_moved, r) {
+                continue;
+            }
+            for &k in &self.members[b] {
+                let k = k as usize;
+                let d = self.dist[k];
+                let lb = self.lower[k] - self.drift;
+                if d < lb - self.bound_slack(d) {
+                    continue;
+                }
+                let xk = &self.data[k * n..(k + 1) * n];
+                let (mut best, mut best_d, mut second) = (b, d, f64::INFINITY);
+                for (mi, m) in s.moved.iter().enumerate() {
+                    let g = s.moved_to_node[mi * u + b];
+                    if g > 2.0 * d + tri_slack(g, d) {
+                        continue;
+                    }
+                    let j = m.node as usize;
+                    let dj = distance(self.som.node(j), xk);
+                    if dj < best_d || (dj == best_d && j < best) {
+                        second = second.min(best_d);
+                        best = j;
+                        best_d = dj;
+                    } else {
+                        second = second.min(dj);
+                    }
+                }
+                if best != b {
+                    s.pending.push(Reassign {
+                        example: k as u32,
+                        to: best as u32,
+                        dist: best_d,
+                        lower: second.min(lb) + self.drift,
+                    });
+                }
+            }
+        }
+    }
+
+    fn add_example(&mut self, x: &[f64], s: &mut Scratch) -> usize {
+        let ((b, d), (_, d2)) = self.som.best_two(x);
+        let k = self.bmu.len();
+        self.data.extend_from_slice(x);
+        self.bmu.push(b as u32);
+        self.dist.push(d);
+        self.lower.push(d2 + self.drift);
+        self.slot.push(self.members[b].len() as u32);
+        self.members[b].push(k as u32);
+        mark(s, b as u32);
+        b
+    }
+
+    fn apply(&mut self, s: &mut Scratch) {
+        for i in 0..s.pending.len() {
+            let r = s.pending[i];
+            let k = r.example as usize;
+            let from = self.bmu[k] as usize;
+            let to = r.to as usize;
+            let at = self.slot[k] as usize;
+            self.members[from].swap_remove(at);
+            if let Some(&moved_in) = self.members[from].get(at) {
+                self.slot[moved_in as usize] = at as u32;
+            }
+            self.slot[k] = self.members[to].len() as u32;
+            self.members[to].push(k as u32);
+            self.bmu[k] = to as u32;
+            self.dist[k] = r.dist;
+            self.lower[k] = r.lower;
+            self.changes.push(BmuChange {
+                example: k,
+                from,
+                to,
+            });
+            mark(s, from as u32);
+            mark(s, to as u32);
+        }
+    }
+
+    fn refresh_sums(&mut self, s: &mut Scratch) {
+        for &i in &s.dirty_list {
+            let i = i as usize;
+            let (sum, radius) = self.members[i].iter().fold((0.0, 0.0f64), |(acc, r), &k| {
+                (acc + self.dist[k as usize], r.max(self.dist[k as usize]))
+            });
+            self.node_sum[i] = sum;
+            self.node_radius[i] = radius;
+            s.dirty[i] = false;
+        }
+        s.dirty_list.clear();
+        let total: f64 = self.node_sum.iter().sum();
+        self.mqe = total / (self.som.nodes() * self.som.dim()) as f64;
+    }
+
+    fn bound_slack(&self, d: f64) -> f64 {
+        1e-12 * (1.0 + self.drift + d.abs())
+    }
+}
+
+fn mark(s: &mut Scratch, node: u32) {
+    if !s.dirty[node as usize] {
+        s.dirty[node as usize] = true;
+        s.dirty_list.push(node);
+    }
+}

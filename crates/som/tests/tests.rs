@@ -1,0 +1,4 @@
+//! Integration tests of the SOM crate, one binary with modules by topic.
+
+mod bad_input;
+mod exact_mqe;
