@@ -3,6 +3,7 @@
 mod arena_cmd;
 mod bench_cmd;
 mod io;
+mod teach_cmd;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -20,6 +21,8 @@ enum Command {
     /// Arenas: draw a built-in arena or an arena file.
     #[command(subcommand)]
     Arena(arena_cmd::ArenaCommand),
+    /// One teaching session with a synthetic teacher: examples.csv, mqe.csv, laps.csv, path.png.
+    Teach(teach_cmd::TeachArgs),
     /// Benchmarks that print JSON.
     #[command(subcommand)]
     Bench(bench_cmd::BenchCommand),
@@ -30,6 +33,7 @@ fn main() -> Result<()> {
     match cli.command {
         Some(Command::Arena(c)) => arena_cmd::run(c),
         Some(Command::Bench(c)) => bench_cmd::run(c),
+        Some(Command::Teach(a)) => teach_cmd::run(a),
         None => arena_cmd::demo(),
     }
 }

@@ -27,7 +27,11 @@ fn bench_sim_prints_json() {
 fn bench_mqe_reports_exact_agreement_and_a_ratio() {
     let dir = scratch("bench-mqe");
     let out = run_in(&dir, &["bench", "mqe", "--n", "300,600", "--map", "5x5"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
     let rows = v["rows"].as_array().expect("rows");
     assert_eq!(rows.len(), 2);

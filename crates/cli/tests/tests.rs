@@ -3,3 +3,4 @@
 mod arena;
 mod bench;
 mod common;
+mod teach;

@@ -236,6 +236,10 @@ impl Arena {
     pub fn walls(&self) -> &[Segment] {
         &self.walls
     }
+    /// The walls of the outer boundary alone (the first walls of [`Arena::walls`]).
+    pub fn boundary_walls(&self) -> &[Segment] {
+        &self.walls[..self.outer.len()]
+    }
     /// Corners of the outer boundary (not repeated at the end).
     pub fn outer(&self) -> &[Vec2] {
         &self.outer

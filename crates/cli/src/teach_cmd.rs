@@ -1,0 +1,177 @@
+//! `coherence teach`: one teaching session with a synthetic teacher, written to a folder.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use clap::Args;
+use coherence_learn::NoiseCase;
+use coherence_plot::{Figure, Panel, Path as PlotPath, Scene};
+use coherence_sim::Arena;
+use coherence_teach::{record, run_session, Behavior, Session, SessionConfig, SyntheticTeacher};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::arena_cmd::walls_of;
+use crate::io::{ensure_dir, write_atomic};
+
+/// Flags of `coherence teach`.
+#[derive(Args)]
+pub struct TeachArgs {
+    /// Behaviour to teach.
+    #[arg(long, value_enum, default_value = "wall-following")]
+    pub behavior: BehaviorArg,
+    /// Noise case of Table I (1 none, 2 sensors, 3 actuators, 4 both).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=4))]
+    pub case: u8,
+    /// Teacher expertise in [0, 1], or novice / intermediate / expert.
+    #[arg(long, default_value = "expert", value_parser = parse_expertise)]
+    pub expertise: f64,
+    /// Interactive laps after the teleoperation lap.
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub laps: u32,
+    /// Seed of every random draw.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Arena: built-in name or TOML file.
+    #[arg(long, default_value = "paper")]
+    pub arena: String,
+    /// Also learn from the teleoperation lap.
+    #[arg(long)]
+    pub feed_teleop: bool,
+    /// Output folder.
+    #[arg(long, default_value = "teach-out")]
+    pub out: PathBuf,
+}
+
+/// Behaviour names on the command line.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum BehaviorArg {
+    /// Keep the wall on the right.
+    WallFollowing,
+    /// Roam and keep clear of walls.
+    Wandering,
+}
+
+impl From<BehaviorArg> for Behavior {
+    fn from(b: BehaviorArg) -> Self {
+        match b {
+            BehaviorArg::WallFollowing => Behavior::WallFollowing,
+            BehaviorArg::Wandering => Behavior::Wandering,
+        }
+    }
+}
+
+/// Parses an expertise: a number in [0, 1] or a preset name.
+pub fn parse_expertise(text: &str) -> std::result::Result<f64, String> {
+    match text {
+        "novice" => Ok(coherence_teach::preset::NOVICE),
+        "intermediate" => Ok(coherence_teach::preset::INTERMEDIATE),
+        "expert" => Ok(coherence_teach::preset::EXPERT),
+        _ => match text.parse::<f64>() {
+            Ok(v) if (0.0..=1.0).contains(&v) => Ok(v),
+            _ => Err(format!("'{text}' is not an expertise: give a number in [0, 1] or novice, intermediate, expert")),
+        },
+    }
+}
+
+pub fn run(args: TeachArgs) -> Result<()> {
+    let behavior = Behavior::from(args.behavior);
+    let case = NoiseCase::from_number(args.case).context("case must be 1..4")?;
+    let mut config = SessionConfig::new(behavior, case, args.seed);
+    config.laps = args.laps;
+    config.feed_teleop = args.feed_teleop;
+    config.arena = Arena::by_name_or_path(&args.arena)?;
+    let mut teacher = SyntheticTeacher::new(behavior, args.expertise);
+    let bar = ProgressBar::new(u64::from(args.laps) + 1);
+    bar.set_style(
+        ProgressStyle::with_template("{prefix} [{bar:30}] lap {pos}/{len} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(format!(
+        "teaching {} case {}",
+        behavior.name(),
+        case.number()
+    ));
+    let session = run_session(&config, &mut teacher, &mut |lap, tick| {
+        if tick % 50 == 0 {
+            bar.set_position(u64::from(lap));
+            bar.set_message(format!("tick {tick}"));
+        }
+    })?;
+    bar.finish_and_clear();
+    write_session(&session, &args.out)?;
+    let last = session.laps.last().map(|l| l.interventions).unwrap_or(0);
+    println!(
+        "wrote {}: {} examples, {} interventions in lap 1, {} in lap {}",
+        args.out.display(),
+        session.learner.len(),
+        session.laps.get(1).map(|l| l.interventions).unwrap_or(0),
+        last,
+        args.laps
+    );
+    Ok(())
+}
+
+/// Writes a session's CSV records and its path figure into `dir`.
+pub fn write_session(session: &Session, dir: &Path) -> Result<()> {
+    ensure_dir(dir)?;
+    write_atomic(&dir.join("examples.csv"), |w| {
+        record::write_examples(session, w)
+    })?;
+    write_atomic(&dir.join("mqe.csv"), |w| record::write_mqe(session, w))?;
+    write_atomic(&dir.join("laps.csv"), |w| record::write_laps(session, w))?;
+    coherence_plot::save(&path_figure(session), &dir.join("path.png"))?;
+    Ok(())
+}
+
+/// The teleoperation lap, the first interactive lap and the last, with the points where the
+/// teacher took over.
+fn path_figure(session: &Session) -> Figure {
+    let last = session.config.laps;
+    let walls = walls_of(&session.config.arena);
+    let panels = [0, 1, last]
+        .iter()
+        .map(|&lap| {
+            let ticks: Vec<_> = session.ticks.iter().filter(|t| t.lap == lap).collect();
+            let marks = ticks
+                .windows(2)
+                .filter(|w| w[1].under_control && !w[0].under_control)
+                .map(|w| (w[1].pose.x, w[1].pose.y))
+                .collect();
+            let rec = session.laps.get(lap as usize);
+            let title = if lap == 0 {
+                "teleoperation lap".to_string()
+            } else {
+                format!("interactive lap {lap}")
+            };
+            Panel::Scene(Scene {
+                title,
+                note: rec
+                    .map(|r| {
+                        format!(
+                            "{} interventions, {} examples, {:.0} s",
+                            r.interventions, r.examples, r.lap_time_s
+                        )
+                    })
+                    .unwrap_or_default(),
+                walls: walls.clone(),
+                paths: vec![PlotPath {
+                    label: "path (× = teacher takes over)".into(),
+                    points: ticks.iter().map(|t| (t.pose.x, t.pose.y)).collect(),
+                    color: 0,
+                    marks,
+                }],
+                robots: Vec::new(),
+            })
+        })
+        .collect();
+    Figure::grid(
+        &format!(
+            "{} — case {}",
+            session.config.behavior.name(),
+            session.config.case.number()
+        ),
+        panels,
+        3,
+    )
+}

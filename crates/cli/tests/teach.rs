@@ -1,0 +1,87 @@
+//! `coherence teach` as a user runs it.
+
+use crate::common::{is_png, run_in, scratch};
+
+#[test]
+fn teach_writes_its_records_identically_for_the_same_seed() {
+    let dir = scratch("teach");
+    let args = |out: &'static str| {
+        [
+            "teach",
+            "--case",
+            "2",
+            "--expertise",
+            "novice",
+            "--laps",
+            "2",
+            "--seed",
+            "9",
+            "--out",
+            out,
+        ]
+    };
+    let a = run_in(&dir, &args("a"));
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    assert!(run_in(&dir, &args("b")).status.success());
+    for f in ["examples.csv", "mqe.csv", "laps.csv"] {
+        let x = std::fs::read(dir.join("a").join(f)).unwrap_or_default();
+        assert!(!x.is_empty(), "{f} empty");
+        assert_eq!(
+            x,
+            std::fs::read(dir.join("b").join(f)).unwrap_or_default(),
+            "{f} differs between runs"
+        );
+    }
+    assert!(is_png(&dir.join("a/path.png")));
+    let laps = std::fs::read_to_string(dir.join("a/laps.csv")).unwrap_or_default();
+    assert_eq!(laps.lines().count(), 4);
+    let examples = std::fs::read_to_string(dir.join("a/examples.csv")).unwrap_or_default();
+    assert!(examples.starts_with("tick,lap,x_mm,y_mm,heading_rad,s1,"));
+}
+
+#[test]
+fn wandering_sessions_run_too() {
+    let dir = scratch("teach-wander");
+    let out = run_in(
+        &dir,
+        &[
+            "teach",
+            "--behavior",
+            "wandering",
+            "--laps",
+            "1",
+            "--out",
+            "w",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(dir.join("w/mqe.csv").exists());
+}
+
+#[test]
+fn out_of_range_flags_are_rejected_by_clap() {
+    let dir = scratch("teach-flags");
+    for (flag, value, needle) in [
+        ("--case", "5", "5"),
+        ("--expertise", "2", "expertise"),
+        ("--laps", "0", "0"),
+        ("--behavior", "dancing", "dancing"),
+    ] {
+        let out = run_in(&dir, &["teach", flag, value]);
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{flag} {value} should be a usage error"
+        );
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle) && !err.contains("panicked"), "{err}");
+    }
+    assert!(
+        !dir.join("teach-out").exists(),
+        "nothing written on bad flags"
+    );
+}

@@ -1,0 +1,32 @@
+//! Errors of the learner.
+
+use coherence_som::SomError;
+
+/// What went wrong.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LearnError {
+    /// A sensor value is NaN or infinite.
+    #[error("sensor {sensor} reads {value}: readings must be finite numbers")]
+    Sensor {
+        /// Sensor number, 1–8.
+        sensor: usize,
+        /// The value.
+        value: f64,
+    },
+    /// An action value is NaN or infinite.
+    #[error("action {field} is {value}: wheel speeds must be finite numbers")]
+    Action {
+        /// `left` or `right`.
+        field: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// A map's parameters are invalid.
+    #[error("{map} map: {source}")]
+    Map {
+        /// `sensor` or `action`.
+        map: &'static str,
+        /// Why.
+        source: SomError,
+    },
+}

@@ -1,0 +1,252 @@
+//! The interactive learner: a sensor map over the 8 IR readings, an action map over the two
+//! wheel speeds, and the association X̂ → Ŷ between their nodes.
+//!
+//! The association is the co-occurrence count of (sensor BMU, action BMU) over *all* examples,
+//! each under the *current* weights; the exact MQE trackers report every BMU change, so the
+//! counts are kept exact at no extra search. To act, the robot finds the sensor BMU of what it
+//! senses and executes the prototype of that node's most associated action node; a sensor
+//! node no example maps to falls back to the nearest node (in sensor space) that has some.
+//! Before any example the robot stands still.
+
+use coherence_som::{MqeTracker, SomParams};
+use serde::{Deserialize, Serialize};
+
+use crate::error::LearnError;
+use crate::scale;
+
+/// A wheel command in Khepera units (the action space Y: the joystick's two values).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Action {
+    /// Left wheel, units.
+    pub left: f64,
+    /// Right wheel, units.
+    pub right: f64,
+}
+
+/// One teaching example: what the learner sensed and what the teacher did.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Example {
+    /// The 8 IR readings as the learner saw them, 0..1023.
+    pub sensors: [f64; 8],
+    /// The command, Khepera units.
+    pub action: Action,
+}
+
+/// Map sizes and schedules of the learner. `Default`: a 10×10 sensor map and a 6×6 action map
+/// with the SOM crate's default schedules; the two maps start from different seeds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct LearnerConfig {
+    /// The sensor map.
+    pub sensor_map: SomParams,
+    /// The action map.
+    pub action_map: SomParams,
+}
+
+impl Default for LearnerConfig {
+    fn default() -> Self {
+        Self {
+            sensor_map: SomParams {
+                seed: 1,
+                ..SomParams::with_grid(10, 10)
+            },
+            action_map: SomParams {
+                seed: 2,
+                ..SomParams::with_grid(6, 6)
+            },
+        }
+    }
+}
+
+/// What one example did to the learner.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LearnStep {
+    /// Sensor-map MQE after the example.
+    pub mqe_sensor: f64,
+    /// Action-map MQE after the example.
+    pub mqe_action: f64,
+    /// The example's sensor BMU.
+    pub sensor_bmu: usize,
+    /// The example's action BMU.
+    pub action_bmu: usize,
+}
+
+/// The learner.
+#[derive(Debug, Clone)]
+pub struct Learner {
+    sensor: MqeTracker,
+    action: MqeTracker,
+    /// `sensor nodes × action nodes` co-occurrence counts.
+    counts: Vec<u32>,
+    /// Examples per sensor node (row sums of `counts`).
+    row_total: Vec<u32>,
+    actions: Vec<Action>,
+}
+
+fn check(example: &Example) -> Result<(), LearnError> {
+    if let Some(i) = example.sensors.iter().position(|v| !v.is_finite()) {
+        return Err(LearnError::Sensor {
+            sensor: i + 1,
+            value: example.sensors[i],
+        });
+    }
+    for (field, value) in [
+        ("left", example.action.left),
+        ("right", example.action.right),
+    ] {
+        if !value.is_finite() {
+            return Err(LearnError::Action { field, value });
+        }
+    }
+    Ok(())
+}
+
+fn scaled_sensors(s: &[f64; 8]) -> [f64; 8] {
+    s.map(scale::sensor)
+}
+
+impl Learner {
+    /// A learner with zero knowledge.
+    pub fn new(config: &LearnerConfig) -> Result<Self, LearnError> {
+        let make = |params: &SomParams, dim, map| {
+            params
+                .clone()
+                .validate()
+                .and_then(|c| MqeTracker::new(c, dim))
+                .map_err(|source| LearnError::Map { map, source })
+        };
+        let sensor = make(&config.sensor_map, 8, "sensor")?;
+        let action = make(&config.action_map, 2, "action")?;
+        let (us, ua) = (sensor.som().nodes(), action.som().nodes());
+        Ok(Self {
+            sensor,
+            action,
+            counts: vec![0; us * ua],
+            row_total: vec![0; us],
+            actions: Vec::new(),
+        })
+    }
+
+    /// A learner trained in order on `examples`; the same as learning them online one by one.
+    pub fn batch(config: &LearnerConfig, examples: &[Example]) -> Result<Self, LearnError> {
+        let mut l = Self::new(config)?;
+        for e in examples {
+            l.learn(e)?;
+        }
+        Ok(l)
+    }
+
+    /// Examples learned.
+    pub fn len(&self) -> usize {
+        self.actions.len()
+    }
+    /// Whether nothing was learned yet.
+    pub fn is_empty(&self) -> bool {
+        self.actions.is_empty()
+    }
+    /// The sensor map's tracker.
+    pub fn sensor_map(&self) -> &MqeTracker {
+        &self.sensor
+    }
+    /// The action map's tracker.
+    pub fn action_map(&self) -> &MqeTracker {
+        &self.action
+    }
+    /// Example `k`'s action in Khepera units.
+    pub fn action_of(&self, k: usize) -> Action {
+        self.actions[k]
+    }
+    /// Co-occurrence count of sensor node `s` with action node `a`.
+    pub fn association(&self, s: usize, a: usize) -> u32 {
+        self.counts[s * self.action.som().nodes() + a]
+    }
+
+    /// Learns one example.
+    pub fn learn(&mut self, example: &Example) -> Result<LearnStep, LearnError> {
+        check(example)?;
+        let ua = self.action.som().nodes();
+        let xs = scaled_sensors(&example.sensors);
+        let xa = [
+            scale::speed(example.action.left),
+            scale::speed(example.action.right),
+        ];
+        let s_step = self
+            .sensor
+            .train_one(&xs)
+            .map_err(|source| LearnError::Map {
+                map: "sensor",
+                source,
+            })?;
+        for c in self.sensor.changes() {
+            let a = self.action.bmu_of(c.example);
+            self.counts[c.from * ua + a] -= 1;
+            self.counts[c.to * ua + a] += 1;
+            self.row_total[c.from] -= 1;
+            self.row_total[c.to] += 1;
+        }
+        let a_step = self
+            .action
+            .train_one(&xa)
+            .map_err(|source| LearnError::Map {
+                map: "action",
+                source,
+            })?;
+        for c in self.action.changes() {
+            let s = self.sensor.bmu_of(c.example);
+            self.counts[s * ua + c.from] -= 1;
+            self.counts[s * ua + c.to] += 1;
+        }
+        self.counts[s_step.bmu * ua + a_step.bmu] += 1;
+        self.row_total[s_step.bmu] += 1;
+        self.actions.push(example.action);
+        Ok(LearnStep {
+            mqe_sensor: s_step.mqe,
+            mqe_action: a_step.mqe,
+            sensor_bmu: s_step.bmu,
+            action_bmu: a_step.bmu,
+        })
+    }
+
+    /// The sensor node the robot acts from for `sensors`: the BMU, or if no example maps to
+    /// it, the nearest node that has examples. `None` before any example.
+    pub fn acting_node(&self, sensors: &[f64; 8]) -> Option<usize> {
+        if self.is_empty() {
+            return None;
+        }
+        let x = scaled_sensors(sensors);
+        let som = self.sensor.som();
+        let (bmu, _) = som.bmu(&x);
+        if self.row_total[bmu] > 0 {
+            return Some(bmu);
+        }
+        (0..som.nodes())
+            .filter(|&i| self.row_total[i] > 0)
+            .map(|i| (i, coherence_som::distance(som.node(i), &x)))
+            .fold(None, |best: Option<(usize, f64)>, (i, d)| match best {
+                Some((_, bd)) if bd <= d => best,
+                _ => Some((i, d)),
+            })
+            .map(|(i, _)| i)
+    }
+
+    /// What the robot does when it senses `sensors` (invalid readings make it stand still).
+    pub fn act(&self, sensors: &[f64; 8]) -> Action {
+        if sensors.iter().any(|v| !v.is_finite()) {
+            return Action::default();
+        }
+        let Some(s) = self.acting_node(sensors) else {
+            return Action::default();
+        };
+        let ua = self.action.som().nodes();
+        let row = &self.counts[s * ua..(s + 1) * ua];
+        let best = row
+            .iter()
+            .enumerate()
+            .fold(0, |b, (i, &c)| if c > row[b] { i } else { b });
+        let w = self.action.som().node(best);
+        Action {
+            left: scale::unscale_speed(w[0]),
+            right: scale::unscale_speed(w[1]),
+        }
+    }
+}

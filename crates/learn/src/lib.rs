@@ -1,0 +1,41 @@
+//! Learning a reactive behaviour from teleoperation examples, and measuring how coherent they
+//! are (sections III–IV of the paper).
+//!
+//! - [`Learner`]: a sensor SOM over the 8 IR readings, an action SOM over the two wheel
+//!   speeds, and the association X̂ → Ŷ as exact co-occurrence counts; learns online
+//!   ([`Learner::learn`]) or in batch ([`Learner::batch`]), and acts ([`Learner::act`]).
+//!   Readings are scaled by 1/1023 and speeds from ±20 units to [0, 1] ([`scale`]) before the
+//!   maps see them, so MQEs are in those units.
+//! - [`Monitor`]: MQE after every example, eq. 3 per period ([`Prediction`]), and the
+//!   stopping rule ([`stop_lap`]).
+//! - [`regions`]: per sensor node, the spread of the actions taught there.
+//! - [`Noise`]: the four cases of Table I ([`NoiseCase`], [`NoiseParams`]).
+//!
+//! ```
+//! use coherence_learn::{Action, Example, Learner, LearnerConfig};
+//!
+//! let mut learner = Learner::new(&LearnerConfig::default())?;
+//! assert_eq!(learner.act(&[0.0; 8]), Action::default()); // no knowledge: stand still
+//! let near_right = [0.0, 0.0, 0.0, 300.0, 600.0, 900.0, 0.0, 0.0];
+//! for _ in 0..50 {
+//!     learner.learn(&Example { sensors: near_right, action: Action { left: 4.0, right: 10.0 } })?;
+//!     learner.learn(&Example { sensors: [0.0; 8], action: Action { left: 10.0, right: 4.0 } })?;
+//! }
+//! let a = learner.act(&near_right);
+//! assert!(a.right > a.left, "too close on the right: turn left, got {a:?}");
+//! # Ok::<(), coherence_learn::LearnError>(())
+//! ```
+#![deny(missing_docs)]
+
+mod error;
+mod learner;
+mod monitor;
+mod noise;
+mod regions;
+pub mod scale;
+
+pub use error::LearnError;
+pub use learner::{Action, Example, LearnStep, Learner, LearnerConfig};
+pub use monitor::{stop_lap, Monitor, MqePoint, Prediction};
+pub use noise::{Noise, NoiseCase, NoiseParams};
+pub use regions::{regions, Region};

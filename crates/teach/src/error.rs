@@ -1,0 +1,27 @@
+//! Errors of teaching sessions.
+
+use coherence_learn::LearnError;
+
+/// What went wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum TeachError {
+    /// The learner rejected an example or its configuration.
+    #[error(transparent)]
+    Learn(#[from] LearnError),
+    /// The start pose index is not in the arena.
+    #[error("start pose {index} does not exist: the arena has {count}")]
+    NoStart {
+        /// Index asked for.
+        index: usize,
+        /// Start poses available.
+        count: usize,
+    },
+    /// Writing a record failed.
+    #[error("writing {what}: {source}")]
+    Write {
+        /// Which record.
+        what: &'static str,
+        /// Why.
+        source: csv::Error,
+    },
+}

@@ -1,0 +1,37 @@
+//! Teaching sessions: the control loop where a robot acts from what it has learned and a
+//! teacher takes over when unhappy, synthetic teachers of varying expertise, and the records.
+//!
+//! - [`run_session`] runs the paper's protocol ([`SessionConfig`]): one teleoperation lap,
+//!   then interactive laps; every tick under teacher control is an example learned at once.
+//! - [`SyntheticTeacher`] drives like a person from the overhead view, for
+//!   [`Behavior::WallFollowing`] or [`Behavior::Wandering`]; its human factors follow from
+//!   its expertise ([`Style`], [`preset`]).
+//! - [`solo_run`] lets a learned behaviour drive alone, for evaluation.
+//! - [`record`] writes `examples.csv`, `mqe.csv` and `laps.csv`.
+//!
+//! ```
+//! use coherence_learn::NoiseCase;
+//! use coherence_teach::{preset, run_session, Behavior, SessionConfig, SyntheticTeacher};
+//!
+//! let mut config = SessionConfig::new(Behavior::WallFollowing, NoiseCase::Case1, 7);
+//! config.laps = 1;
+//! let mut teacher = SyntheticTeacher::new(Behavior::WallFollowing, preset::EXPERT);
+//! let session = run_session(&config, &mut teacher, &mut |_, _| {})?;
+//! assert_eq!(session.laps.len(), 2); // the teleoperation lap and one interactive lap
+//! assert!(session.laps[1].examples > 0);
+//! # Ok::<(), coherence_teach::TeachError>(())
+//! ```
+#![deny(missing_docs)]
+
+mod behavior;
+mod error;
+mod joystick;
+pub mod record;
+mod session;
+mod teacher;
+
+pub use behavior::{Behavior, WANDER_PERIOD_TICKS};
+pub use error::TeachError;
+pub use joystick::{Joystick, DEAD_ZONE, FULL_SPEED};
+pub use session::{run_session, solo_run, LapRecord, Session, SessionConfig, SoloRun, TickRecord};
+pub use teacher::{preset, Style, SyntheticTeacher, Teacher, View};

@@ -1,0 +1,408 @@
+//! The teaching session: at 10 Hz the robot acts from what it has learned, the teacher may
+//! take over, and every tick under the teacher's control is an example learned at once.
+//!
+//! Protocol (paper §IV-C): period 0 is one lap of pure teleoperation — the robot has no
+//! behaviour of its own and stands still whenever the stick is released, so its interventions
+//! are the teacher's separate stick strokes (Fig. 4). It is not given to the learner unless
+//! [`SessionConfig::feed_teleop`] says so: interactive learning starts from zero knowledge at
+//! period 1 (Fig. 7's steep first phase). Then come [`SessionConfig::laps`] interactive
+//! periods. Wall following counts laps by winding angle; a lap not finished within
+//! [`SessionConfig::lap_time_limit_s`] ends there, unfinished. Wandering counts fixed periods
+//! ([`crate::WANDER_PERIOD_TICKS`]).
+
+use coherence_learn::{
+    Action, Example, Learner, LearnerConfig, Monitor, Noise, NoiseCase, NoiseParams,
+};
+use coherence_sim::{Arena, LapCounter, Pose, Robot, SimParams, WheelCommand};
+use rand::rngs::SmallRng;
+use rand::SeedableRng;
+use serde::Serialize;
+
+use crate::behavior::{Behavior, WANDER_PERIOD_TICKS};
+use crate::error::TeachError;
+use crate::teacher::{Teacher, View};
+
+/// Everything a session needs.
+#[derive(Debug, Clone)]
+pub struct SessionConfig {
+    /// What is taught.
+    pub behavior: Behavior,
+    /// Noise case of Table I.
+    pub case: NoiseCase,
+    /// Noise parameters.
+    pub noise: NoiseParams,
+    /// Interactive periods after the teleoperation lap (default 10).
+    pub laps: u32,
+    /// Whether the teleoperation lap's examples are learned too (default false).
+    pub feed_teleop: bool,
+    /// The arena.
+    pub arena: Arena,
+    /// Index of the start pose in the arena.
+    pub start: usize,
+    /// Simulator parameters.
+    pub sim: SimParams,
+    /// Learner parameters.
+    pub learner: LearnerConfig,
+    /// Wall following: a lap not finished in this many seconds ends unfinished (default 180).
+    pub lap_time_limit_s: f64,
+    /// Seed of every random draw in the session.
+    pub seed: u64,
+}
+
+impl SessionConfig {
+    /// The defaults for `behavior` and `case` on the `paper` arena.
+    pub fn new(behavior: Behavior, case: NoiseCase, seed: u64) -> Self {
+        Self {
+            behavior,
+            case,
+            noise: NoiseParams::default(),
+            laps: 10,
+            feed_teleop: false,
+            arena: Arena::builtin("paper")
+                .unwrap_or_else(|| unreachable!("the built-in arenas pass their own checks")),
+            start: 0,
+            sim: SimParams::default(),
+            learner: LearnerConfig::default(),
+            lap_time_limit_s: 180.0,
+            seed,
+        }
+    }
+}
+
+/// One control tick.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TickRecord {
+    /// Tick from 0.
+    pub tick: u64,
+    /// Period: 0 teleoperation, 1.. interactive.
+    pub lap: u32,
+    /// Pose before the tick's command.
+    pub pose: Pose,
+    /// The 8 readings as the learner saw them (after sensor noise).
+    pub sensors: [f64; 8],
+    /// The command executed, Khepera units (after actuator noise if the teacher drove).
+    pub action: Action,
+    /// Whether the teacher held the stick: the tick is an example.
+    pub under_control: bool,
+    /// Whether the robot touched a wall during the tick.
+    pub collided: bool,
+    /// Body-to-nearest-wall distance, mm.
+    pub clearance_mm: f64,
+}
+
+/// Summary of one period.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LapRecord {
+    /// Period.
+    pub lap: u32,
+    /// Separate stretches of teacher control.
+    pub interventions: u32,
+    /// Ticks under teacher control.
+    pub examples: u32,
+    /// eq. 3 for the sensor map.
+    pub prediction_sensor: f64,
+    /// eq. 3 for the action map.
+    pub prediction_action: f64,
+    /// Duration, s.
+    pub lap_time_s: f64,
+    /// Mean body-to-wall distance, mm.
+    pub mean_wall_distance_mm: f64,
+    /// Separate wall contacts.
+    pub collisions: u32,
+    /// Whether the lap was completed (always true for wandering periods).
+    pub finished: bool,
+}
+
+/// A finished session.
+#[derive(Debug, Clone)]
+pub struct Session {
+    /// Its configuration.
+    pub config: SessionConfig,
+    /// Every tick.
+    pub ticks: Vec<TickRecord>,
+    /// MQE after every example.
+    pub monitor: Monitor,
+    /// Per-period summaries, period 0 first.
+    pub laps: Vec<LapRecord>,
+    /// The learner as it ended.
+    pub learner: Learner,
+}
+
+impl Session {
+    /// The examples the learner received in periods `1..=lap` (plus period 0 if fed), in order.
+    pub fn examples_through(&self, lap: u32) -> Vec<Example> {
+        let first = if self.config.feed_teleop { 0 } else { 1 };
+        self.ticks
+            .iter()
+            .filter(|t| t.under_control && t.lap >= first && t.lap <= lap)
+            .map(|t| Example {
+                sensors: t.sensors,
+                action: t.action,
+            })
+            .collect()
+    }
+}
+
+/// Independent generators for the parts of a session, all from one seed.
+pub(crate) fn rngs(seed: u64) -> [SmallRng; 3] {
+    let mut s = seed;
+    let mut next = || {
+        // splitmix64: decorrelates consecutive seeds.
+        s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = s;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        SmallRng::seed_from_u64(z ^ (z >> 31))
+    };
+    [next(), next(), next()]
+}
+
+fn to_wheels(a: Action) -> WheelCommand {
+    WheelCommand::new(a.left, a.right)
+}
+
+/// Clamps a command to what the wheels can do, so that what is recorded is what ran.
+fn executable(a: Action, sim: &SimParams) -> Action {
+    let m = sim.max_speed_units;
+    Action {
+        left: a.left.clamp(-m, m),
+        right: a.right.clamp(-m, m),
+    }
+}
+
+/// Tracks the current period and when it ends.
+struct Periods {
+    behavior: Behavior,
+    laps: LapCounter,
+    lap_ticks: u64,
+    limit_ticks: u64,
+}
+
+impl Periods {
+    /// Advances one tick at `pos`; returns `Some(finished)` when the period ends.
+    fn tick(&mut self, pos: coherence_sim::Vec2, center: coherence_sim::Vec2) -> Option<bool> {
+        self.lap_ticks += 1;
+        match self.behavior {
+            Behavior::WallFollowing => {
+                if self.laps.update(pos) {
+                    self.laps = LapCounter::new(center, pos);
+                    Some(true)
+                } else if self.lap_ticks >= self.limit_ticks {
+                    self.laps = LapCounter::new(center, pos);
+                    Some(false)
+                } else {
+                    None
+                }
+            }
+            Behavior::Wandering => {
+                (self.lap_ticks >= u64::from(WANDER_PERIOD_TICKS)).then_some(true)
+            }
+        }
+    }
+}
+
+/// Runs a whole session with `teacher`; `progress(period, tick)` is called every tick.
+pub fn run_session(
+    config: &SessionConfig,
+    teacher: &mut dyn Teacher,
+    progress: &mut dyn FnMut(u32, u64),
+) -> Result<Session, TeachError> {
+    let arena = &config.arena;
+    let start = *arena
+        .starts()
+        .get(config.start)
+        .ok_or(TeachError::NoStart {
+            index: config.start,
+            count: arena.starts().len(),
+        })?;
+    let [mut sim_rng, mut teacher_rng, mut noise_rng] = rngs(config.seed);
+    let noise = Noise::new(config.case, config.noise.clone());
+    let mut learner = Learner::new(&config.learner)?;
+    let mut monitor = Monitor::new();
+    let mut robot = Robot::new(start, arena);
+    let mut periods = Periods {
+        behavior: config.behavior,
+        laps: LapCounter::new(arena.center(), start.position()),
+        lap_ticks: 0,
+        limit_ticks: (config.lap_time_limit_s / config.sim.dt_s).ceil() as u64,
+    };
+    let mut ticks = Vec::new();
+    let mut laps = Vec::new();
+    let mut lap = 0u32;
+    let mut lap_start = 0usize;
+    let (mut collided, mut travelled) = (false, 0.0);
+    let mut readings = [0.0; 8];
+    let mut tick = 0u64;
+    while lap <= config.laps {
+        robot.sense(arena, &config.sim, &mut sim_rng, &mut readings);
+        let mut seen = readings;
+        noise.corrupt_sensors(&mut seen, &mut noise_rng);
+        let view = View {
+            arena,
+            pose: robot.pose(),
+            collided,
+            travelled_mm: travelled,
+        };
+        let stick = teacher
+            .decide(&view, &mut teacher_rng)
+            .filter(|s| s.engaged());
+        let under_control = stick.is_some();
+        let action = match stick {
+            Some(s) => executable(
+                noise.corrupt_action(s.to_action(), &mut noise_rng),
+                &config.sim,
+            ),
+            None if lap == 0 => Action::default(),
+            None => executable(learner.act(&seen), &config.sim),
+        };
+        if under_control && (lap > 0 || config.feed_teleop) {
+            let step = learner.learn(&Example {
+                sensors: seen,
+                action,
+            })?;
+            monitor.record(lap, step.mqe_sensor, step.mqe_action);
+        }
+        let pose = robot.pose();
+        let clearance_mm = robot.wall_clearance(arena);
+        let report = robot.step(arena, &config.sim, to_wheels(action));
+        collided = report.collided;
+        travelled = report.travelled_mm;
+        ticks.push(TickRecord {
+            tick,
+            lap,
+            pose,
+            sensors: seen,
+            action,
+            under_control,
+            collided,
+            clearance_mm,
+        });
+        progress(lap, tick);
+        tick += 1;
+        if let Some(finished) = periods.tick(robot.pose().position(), arena.center()) {
+            laps.push(summarize(
+                lap,
+                &ticks[lap_start..],
+                finished,
+                config.sim.dt_s,
+            ));
+            lap += 1;
+            lap_start = ticks.len();
+            periods.lap_ticks = 0;
+        }
+    }
+    for (rec, pred) in laps.iter_mut().zip(monitor.predictions(0, config.laps)) {
+        rec.prediction_sensor = pred.sensor;
+        rec.prediction_action = pred.action;
+    }
+    Ok(Session {
+        config: config.clone(),
+        ticks,
+        monitor,
+        laps,
+        learner,
+    })
+}
+
+/// Counts rising edges of a flag over ticks.
+fn rising_edges(ticks: &[TickRecord], flag: impl Fn(&TickRecord) -> bool) -> u32 {
+    let mut prev = false;
+    let mut n = 0;
+    for t in ticks {
+        let f = flag(t);
+        if f && !prev {
+            n += 1;
+        }
+        prev = f;
+    }
+    n
+}
+
+fn summarize(lap: u32, ticks: &[TickRecord], finished: bool, dt: f64) -> LapRecord {
+    let n = ticks.len().max(1) as f64;
+    LapRecord {
+        lap,
+        interventions: rising_edges(ticks, |t| t.under_control),
+        examples: ticks.iter().filter(|t| t.under_control).count() as u32,
+        prediction_sensor: 0.0,
+        prediction_action: 0.0,
+        lap_time_s: ticks.len() as f64 * dt,
+        mean_wall_distance_mm: ticks.iter().map(|t| t.clearance_mm).sum::<f64>() / n,
+        collisions: rising_edges(ticks, |t| t.collided),
+        finished,
+    }
+}
+
+/// The learned behaviour running alone for one period.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SoloRun {
+    /// Whether the lap was completed in the time limit (wandering: always true).
+    pub finished: bool,
+    /// Time taken (the limit if unfinished), s.
+    pub time_s: f64,
+    /// Mean body-to-wall distance, mm.
+    pub mean_wall_distance_mm: f64,
+    /// Separate wall contacts.
+    pub collisions: u32,
+    /// Distance travelled, mm.
+    pub travelled_mm: f64,
+    /// Positions, mm.
+    pub path: Vec<(f64, f64)>,
+}
+
+/// Runs `learner` alone from `start` for one lap (wall following, within `limit_s`) or one
+/// period (wandering). The learner sees the sensors through `case`'s sensor noise, as it did
+/// while learning.
+#[allow(clippy::too_many_arguments)]
+pub fn solo_run(
+    learner: &Learner,
+    behavior: Behavior,
+    arena: &Arena,
+    sim: &SimParams,
+    start: Pose,
+    case: NoiseCase,
+    noise: &NoiseParams,
+    limit_s: f64,
+    seed: u64,
+) -> SoloRun {
+    let [mut sim_rng, _, mut noise_rng] = rngs(seed);
+    let noise = Noise::new(case, noise.clone());
+    let mut robot = Robot::new(start, arena);
+    let mut periods = Periods {
+        behavior,
+        laps: LapCounter::new(arena.center(), start.position()),
+        lap_ticks: 0,
+        limit_ticks: (limit_s / sim.dt_s).ceil() as u64,
+    };
+    let mut readings = [0.0; 8];
+    let (mut clearance, mut collisions, mut touching, mut travelled) = (0.0, 0u32, false, 0.0);
+    let mut path = vec![(start.x, start.y)];
+    loop {
+        robot.sense(arena, sim, &mut sim_rng, &mut readings);
+        noise.corrupt_sensors(&mut readings, &mut noise_rng);
+        clearance += robot.wall_clearance(arena);
+        let report = robot.step(
+            arena,
+            sim,
+            to_wheels(executable(learner.act(&readings), sim)),
+        );
+        if report.collided && !touching {
+            collisions += 1;
+        }
+        touching = report.collided;
+        travelled += report.travelled_mm;
+        let p = robot.pose();
+        path.push((p.x, p.y));
+        if let Some(finished) = periods.tick(p.position(), arena.center()) {
+            let n = periods.lap_ticks as f64;
+            return SoloRun {
+                finished,
+                time_s: n * sim.dt_s,
+                mean_wall_distance_mm: clearance / n,
+                collisions,
+                travelled_mm: travelled,
+                path,
+            };
+        }
+    }
+}

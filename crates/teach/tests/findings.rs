@@ -1,0 +1,98 @@
+//! The paper's qualitative findings, reproduced with synthetic teachers over several seeds.
+
+use coherence_learn::NoiseCase;
+use coherence_teach::{
+    preset, run_session, solo_run, Behavior, Session, SessionConfig, SyntheticTeacher,
+};
+
+const SEEDS: [u64; 4] = [1, 2, 3, 4];
+
+fn session(case: NoiseCase, seed: u64, expertise: f64) -> Session {
+    let config = SessionConfig::new(Behavior::WallFollowing, case, seed);
+    let mut teacher = SyntheticTeacher::new(Behavior::WallFollowing, expertise);
+    run_session(&config, &mut teacher, &mut |_, _| {}).expect("session runs")
+}
+
+fn mean(v: impl Iterator<Item = f64>) -> f64 {
+    let v: Vec<f64> = v.collect();
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
+/// Interventions of laps 1–2 against laps 9–10 (averaged over seeds, as one lap is noisy), and
+/// a solo lap at the end, for an expert in case 1.
+#[test]
+fn expert_case_1_needs_fewer_interventions_and_the_robot_then_laps_alone() {
+    let mut solo_done = 0;
+    let (mut early, mut late) = (0.0, 0.0);
+    for seed in SEEDS {
+        let s = session(NoiseCase::Case1, seed, preset::EXPERT);
+        let e = f64::from(s.laps[1].interventions + s.laps[2].interventions) / 2.0;
+        let l = f64::from(s.laps[9].interventions + s.laps[10].interventions) / 2.0;
+        eprintln!("seed {seed}: interventions laps 1-2 {e}, laps 9-10 {l}");
+        early += e / SEEDS.len() as f64;
+        late += l / SEEDS.len() as f64;
+        let c = &s.config;
+        let run = solo_run(
+            &s.learner,
+            c.behavior,
+            &c.arena,
+            &c.sim,
+            c.arena.starts()[0],
+            c.case,
+            &c.noise,
+            120.0,
+            seed,
+        );
+        eprintln!(
+            "seed {seed}: solo lap finished {} in {:.1} s, clearance {:.1} mm",
+            run.finished, run.time_s, run.mean_wall_distance_mm
+        );
+        solo_done += usize::from(run.finished);
+    }
+    eprintln!("mean interventions laps 1-2 {early}, laps 9-10 {late}");
+    assert!(late < early, "interventions did not fall: {early} → {late}");
+    assert!(
+        solo_done >= 3,
+        "the learned robot lapped alone for only {solo_done} of {} seeds",
+        SEEDS.len()
+    );
+}
+
+#[test]
+fn sensor_noise_needs_more_interventions_and_keeps_the_sensor_mqe_rising() {
+    let (mut iv, mut rise) = ([0.0f64; 4], [0.0f64; 4]);
+    for seed in SEEDS {
+        for case in NoiseCase::ALL {
+            let s = session(case, seed, preset::INTERMEDIATE);
+            let i = usize::from(case.number() - 1);
+            iv[i] +=
+                mean(s.laps[1..].iter().map(|l| f64::from(l.interventions))) / SEEDS.len() as f64;
+            // Rise of the sensor map's MQE over laps 2–10.
+            let pts = s.monitor.points();
+            let at = |lap: u32, last: bool| {
+                let mut it = pts.iter().filter(|p| p.lap == lap).map(|p| p.mqe_sensor);
+                if last {
+                    it.next_back()
+                } else {
+                    it.next()
+                }
+            };
+            let (a, b) = (at(2, false).unwrap_or(0.0), at(10, true).unwrap_or(0.0));
+            rise[i] += (b - a) / SEEDS.len() as f64;
+        }
+    }
+    eprintln!("mean interventions per lap by case: {iv:?}");
+    eprintln!("sensor-MQE rise over laps 2-10 by case: {rise:?}");
+    assert!(
+        iv[1] > iv[0],
+        "case 2 should need more interventions than case 1: {iv:?}"
+    );
+    assert!(
+        iv[3] > iv[0],
+        "case 4 should need more interventions than case 1: {iv:?}"
+    );
+    assert!(
+        rise[1] > rise[0],
+        "case 2's sensor MQE should rise more than case 1's: {rise:?}"
+    );
+}

@@ -1,0 +1,4 @@
+//! Integration tests of teaching sessions, over several seeds.
+
+mod findings;
+mod records;
