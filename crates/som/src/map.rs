@@ -21,6 +21,12 @@ pub fn distance(a: &[f64], b: &[f64]) -> f64 {
         .sqrt()
 }
 
+/// Squared Euclidean distance: a cheap pre-test before [`distance`] is needed exactly.
+#[inline]
+pub fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>()
+}
+
 /// An online SOM over `dim`-dimensional data.
 ///
 /// Initialisation is zero knowledge: before any example, every node sits near the centre of

@@ -30,7 +30,7 @@
 
 use crate::config::SomConfig;
 use crate::error::SomError;
-use crate::map::{distance, Moved, Som};
+use crate::map::{distance, squared_distance, Moved, Som};
 
 /// The outcome of one training example.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -93,6 +93,10 @@ struct Reassign {
     dist: f64,
     lower: f64,
 }
+
+/// Below this many members a node's candidates are scanned unsorted: sorting all nodes
+/// would cost more than it saves. The choice does not change the result.
+const SORT_FROM_MEMBERS: usize = 32;
 
 /// Safety margin for comparisons of distances (rounding of n-term sums and a square root).
 fn tri_slack(a: f64, b: f64) -> f64 {
@@ -237,35 +241,52 @@ impl MqeTracker {
                     self.dist[k] = d;
                     continue;
                 }
-                if !s.sorted_ready[mi] {
-                    let row = &s.moved_to_node[mi * u..(mi + 1) * u];
-                    let list = &mut s.sorted[mi];
-                    list.clear();
-                    list.extend(
-                        row.iter()
-                            .enumerate()
-                            .filter(|&(c, _)| c != a)
-                            .map(|(c, &g)| (g, c as u32)),
-                    );
-                    list.sort_by(|p, q| p.0.total_cmp(&q.0).then(p.1.cmp(&q.1)));
-                    s.sorted_ready[mi] = true;
-                }
+                let row = &s.moved_to_node[mi * u..(mi + 1) * u];
                 let (mut best, mut best_d, mut second) = (a, d, f64::INFINITY);
                 let limit = 2.0 * d + tri_slack(d, d);
                 let mut unscanned = f64::INFINITY;
-                for &(g, c) in &s.sorted[mi] {
-                    if g > limit {
-                        unscanned = g - d;
-                        break;
+                let mut consider = |c: usize| {
+                    // A node clearly farther than the best and the second needs no exact distance.
+                    let dc2 = squared_distance(self.som.node(c), xk);
+                    if surely_greater(dc2, second.min(f64::MAX)) && surely_greater(dc2, best_d) {
+                        return;
                     }
-                    let c = c as usize;
-                    let dc = distance(self.som.node(c), xk);
+                    let dc = dc2.sqrt();
                     if dc < best_d || (dc == best_d && c < best) {
                         second = second.min(best_d);
                         best = c;
                         best_d = dc;
                     } else {
                         second = second.min(dc);
+                    }
+                };
+                if self.members[a].len() > SORT_FROM_MEMBERS {
+                    // Many members to scan: sort the other nodes by distance once, then stop
+                    // each scan at the first node beyond the limit.
+                    if !s.sorted_ready[mi] {
+                        let list = &mut s.sorted[mi];
+                        list.clear();
+                        list.extend(row.iter().enumerate().filter(|&(c, _)| c != a).map(|(c, &g)| (g, c as u32)));
+                        list.sort_unstable_by(|p, q| p.0.total_cmp(&q.0).then(p.1.cmp(&q.1)));
+                        s.sorted_ready[mi] = true;
+                    }
+                    for &(g, c) in &s.sorted[mi] {
+                        if g > limit {
+                            unscanned = g - d;
+                            break;
+                        }
+                        consider(c as usize);
+                    }
+                } else {
+                    for (c, &g) in row.iter().enumerate() {
+                        if c == a {
+                            continue;
+                        }
+                        if g > limit {
+                            unscanned = unscanned.min(g - d);
+                        } else {
+                            consider(c);
+                        }
                     }
                 }
                 second = second.min(unscanned.max(lb));
@@ -314,7 +335,13 @@ impl MqeTracker {
                         continue;
                     }
                     let j = m.node as usize;
-                    let dj = distance(self.som.node(j), xk);
+                    // Only a node as near as the BMU matters; the others' exact distances cannot
+                    // change the result (if another node takes the example, `d` bounds them).
+                    let dj2 = squared_distance(self.som.node(j), xk);
+                    if surely_greater(dj2, d) {
+                        continue;
+                    }
+                    let dj = dj2.sqrt();
                     if dj < best_d || (dj == best_d && j < best) {
                         second = second.min(best_d);
                         best = j;
@@ -392,6 +419,13 @@ impl MqeTracker {
     fn bound_slack(&self, d: f64) -> f64 {
         1e-12 * (1.0 + self.drift + d.abs())
     }
+}
+
+/// Whether `squared > value²` holds with room to spare for rounding, so that
+/// `sqrt(squared) > value` is certain.
+#[inline]
+fn surely_greater(squared: f64, value: f64) -> bool {
+    squared > value * value * (1.0 + 1e-12)
 }
 
 fn mark(s: &mut Scratch, node: u32) {
