@@ -97,16 +97,3 @@ fn save_arena(arena: &Arena, out: &Path) -> Result<()> {
     coherence_plot::save(&fig, out).with_context(|| format!("drawing arena '{}'", arena.name()))?;
     Ok(())
 }
-
-/// The default job for now: draw every built-in arena into `coherence-out/`.
-pub fn demo() -> Result<()> {
-    let dir = Path::new("coherence-out");
-    crate::io::ensure_dir(dir)?;
-    for name in coherence_sim::builtin_names() {
-        let arena = Arena::by_name_or_path(name)?;
-        let out = dir.join(format!("arena-{name}.png"));
-        save_arena(&arena, &out)?;
-        println!("wrote {}", out.display());
-    }
-    Ok(())
-}

@@ -3,6 +3,7 @@
 mod arena_cmd;
 mod bench_cmd;
 mod io;
+mod study_cmd;
 mod teach_cmd;
 
 use anyhow::Result;
@@ -21,6 +22,12 @@ enum Command {
     /// Arenas: draw a built-in arena or an arena file.
     #[command(subcommand)]
     Arena(arena_cmd::ArenaCommand),
+    /// The paper's study with synthetic subjects (the default job): tables, figures, report.
+    Study(study_cmd::StudyArgs),
+    /// Join the folders of a sharded study into one.
+    Merge(study_cmd::MergeArgs),
+    /// Evolve the reference wall-following controller that sets the weights of eq. 4.
+    Evolve(study_cmd::EvolveArgs),
     /// One teaching session with a synthetic teacher: examples.csv, mqe.csv, laps.csv, path.png.
     Teach(teach_cmd::TeachArgs),
     /// Benchmarks that print JSON.
@@ -34,7 +41,15 @@ fn main() -> Result<()> {
         Some(Command::Arena(c)) => arena_cmd::run(c),
         Some(Command::Bench(c)) => bench_cmd::run(c),
         Some(Command::Teach(a)) => teach_cmd::run(a),
-        None => arena_cmd::demo(),
+        Some(Command::Study(a)) => study_cmd::run(a),
+        Some(Command::Merge(a)) => study_cmd::merge(a),
+        Some(Command::Evolve(a)) => study_cmd::evolve(a),
+        None => study_cmd::run(study_cmd::StudyArgs {
+            behavior: "both".into(),
+            out: "study-out".into(),
+            seed: 1,
+            ..Default::default()
+        }),
     }
 }
 

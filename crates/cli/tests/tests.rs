@@ -3,4 +3,5 @@
 mod arena;
 mod bench;
 mod common;
+mod study;
 mod teach;

@@ -41,9 +41,10 @@ impl Vec2 {
     pub fn cross(self, o: Self) -> f64 {
         self.x * o.y - self.y * o.x
     }
-    /// Euclidean length.
+    /// Euclidean length. (Arena coordinates are far from overflow, so the plain square root
+    /// replaces `hypot`, which costs several times more on the hot path.)
     pub fn length(self) -> f64 {
-        self.x.hypot(self.y)
+        (self.x * self.x + self.y * self.y).sqrt()
     }
 }
 

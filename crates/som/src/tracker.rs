@@ -13,11 +13,11 @@
 //!   of the BMU (Elkan's triangle-inequality lemma), scanned in order of their distance from
 //!   it, which also yields a fresh bound.
 //! - **Examples of a node that did not move** keep their distance; only a node that moved can
-//!   have come closer. A whole node is skipped when every moved node is farther from it than
-//!   twice its members' largest distance; otherwise each member is tested against the bound,
-//!   then against the moved nodes near enough to matter.
-//! - Per-node sums of member distances are re-added only for nodes whose members changed, so
-//!   the MQE is a fresh sum, not an accumulation of rounding errors.
+//!   have come closer, and only if it is within twice the example's distance of the node.
+//!   A node's members are sorted farthest first when it is scanned (and stay sorted until
+//!   the node changes), so the scan stops at the first member too close to it to be taken; each member scanned is tested against its
+//!   bound, then against the moved nodes near enough to matter.
+//! - Per-node sums of member distances are re-added only for nodes whose members changed, so the MQE is a fresh sum, not an accumulation of rounding errors.
 //!
 //! Every shortcut is a strict inequality with a small safety margin for floating-point
 //! rounding, so it can only send more examples to the exact check, never fewer; ties between
@@ -65,6 +65,8 @@ pub struct MqeTracker {
     members: Vec<Vec<u32>>,
     node_sum: Vec<f64>,
     node_radius: Vec<f64>,
+    /// Whether a node's members are sorted farthest first (sorted when next scanned).
+    sorted: Vec<bool>,
     drift: f64,
     mqe: f64,
     changes: Vec<BmuChange>,
@@ -118,6 +120,7 @@ impl MqeTracker {
             members: vec![Vec::new(); u],
             node_sum: vec![0.0; u],
             node_radius: vec![0.0; u],
+            sorted: vec![true; u],
             drift: 0.0,
             mqe: 0.0,
             changes: Vec::new(),
@@ -179,7 +182,7 @@ impl MqeTracker {
             + self.lower.capacity() * 8
             + self.slot.capacity() * 4;
         let lists: usize = self.members.iter().map(|m| m.capacity() * 4 + 24).sum();
-        per + lists + self.node_sum.len() * 16
+        per + lists + self.node_sum.len() * 17
     }
 
     /// Trains on one example and returns its BMU and the new MQE.
@@ -266,7 +269,12 @@ impl MqeTracker {
                     if !s.sorted_ready[mi] {
                         let list = &mut s.sorted[mi];
                         list.clear();
-                        list.extend(row.iter().enumerate().filter(|&(c, _)| c != a).map(|(c, &g)| (g, c as u32)));
+                        list.extend(
+                            row.iter()
+                                .enumerate()
+                                .filter(|&(c, _)| c != a)
+                                .map(|(c, &g)| (g, c as u32)),
+                        );
                         list.sort_unstable_by(|p, q| p.0.total_cmp(&q.0).then(p.1.cmp(&q.1)));
                         s.sorted_ready[mi] = true;
                     }
@@ -320,9 +328,26 @@ impl MqeTracker {
             if nearest_moved > 2.0 * r + tri_slack(nearest_moved, r) {
                 continue;
             }
+            if !self.sorted[b] {
+                let dist = &self.dist;
+                self.members[b].sort_unstable_by(|&p, &q| {
+                    dist[q as usize]
+                        .total_cmp(&dist[p as usize])
+                        .then(p.cmp(&q))
+                });
+                for (at, &k) in self.members[b].iter().enumerate() {
+                    self.slot[k as usize] = at as u32;
+                }
+                self.sorted[b] = true;
+            }
             for &k in &self.members[b] {
                 let k = k as usize;
                 let d = self.dist[k];
+                // Members are sorted by distance, farthest first: once no moved node is within
+                // twice this distance, none is for the rest either.
+                if nearest_moved > 2.0 * d + tri_slack(nearest_moved, d) {
+                    break;
+                }
                 let lb = self.lower[k] - self.drift;
                 if d < lb - self.bound_slack(d) {
                     continue;
@@ -401,14 +426,17 @@ impl MqeTracker {
         }
     }
 
+    /// Re-adds the member distances of every node touched this step; their order is now stale.
     fn refresh_sums(&mut self, s: &mut Scratch) {
         for &i in &s.dirty_list {
             let i = i as usize;
+            let dist = &self.dist;
             let (sum, radius) = self.members[i].iter().fold((0.0, 0.0f64), |(acc, r), &k| {
-                (acc + self.dist[k as usize], r.max(self.dist[k as usize]))
+                (acc + dist[k as usize], r.max(dist[k as usize]))
             });
             self.node_sum[i] = sum;
             self.node_radius[i] = radius;
+            self.sorted[i] = false;
             s.dirty[i] = false;
         }
         s.dirty_list.clear();

@@ -33,5 +33,7 @@ mod teacher;
 pub use behavior::{Behavior, WANDER_PERIOD_TICKS};
 pub use error::TeachError;
 pub use joystick::{Joystick, DEAD_ZONE, FULL_SPEED};
-pub use session::{run_session, solo_run, LapRecord, Session, SessionConfig, SoloRun, TickRecord};
+pub use session::{
+    run_session, run_session_with, solo_run, LapRecord, Session, SessionConfig, SoloRun, TickRecord,
+};
 pub use teacher::{preset, Style, SyntheticTeacher, Teacher, View};

@@ -43,7 +43,8 @@ pub struct SessionConfig {
     pub sim: SimParams,
     /// Learner parameters.
     pub learner: LearnerConfig,
-    /// Wall following: a lap not finished in this many seconds ends unfinished (default 180).
+    /// Wall following: a lap not finished in this many seconds ends unfinished (default 180,
+    /// three times an expert's lap, so that slow teachers' laps are rarely cut short).
     pub lap_time_limit_s: f64,
     /// Seed of every random draw in the session.
     pub seed: u64,
@@ -207,6 +208,19 @@ pub fn run_session(
     teacher: &mut dyn Teacher,
     progress: &mut dyn FnMut(u32, u64),
 ) -> Result<Session, TeachError> {
+    run_session_with(config, teacher, progress, &mut |_, _| {})
+}
+
+/// [`run_session`], calling `lap_done(period, learner)` as each period ends with the learner
+/// as it stands then. That learner is the one batch learning from the examples of periods
+/// `1..=period` builds ([`Learner::batch`] replays examples through the same online steps), so
+/// evaluating it there avoids relearning every prefix.
+pub fn run_session_with(
+    config: &SessionConfig,
+    teacher: &mut dyn Teacher,
+    progress: &mut dyn FnMut(u32, u64),
+    lap_done: &mut dyn FnMut(u32, &Learner),
+) -> Result<Session, TeachError> {
     let arena = &config.arena;
     let start = *arena
         .starts()
@@ -286,6 +300,7 @@ pub fn run_session(
                 finished,
                 config.sim.dt_s,
             ));
+            lap_done(lap, &learner);
             lap += 1;
             lap_start = ticks.len();
             periods.lap_ticks = 0;
@@ -348,14 +363,16 @@ pub struct SoloRun {
     pub travelled_mm: f64,
     /// Positions, mm.
     pub path: Vec<(f64, f64)>,
+    /// Body-to-wall distance at every tick, mm.
+    pub clearances: Vec<f64>,
 }
 
-/// Runs `learner` alone from `start` for one lap (wall following, within `limit_s`) or one
-/// period (wandering). The learner sees the sensors through `case`'s sensor noise, as it did
-/// while learning.
+/// Runs `policy` (e.g. a learned behaviour, `|s| learner.act(s)`) alone from `start` for one
+/// lap (wall following, within `limit_s`) or one period (wandering). The policy sees the
+/// sensors through `case`'s sensor noise, as a learner did while learning.
 #[allow(clippy::too_many_arguments)]
 pub fn solo_run(
-    learner: &Learner,
+    policy: &dyn Fn(&[f64; 8]) -> Action,
     behavior: Behavior,
     arena: &Arena,
     sim: &SimParams,
@@ -377,15 +394,14 @@ pub fn solo_run(
     let mut readings = [0.0; 8];
     let (mut clearance, mut collisions, mut touching, mut travelled) = (0.0, 0u32, false, 0.0);
     let mut path = vec![(start.x, start.y)];
+    let mut clearances = Vec::new();
     loop {
         robot.sense(arena, sim, &mut sim_rng, &mut readings);
         noise.corrupt_sensors(&mut readings, &mut noise_rng);
-        clearance += robot.wall_clearance(arena);
-        let report = robot.step(
-            arena,
-            sim,
-            to_wheels(executable(learner.act(&readings), sim)),
-        );
+        let c = robot.wall_clearance(arena);
+        clearance += c;
+        clearances.push(c);
+        let report = robot.step(arena, sim, to_wheels(executable(policy(&readings), sim)));
         if report.collided && !touching {
             collisions += 1;
         }
@@ -402,6 +418,7 @@ pub fn solo_run(
                 collisions,
                 travelled_mm: travelled,
                 path,
+                clearances,
             };
         }
     }

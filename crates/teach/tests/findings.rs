@@ -33,7 +33,7 @@ fn expert_case_1_needs_fewer_interventions_and_the_robot_then_laps_alone() {
         late += l / SEEDS.len() as f64;
         let c = &s.config;
         let run = solo_run(
-            &s.learner,
+            &|r| s.learner.act(r),
             c.behavior,
             &c.arena,
             &c.sim,

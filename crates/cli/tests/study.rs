@@ -1,0 +1,217 @@
+//! `coherence study --quick`, sharding and merging, and `coherence evolve`, as a user runs them.
+
+use std::path::Path;
+
+use crate::common::{is_png, run_in, scratch};
+
+fn csv_rows(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut r = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let header = r
+        .headers()
+        .map(|h| h.iter().map(str::to_string).collect())
+        .unwrap_or_default();
+    let rows = r
+        .records()
+        .map(|x| {
+            x.map(|x| x.iter().map(str::to_string).collect())
+                .unwrap_or_default()
+        })
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn quick_study_writes_every_output_with_the_expected_shape() {
+    let dir = scratch("study-quick");
+    let out = run_in(&dir, &["study", "--quick", "--out", "q"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let q = dir.join("q");
+
+    let (header, rows) = csv_rows(&q.join("sessions.csv"));
+    for col in [
+        "behavior",
+        "subject",
+        "expertise",
+        "case",
+        "lap",
+        "interventions",
+        "examples",
+        "prediction_sensor",
+        "prediction_action",
+        "performance",
+    ] {
+        assert!(
+            header.iter().any(|h| h == col),
+            "sessions.csv lacks {col}: {header:?}"
+        );
+    }
+    // 3 subjects × 2 behaviours × 4 cases × (teleoperation + 4 laps).
+    assert_eq!(rows.len(), 3 * 2 * 4 * 5);
+    let perf_col = header.iter().position(|h| h == "performance").unwrap_or(0);
+    let lap_col = header.iter().position(|h| h == "lap").unwrap_or(0);
+    for r in rows
+        .iter()
+        .filter(|r| r[0] == "wall-following" && r[lap_col] != "0")
+    {
+        let p: f64 = r[perf_col].parse().unwrap_or(f64::NAN);
+        assert!(p.is_finite() && p > 0.0, "performance missing in {r:?}");
+    }
+
+    let (mh, mrows) = csv_rows(&q.join("mqe.csv"));
+    assert_eq!(
+        mh,
+        [
+            "behavior",
+            "subject",
+            "case",
+            "p",
+            "lap",
+            "mqe_sensor",
+            "mqe_action"
+        ]
+    );
+    assert!(mrows.len() > 100);
+
+    let (th, trows) = csv_rows(&q.join("table2.csv"));
+    assert_eq!(trows.len(), 4, "one row per case");
+    assert!(th.iter().any(|h| h == "paper_examples_saved_pct"));
+    let md = std::fs::read_to_string(q.join("table2.md")).unwrap_or_default();
+    assert!(md.contains("| 4 |") && md.contains("151"), "{md}");
+
+    let findings: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(q.join("findings.json")).unwrap_or_default())
+            .expect("findings.json parses");
+    assert_eq!(findings.as_array().map(Vec::len), Some(6));
+    for f in findings.as_array().into_iter().flatten() {
+        assert!(f["holds"].is_boolean() && f["evidence"].as_str().is_some_and(|e| !e.is_empty()));
+    }
+
+    for fig in ["fig4", "fig5", "fig6", "fig7", "fig8", "fig9", "fig10"] {
+        assert!(is_png(&q.join(format!("{fig}.png"))), "{fig}.png");
+        let svg = std::fs::read_to_string(q.join(format!("{fig}.svg"))).unwrap_or_default();
+        assert!(svg.starts_with("<svg"), "{fig}.svg");
+    }
+    let report = std::fs::read_to_string(q.join("report.md")).unwrap_or_default();
+    assert!(report.contains("## Findings of the paper") && report.contains("![fig7](fig7.png)"));
+    assert!(report.contains("holds") && report.contains("wall-clock time"));
+    let info: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(q.join("study.json")).unwrap_or_default())
+            .expect("study.json parses");
+    assert_eq!(info["subjects"], 3);
+}
+
+#[test]
+fn shards_merge_into_the_same_tables_as_one_run() {
+    let dir = scratch("study-shards");
+    let base = [
+        "study",
+        "--quick",
+        "--behavior",
+        "wall-following",
+        "--laps",
+        "2",
+        "--subjects",
+        "3",
+        "--seed",
+        "4",
+    ];
+    let run = |extra: &[&str]| {
+        let mut a: Vec<&str> = base.to_vec();
+        a.extend_from_slice(extra);
+        let out = run_in(&dir, &a);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    run(&["--out", "whole"]);
+    run(&["--shard", "0/2", "--out", "s0"]);
+    run(&["--shard", "1/2", "--out", "s1"]);
+    assert!(
+        !dir.join("s0/report.md").exists(),
+        "a shard writes raw tables only"
+    );
+    let out = run_in(&dir, &["merge", "s0", "s1", "--out", "merged"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in ["sessions.csv", "mqe.csv", "table2.csv", "findings.json"] {
+        assert_eq!(
+            std::fs::read(dir.join("whole").join(f)).unwrap_or_default(),
+            std::fs::read(dir.join("merged").join(f)).unwrap_or_default(),
+            "{f} differs between the whole run and the merge"
+        );
+    }
+    let missing = run_in(&dir, &["merge", "s0", "--out", "bad"]);
+    assert!(!missing.status.success());
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("shard 1/2 is missing"));
+}
+
+#[test]
+fn bad_study_flags_are_rejected() {
+    let dir = scratch("study-flags");
+    for args in [
+        &["study", "--shard", "2/2"][..],
+        &["study", "--subjects", "0"],
+        &["study", "--behavior", "dancing"],
+    ] {
+        let out = run_in(&dir, args);
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    std::fs::write(dir.join("ref.json"), "{\"not\": \"a reference\"}").unwrap_or_default();
+    let out = run_in(&dir, &["study", "--quick", "--reference", "ref.json"]);
+    assert!(!out.status.success());
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("ref.json: not a reference controller file")
+    );
+}
+
+#[test]
+fn evolve_writes_a_reference_that_scores_2_on_itself() {
+    let dir = scratch("evolve");
+    let out = run_in(
+        &dir,
+        &[
+            "evolve",
+            "--generations",
+            "3",
+            "--population",
+            "8",
+            "--out",
+            "ref.json",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("ref.json")).unwrap_or_default())
+            .expect("reference parses");
+    let (d, t) = (
+        r["d_ref_mm"].as_f64().unwrap_or(0.0),
+        r["t_ref_s"].as_f64().unwrap_or(0.0),
+    );
+    let (a1, a2) = (
+        r["alpha1"].as_f64().unwrap_or(0.0),
+        r["alpha2"].as_f64().unwrap_or(0.0),
+    );
+    assert!(d > 0.0 && t > 0.0);
+    assert!(
+        (a1 * d + a2 * t - 2.0).abs() < 1e-9,
+        "the reference scores 2 by definition"
+    );
+}

@@ -1,0 +1,20 @@
+//! Errors of the study.
+
+/// What went wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// A session failed.
+    #[error(transparent)]
+    Teach(#[from] coherence_teach::TeachError),
+    /// A results table could not be read or written.
+    #[error("{file}: {message}")]
+    Table {
+        /// Which file.
+        file: String,
+        /// What is wrong (with the row where known).
+        message: String,
+    },
+    /// Shards that do not belong together.
+    #[error("cannot merge: {0}")]
+    Merge(String),
+}

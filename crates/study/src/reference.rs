@@ -1,0 +1,236 @@
+//! The reference wall-following controller of eq. 4, found by an evolutionary search.
+//!
+//! The paper weights its performance metric by a controller "devised using evolutionary
+//! techniques": α1 = 1/d_ref and α2 = 1/t_ref from that controller's mean wall distance and
+//! lap time, so that it scores exactly 2. Here the controller is linear and reactive — each
+//! wheel speed is a bias plus a weighted sum of the 8 readings scaled to [0, 1] — and a
+//! generational GA (tournament selection, uniform crossover, Gaussian mutation, elitism)
+//! minimises, averaged over the starts, `t/60 s + band + 0.5·collisions`: `band` is the mean
+//! over ticks of how far (per 20 mm) the body strays outside 10–40 mm from the wall — within
+//! sensor range yet clear of it, since eq. 4 alone would reward scraping along the wall — and
+//! an unfinished lap counts as the time limit plus the penalty. Every candidate is scored on the same fixed starts and
+//! sensor-noise seeds, in parallel.
+
+use coherence_learn::{Action, NoiseCase, NoiseParams};
+use coherence_sim::{Arena, SimParams};
+use coherence_teach::Behavior;
+use rand::rngs::SmallRng;
+use rand::{RngExt, SeedableRng};
+use rand_distr::StandardNormal;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::performance::{evaluate, EvalSettings, Evaluation};
+
+/// Bias and 8 weights for each wheel; speeds in Khepera units, readings scaled by 1/1023.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LinearController {
+    /// Left wheel: bias, then the weights of sensors 1–8.
+    pub left: [f64; 9],
+    /// Right wheel: bias, then the weights of sensors 1–8.
+    pub right: [f64; 9],
+}
+
+impl LinearController {
+    /// The command for `readings`.
+    pub fn act(&self, readings: &[f64; 8]) -> Action {
+        let wheel = |w: &[f64; 9]| {
+            w[0] + readings
+                .iter()
+                .zip(&w[1..])
+                .map(|(r, k)| k * r / 1023.0)
+                .sum::<f64>()
+        };
+        Action {
+            left: wheel(&self.left),
+            right: wheel(&self.right),
+        }
+    }
+    fn from_genes(g: &[f64; 18]) -> Self {
+        let mut left = [0.0; 9];
+        let mut right = [0.0; 9];
+        left.copy_from_slice(&g[..9]);
+        right.copy_from_slice(&g[9..]);
+        Self { left, right }
+    }
+}
+
+/// The reference: the controller, how it was found, and the weights of eq. 4.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Reference {
+    /// Behaviour (wall-following).
+    pub behavior: String,
+    /// Arena it was evolved and measured on.
+    pub arena: String,
+    /// Seed of the search.
+    pub seed: u64,
+    /// Generations run.
+    pub generations: u32,
+    /// Population size.
+    pub population: u32,
+    /// The controller.
+    pub controller: LinearController,
+    /// Its mean body-to-wall distance over the evaluation starts, mm.
+    pub d_ref_mm: f64,
+    /// Its mean lap time over the evaluation starts, s.
+    pub t_ref_s: f64,
+    /// α1 = 1/d_ref.
+    pub alpha1: f64,
+    /// α2 = 1/t_ref.
+    pub alpha2: f64,
+    /// Laps finished of those started, at measurement.
+    pub laps_finished: usize,
+    /// Laps started at measurement.
+    pub laps_started: usize,
+}
+
+/// The reference committed with the project (`crates/study/reference/wall-following.json`).
+pub const DEFAULT_REFERENCE: &str = include_str!("../reference/wall-following.json");
+
+impl Reference {
+    /// Parses a reference file's text.
+    pub fn from_json(text: &str) -> Result<Self, serde_json::Error> {
+        serde_json::from_str(text)
+    }
+    /// The built-in reference.
+    pub fn builtin() -> Result<Self, serde_json::Error> {
+        Self::from_json(DEFAULT_REFERENCE)
+    }
+}
+
+/// Settings of the search.
+#[derive(Debug, Clone)]
+pub struct EvolveConfig {
+    /// Arena.
+    pub arena: Arena,
+    /// Simulator parameters.
+    pub sim: SimParams,
+    /// Population size.
+    pub population: usize,
+    /// Generations.
+    pub generations: u32,
+    /// Seed.
+    pub seed: u64,
+    /// How laps are scored.
+    pub eval: EvalSettings,
+}
+
+fn cost(e: &Evaluation, limit_s: f64, penalty_s: f64) -> f64 {
+    e.runs
+        .iter()
+        .map(|r| {
+            let t = if r.finished {
+                r.time_s
+            } else {
+                limit_s + penalty_s
+            };
+            let band = r
+                .clearances
+                .iter()
+                .map(|&c| ((10.0 - c).max(0.0) + (c - 40.0).max(0.0)) / 20.0)
+                .sum::<f64>()
+                / r.clearances.len().max(1) as f64;
+            t / 60.0 + band + 0.5 * f64::from(r.collisions)
+        })
+        .sum::<f64>()
+        / e.runs.len().max(1) as f64
+}
+
+fn score(c: &LinearController, config: &EvolveConfig) -> Evaluation {
+    let policy = |r: &[f64; 8]| c.act(r);
+    evaluate(
+        &policy,
+        Behavior::WallFollowing,
+        &config.arena,
+        &config.sim,
+        NoiseCase::Case1,
+        &NoiseParams::default(),
+        &config.eval,
+    )
+}
+
+/// Runs the search; `generation_done(g, best_cost)` is called after each generation.
+pub fn evolve(config: &EvolveConfig, generation_done: &(dyn Fn(u32, f64) + Sync)) -> Reference {
+    let mut rng = SmallRng::seed_from_u64(config.seed);
+    let p = config.population.max(4);
+    let (limit, penalty) = (config.eval.limit_s, config.eval.penalty_s);
+    let mut pop: Vec<[f64; 18]> = (0..p)
+        .map(|_| {
+            let mut g = [0.0; 18];
+            for (i, v) in g.iter_mut().enumerate() {
+                *v = if i % 9 == 0 {
+                    rng.random_range(2.0..12.0)
+                } else {
+                    rng.random_range(-20.0..20.0)
+                };
+            }
+            g
+        })
+        .collect();
+    let mut best = (f64::INFINITY, pop[0]);
+    for gen in 0..config.generations {
+        let costs: Vec<f64> = pop
+            .par_iter()
+            .map(|g| {
+                cost(
+                    &score(&LinearController::from_genes(g), config),
+                    limit,
+                    penalty,
+                )
+            })
+            .collect();
+        let mut order: Vec<usize> = (0..p).collect();
+        order.sort_by(|&a, &b| costs[a].total_cmp(&costs[b]).then(a.cmp(&b)));
+        if costs[order[0]] < best.0 {
+            best = (costs[order[0]], pop[order[0]]);
+        }
+        generation_done(gen + 1, best.0);
+        let tournament = |rng: &mut SmallRng| {
+            (0..3)
+                .map(|_| rng.random_range(0..p))
+                .min_by(|&a, &b| costs[a].total_cmp(&costs[b]).then(a.cmp(&b)))
+                .unwrap_or(0)
+        };
+        let mut next: Vec<[f64; 18]> = order.iter().take(2).map(|&i| pop[i]).collect();
+        while next.len() < p {
+            let (a, b) = (tournament(&mut rng), tournament(&mut rng));
+            let mut child = [0.0; 18];
+            for (i, c) in child.iter_mut().enumerate() {
+                *c = if rng.random::<f64>() < 0.5 {
+                    pop[a][i]
+                } else {
+                    pop[b][i]
+                };
+                if rng.random::<f64>() < 0.3 {
+                    let scale = if i % 9 == 0 { 1.5 } else { 6.0 };
+                    *c += scale * rng.sample::<f64, _>(StandardNormal);
+                }
+            }
+            next.push(child);
+        }
+        pop = next;
+    }
+    let controller = LinearController::from_genes(&best.1);
+    measure(controller, config)
+}
+
+/// Measures `controller` as the reference of eq. 4.
+pub fn measure(controller: LinearController, config: &EvolveConfig) -> Reference {
+    let e = score(&controller, config);
+    let d = e.mean_distance_mm();
+    let t = e.mean_time_s(config.eval.limit_s, config.eval.penalty_s);
+    Reference {
+        behavior: Behavior::WallFollowing.name().to_string(),
+        arena: config.arena.name().to_string(),
+        seed: config.seed,
+        generations: config.generations,
+        population: config.population as u32,
+        d_ref_mm: d,
+        t_ref_s: t,
+        alpha1: 1.0 / d,
+        alpha2: 1.0 / t,
+        laps_finished: e.runs.iter().filter(|r| r.finished).count(),
+        laps_started: e.runs.len(),
+        controller,
+    }
+}

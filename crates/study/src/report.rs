@@ -1,0 +1,100 @@
+//! `report.md`: the run, the findings as holds / does not hold with their numbers, Table II
+//! beside the paper's, and the figures.
+
+use std::fmt::Write;
+
+use crate::analysis::{Finding, Table2Row, PAPER_TABLE2};
+use crate::stats::Summary;
+use crate::tables::StudyInfo;
+
+fn s(x: &Summary, digits: usize) -> String {
+    format!("{:.d$} [{:.d$}, {:.d$}]", x.median, x.q1, x.q3, d = digits)
+}
+
+/// Table II as markdown: ours (median [IQR] over subjects) beside the paper's.
+pub fn table2_markdown(table: &[Table2Row]) -> String {
+    let mut out = String::from(
+        "| case | #laps (ours) | #laps (paper) | performance (ours) | (paper) | % performance lost (ours) | (paper) | % examples saved (ours) | (paper) |\n|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for t in table {
+        let p = PAPER_TABLE2.iter().find(|p| p.0 == t.case);
+        let paper = |f: fn(&(u8, f64, f64, f64, f64)) -> f64| {
+            p.map(|p| format!("{}", f(p))).unwrap_or_default()
+        };
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            t.case,
+            s(&t.stop_lap, 1),
+            paper(|p| p.1),
+            s(&t.performance, 2),
+            paper(|p| p.2),
+            s(&t.performance_lost_pct, 1),
+            paper(|p| p.3),
+            s(&t.examples_saved_pct, 1),
+            paper(|p| p.4),
+        );
+    }
+    out
+}
+
+/// The whole report.
+pub fn report(
+    info: &StudyInfo,
+    table: &[Table2Row],
+    findings: &[Finding],
+    figures: &[String],
+) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "# Quantifying coherence: the study\n");
+    let _ = writeln!(
+        out,
+        "Reproduction of Remy & Howard, *Quantifying Coherence when Learning Behaviors via Teleoperation*, with synthetic teachers.\n"
+    );
+    let _ = writeln!(out, "## Run\n");
+    let _ = writeln!(
+        out,
+        "- subjects: {} synthetic teachers, expertise ~ U({}, {}), each teaching cases 1–4",
+        info.subjects, info.expertise.0, info.expertise.1
+    );
+    let _ = writeln!(
+        out,
+        "- behaviours: {}; one teleoperation lap, then {} interactive laps; arena `{}`",
+        info.behaviors.join(", "),
+        info.laps,
+        info.arena
+    );
+    let _ = writeln!(
+        out,
+        "- performance (eq. 4): mean over {} evaluation laps from fixed starts; reference: {}",
+        info.starts, info.reference
+    );
+    let _ = writeln!(out, "- seed: {}", info.seed);
+    if info.seconds > 0.0 {
+        let _ = writeln!(out, "- wall-clock time: {:.1} s", info.seconds);
+    }
+    let _ = writeln!(out, "\n## Findings of the paper\n");
+    for f in findings {
+        let _ = writeln!(
+            out,
+            "- **{}** — {}. {}",
+            if f.holds { "holds" } else { "does not hold" },
+            f.claim,
+            f.evidence
+        );
+    }
+    let _ = writeln!(
+        out,
+        "\n## Table II — effect of applying the stopping rule\n"
+    );
+    let _ = writeln!(
+        out,
+        "Stop at lap j > 1 if prediction_j − prediction_{{j+1}} < 0 (both maps' eq. 3). Ours: median [interquartile range] over subjects.\n"
+    );
+    out.push_str(&table2_markdown(table));
+    let _ = writeln!(out, "\n## Figures\n");
+    for f in figures {
+        let _ = writeln!(out, "![{f}]({f}.png)\n");
+    }
+    out
+}

@@ -1,0 +1,164 @@
+//! The raw results as CSV (`sessions.csv`, `mqe.csv`, `paths.csv`) and the study's own
+//! description (`study.json`), written to and read from any writer/reader so that shards can
+//! be merged.
+
+use std::io::{Read, Write};
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::error::StudyError;
+use crate::protocol::{StudyConfig, StudyResults};
+
+/// What a results folder is: enough to check that shards belong together.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StudyInfo {
+    /// Study seed.
+    pub seed: u64,
+    /// Subjects in the whole study.
+    pub subjects: usize,
+    /// Interactive laps.
+    pub laps: u32,
+    /// Behaviours.
+    pub behaviors: Vec<String>,
+    /// Expertise distribution, U(low, high).
+    pub expertise: (f64, f64),
+    /// Evaluation starts.
+    pub starts: usize,
+    /// `(k, n)` if this is a shard.
+    pub shard: Option<(usize, usize)>,
+    /// Reference controller: `seed`, `d_ref`, `t_ref`.
+    pub reference: String,
+    /// Arena.
+    pub arena: String,
+    /// Wall-clock seconds of the run (0 for a merge).
+    pub seconds: f64,
+}
+
+impl StudyInfo {
+    /// The description of `config`'s run that took `seconds`.
+    pub fn of(config: &StudyConfig, seconds: f64) -> Self {
+        Self {
+            seed: config.seed,
+            subjects: config.subjects,
+            laps: config.laps,
+            behaviors: config.behaviors.iter().map(|b| b.name().to_string()).collect(),
+            expertise: (config.expertise_low, config.expertise_high),
+            starts: config.eval.starts,
+            shard: config.shard,
+            reference: format!(
+                "evolved linear controller (seed {}, {} generations × {}): d_ref = {:.2} mm, t_ref = {:.2} s",
+                config.reference.seed, config.reference.generations, config.reference.population, config.reference.d_ref_mm, config.reference.t_ref_s
+            ),
+            arena: config.arena.name().to_string(),
+            seconds,
+        }
+    }
+}
+
+fn write_rows<W: Write, T: Serialize>(out: W, rows: &[T], file: &str) -> Result<(), StudyError> {
+    let err = |e: csv::Error| StudyError::Table {
+        file: file.to_string(),
+        message: e.to_string(),
+    };
+    let mut w = csv::Writer::from_writer(out);
+    for r in rows {
+        w.serialize(r).map_err(err)?;
+    }
+    w.flush().map_err(|e| err(e.into()))
+}
+
+fn read_rows<R: Read, T: DeserializeOwned>(input: R, file: &str) -> Result<Vec<T>, StudyError> {
+    let mut r = csv::Reader::from_reader(input);
+    r.deserialize()
+        .map(|row| {
+            row.map_err(|e| {
+                let line = e
+                    .position()
+                    .map(|p| format!("line {}: ", p.line()))
+                    .unwrap_or_default();
+                StudyError::Table {
+                    file: file.to_string(),
+                    message: format!("{line}{e}"),
+                }
+            })
+        })
+        .collect()
+}
+
+/// Writes `sessions.csv`.
+pub fn write_sessions<W: Write>(r: &StudyResults, out: W) -> Result<(), StudyError> {
+    write_rows(out, &r.laps, "sessions.csv")
+}
+/// Writes `mqe.csv`.
+pub fn write_mqe<W: Write>(r: &StudyResults, out: W) -> Result<(), StudyError> {
+    write_rows(out, &r.mqe, "mqe.csv")
+}
+/// Writes `paths.csv`.
+pub fn write_paths<W: Write>(r: &StudyResults, out: W) -> Result<(), StudyError> {
+    write_rows(out, &r.paths, "paths.csv")
+}
+
+/// Reads the three tables back; `name(file)` labels errors (e.g. with the folder).
+pub fn read_results<R: Read>(
+    sessions: R,
+    mqe: R,
+    paths: R,
+    name: &dyn Fn(&str) -> String,
+) -> Result<StudyResults, StudyError> {
+    Ok(StudyResults {
+        laps: read_rows(sessions, &name("sessions.csv"))?,
+        mqe: read_rows(mqe, &name("mqe.csv"))?,
+        paths: read_rows(paths, &name("paths.csv"))?,
+    })
+}
+
+/// Joins shards: they must share seed, subjects and laps, cover every shard `0..n` once.
+pub fn merge(
+    parts: Vec<(StudyInfo, StudyResults)>,
+) -> Result<(StudyInfo, StudyResults), StudyError> {
+    let Some(first) = parts.first().map(|p| p.0.clone()) else {
+        return Err(StudyError::Merge("no shards given".into()));
+    };
+    let n = first.shard.map_or(1, |s| s.1);
+    let mut seen = vec![false; n];
+    for (info, _) in &parts {
+        if (info.seed, info.subjects, info.laps, &info.behaviors)
+            != (first.seed, first.subjects, first.laps, &first.behaviors)
+        {
+            return Err(StudyError::Merge(format!(
+                "shard {:?} has seed {} / {} subjects / {} laps, the first has {} / {} / {}",
+                info.shard,
+                info.seed,
+                info.subjects,
+                info.laps,
+                first.seed,
+                first.subjects,
+                first.laps
+            )));
+        }
+        let (k, m) = info.shard.unwrap_or((0, 1));
+        if m != n || k >= n || seen[k] {
+            return Err(StudyError::Merge(format!(
+                "shard {k}/{m} is repeated or does not belong to a split into {n}"
+            )));
+        }
+        seen[k] = true;
+    }
+    if let Some(k) = seen.iter().position(|s| !s) {
+        return Err(StudyError::Merge(format!("shard {k}/{n} is missing")));
+    }
+    let mut all = StudyResults::default();
+    for (_, r) in parts {
+        all.laps.extend(r.laps);
+        all.mqe.extend(r.mqe);
+        all.paths.extend(r.paths);
+    }
+    all.sort();
+    let info = StudyInfo {
+        shard: None,
+        seconds: 0.0,
+        ..first
+    };
+    Ok((info, all))
+}

@@ -1,0 +1,111 @@
+//! Table II and merging on hand-made results whose answers are known.
+
+use coherence_study::protocol::LapRow;
+use coherence_study::tables::{merge, StudyInfo};
+use coherence_study::{analysis, StudyResults};
+
+fn row(
+    subject: usize,
+    case: u8,
+    lap: u32,
+    examples: u32,
+    prediction: f64,
+    performance: f64,
+) -> LapRow {
+    LapRow {
+        behavior: "wall-following".into(),
+        subject,
+        expertise: 0.5,
+        case,
+        lap,
+        interventions: 10,
+        examples,
+        prediction_sensor: prediction,
+        prediction_action: 0.0,
+        lap_time_s: 60.0,
+        mean_wall_distance_mm: 20.0,
+        collisions: 0,
+        finished: true,
+        performance: (lap > 0).then_some(performance),
+        performance_sd: (lap > 0).then_some(0.0),
+        solo_finished: (lap > 0).then_some(5),
+    }
+}
+
+/// Predictions 5, 3, 2, 4, 1: the rule stops at lap 3 (2 − 4 < 0).
+fn results() -> StudyResults {
+    let mut laps = Vec::new();
+    for case in 1..=4u8 {
+        laps.push(row(0, case, 0, 100, 0.0, 0.0));
+        for (lap, pred) in [(1, 5.0), (2, 3.0), (3, 2.0), (4, 4.0), (5, 1.0)] {
+            laps.push(row(
+                0,
+                case,
+                lap,
+                100,
+                pred,
+                if lap == 3 { 2.2 } else { 2.0 },
+            ));
+        }
+    }
+    StudyResults {
+        laps,
+        ..StudyResults::default()
+    }
+}
+
+#[test]
+fn table_2_follows_the_stopping_rule() {
+    let outcomes = analysis::stop_outcomes(&results());
+    assert_eq!(outcomes.len(), 4);
+    assert!(outcomes
+        .iter()
+        .all(|o| o.stop_lap == 3 && o.examples_at_stop == 300 && o.examples_total == 500));
+    let table = analysis::table2(&outcomes);
+    let t = &table[0];
+    assert_eq!(t.stop_lap.median, 3.0);
+    assert!((t.performance.median - 2.2).abs() < 1e-12);
+    // (2.2 − 2.0) / 2.0 = 10 % lost; (500 − 300) / 300 = 66.7 % saved.
+    assert!((t.performance_lost_pct.median - 10.0).abs() < 1e-9);
+    assert!((t.examples_saved_pct.median - 200.0 / 3.0).abs() < 1e-9);
+}
+
+fn info(shard: Option<(usize, usize)>) -> StudyInfo {
+    StudyInfo {
+        seed: 1,
+        subjects: 2,
+        laps: 5,
+        behaviors: vec!["wall-following".into()],
+        expertise: (0.2, 1.0),
+        starts: 5,
+        shard,
+        reference: String::new(),
+        arena: "paper".into(),
+        seconds: 1.0,
+    }
+}
+
+#[test]
+fn merge_checks_that_shards_belong_together() {
+    let ok = merge(vec![
+        (info(Some((1, 2))), results()),
+        (info(Some((0, 2))), results()),
+    ]);
+    assert!(ok.is_ok());
+    let e = merge(vec![
+        (info(Some((0, 2))), results()),
+        (info(Some((0, 2))), results()),
+    ])
+    .err()
+    .map(|e| e.to_string())
+    .unwrap_or_default();
+    assert!(e.contains("repeated"), "{e}");
+    let mut other = info(Some((1, 2)));
+    other.seed = 9;
+    let e = merge(vec![(info(Some((0, 2))), results()), (other, results())])
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(e.contains("seed 9"), "{e}");
+    assert!(merge(Vec::new()).is_err());
+}
