@@ -28,6 +28,16 @@ pub enum BenchCommand {
         #[arg(long, default_value_t = 1)]
         seed: u64,
     },
+    /// `coherence analyze` on a synthetic data set (8 sensor + 2 action columns, episodes of
+    /// 500 rows): seconds and peak memory.
+    Analyze {
+        /// Rows.
+        #[arg(long, default_value_t = 100_000)]
+        rows: usize,
+        /// Exact MQE every N rows.
+        #[arg(long, default_value_t = 1)]
+        mqe_every: usize,
+    },
 }
 
 pub fn run(c: BenchCommand) -> Result<()> {
@@ -37,6 +47,33 @@ pub fn run(c: BenchCommand) -> Result<()> {
             let report = coherence_sim::bench::run(&arena, &SimParams::default(), steps, 64);
             let json =
                 serde_json::json!({ "bench": "sim", "machine": machine(), "result": report });
+            println!("{}", serde_json::to_string_pretty(&json)?);
+            Ok(())
+        }
+        BenchCommand::Analyze { rows, mqe_every } => {
+            anyhow::ensure!(
+                rows > 0 && mqe_every > 0,
+                "--rows and --mqe-every must be positive"
+            );
+            let table = synthetic_table(rows);
+            let config = coherence_analyze::AnalyzeConfig {
+                mqe_every,
+                ..Default::default()
+            };
+            let t = std::time::Instant::now();
+            let a = coherence_analyze::analyze(&table, &config, &mut |_| {})?;
+            let seconds = t.elapsed().as_secs_f64();
+            let json = serde_json::json!({
+                "bench": "analyze",
+                "machine": machine(),
+                "rows": rows,
+                "mqe_every": mqe_every,
+                "episodes": a.episodes.len(),
+                "seconds": seconds,
+                "rows_per_s": rows as f64 / seconds,
+                "peak_rss_mib": peak_rss_mib(),
+                "mqe_points": a.mqe.len(),
+            });
             println!("{}", serde_json::to_string_pretty(&json)?);
             Ok(())
         }
@@ -80,4 +117,38 @@ pub fn machine() -> serde_json::Value {
         "os": std::env::consts::OS,
         "arch": std::env::consts::ARCH,
     })
+}
+
+/// Sensor-like rows with actions that follow them, in episodes of 500 rows.
+fn synthetic_table(rows: usize) -> coherence_analyze::Table {
+    let sensors = coherence_som::bench::sensor_like_stream(8, rows, 3);
+    let actions = sensors
+        .chunks_exact(8)
+        .flat_map(|s| [0.5 + 0.4 * (s[0] - s[5]), 0.5 + 0.4 * (s[2] - s[3])])
+        .collect();
+    let episodes = rows.div_ceil(500);
+    coherence_analyze::Table {
+        sensor_names: (1..=8).map(|i| format!("s{i}")).collect(),
+        action_names: vec!["a1".into(), "a2".into()],
+        sensors,
+        actions,
+        episode: (0..rows).map(|r| (r / 500) as u32).collect(),
+        episode_names: (0..episodes).map(|e| e.to_string()).collect(),
+        operator: None,
+        operator_names: Vec::new(),
+        source_row: (1..=rows).collect(),
+    }
+}
+
+/// Peak resident memory of this process so far (Linux), MiB.
+fn peak_rss_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let kb: f64 = status
+        .lines()
+        .find(|l| l.starts_with("VmHWM:"))?
+        .split_whitespace()
+        .nth(1)?
+        .parse()
+        .ok()?;
+    Some(kb / 1024.0)
 }

@@ -1,5 +1,6 @@
 //! The `coherence` command: thin wiring from flags to the library crates.
 
+mod analyze_cmd;
 mod arena_cmd;
 mod bench_cmd;
 mod io;
@@ -30,6 +31,10 @@ enum Command {
     Evolve(study_cmd::EvolveArgs),
     /// One teaching session with a synthetic teacher: examples.csv, mqe.csv, laps.csv, path.png.
     Teach(teach_cmd::TeachArgs),
+    /// Score the coherence of a demonstration data set (CSV, Parquet, or a session folder).
+    Analyze(analyze_cmd::AnalyzeArgs),
+    /// Write a recorded session as a LeRobot-style Parquet data set.
+    Export(analyze_cmd::ExportArgs),
     /// Benchmarks that print JSON.
     #[command(subcommand)]
     Bench(bench_cmd::BenchCommand),
@@ -42,6 +47,8 @@ fn main() -> Result<()> {
         Some(Command::Bench(c)) => bench_cmd::run(c),
         Some(Command::Teach(a)) => teach_cmd::run(a),
         Some(Command::Study(a)) => study_cmd::run(a),
+        Some(Command::Analyze(a)) => analyze_cmd::run(a),
+        Some(Command::Export(a)) => analyze_cmd::export(a),
         Some(Command::Merge(a)) => study_cmd::merge(a),
         Some(Command::Evolve(a)) => study_cmd::evolve(a),
         None => study_cmd::run(study_cmd::StudyArgs {

@@ -100,6 +100,17 @@ pub fn run(args: TeachArgs) -> Result<()> {
     })?;
     bar.finish_and_clear();
     write_session(&session, &args.out)?;
+    let about = serde_json::json!({
+        "behavior": behavior.name(),
+        "case": case.number(),
+        "expertise": args.expertise,
+        "seed": args.seed,
+        "laps": args.laps,
+        "arena": session.config.arena.name(),
+    });
+    crate::io::write_atomic(&args.out.join("session.json"), |w| {
+        serde_json::to_writer_pretty(w, &about)
+    })?;
     let last = session.laps.last().map(|l| l.interventions).unwrap_or(0);
     println!(
         "wrote {}: {} examples, {} interventions in lap 1, {} in lap {}",

@@ -1,5 +1,6 @@
 //! End-to-end tests: the real `coherence` binary, as a user runs it.
 
+mod analyze;
 mod arena;
 mod bench;
 mod common;

@@ -38,4 +38,4 @@ pub use error::LearnError;
 pub use learner::{Action, Example, LearnStep, Learner, LearnerConfig};
 pub use monitor::{stop_lap, Monitor, MqePoint, Prediction};
 pub use noise::{Noise, NoiseCase, NoiseParams};
-pub use regions::{regions, Region};
+pub use regions::{regions, regions_of, Region};

@@ -14,8 +14,8 @@
 //!   it, which also yields a fresh bound.
 //! - **Examples of a node that did not move** keep their distance; only a node that moved can
 //!   have come closer, and only if it is within twice the example's distance of the node.
-//!   A node's members are sorted farthest first when it is scanned (and stay sorted until
-//!   the node changes), so the scan stops at the first member too close to it to be taken; each member scanned is tested against its
+//!   A node scanned repeatedly without changing gets its members sorted farthest first, so
+//!   later scans stop at the first member too close to be taken; each member scanned is tested against its
 //!   bound, then against the moved nodes near enough to matter.
 //! - Per-node sums of member distances are re-added only for nodes whose members changed, so the MQE is a fresh sum, not an accumulation of rounding errors.
 //!
@@ -67,6 +67,8 @@ pub struct MqeTracker {
     node_radius: Vec<f64>,
     /// Whether a node's members are sorted farthest first (sorted when next scanned).
     sorted: Vec<bool>,
+    /// Scans of a node since it last changed, while unsorted.
+    unsorted_scans: Vec<u32>,
     drift: f64,
     mqe: f64,
     changes: Vec<BmuChange>,
@@ -77,6 +79,8 @@ pub struct MqeTracker {
 #[derive(Debug, Clone, Default)]
 struct Scratch {
     moved: Vec<Moved>,
+    /// Weights at the last refresh, for batches.
+    snapshot: Vec<f64>,
     is_moved: Vec<bool>,
     /// `moved × nodes` distances from each moved node's new weights to every node.
     moved_to_node: Vec<f64>,
@@ -100,6 +104,9 @@ struct Reassign {
 /// would cost more than it saves. The choice does not change the result.
 const SORT_FROM_MEMBERS: usize = 32;
 
+/// A node that did not move is sorted once it has been scanned this many times unchanged.
+const SORT_AFTER_SCANS: u32 = 3;
+
 /// Safety margin for comparisons of distances (rounding of n-term sums and a square root).
 fn tri_slack(a: f64, b: f64) -> f64 {
     1e-10 * (1.0 + a.abs() + b.abs())
@@ -121,6 +128,7 @@ impl MqeTracker {
             node_sum: vec![0.0; u],
             node_radius: vec![0.0; u],
             sorted: vec![true; u],
+            unsorted_scans: vec![0; u],
             drift: 0.0,
             mqe: 0.0,
             changes: Vec::new(),
@@ -182,29 +190,88 @@ impl MqeTracker {
             + self.lower.capacity() * 8
             + self.slot.capacity() * 4;
         let lists: usize = self.members.iter().map(|m| m.capacity() * 4 + 24).sum();
-        per + lists + self.node_sum.len() * 17
+        per + lists + self.node_sum.len() * 21
     }
 
     /// Trains on one example and returns its BMU and the new MQE.
     pub fn train_one(&mut self, x: &[f64]) -> Result<Step, SomError> {
         self.som.check(x)?;
-        self.changes.clear();
         let mut s = std::mem::take(&mut self.scratch);
-        self.som.train(x, &mut s.moved)?;
+        let trained = self.som.train(x, &mut s.moved);
+        let bmu = match trained {
+            Ok(_) => self.refresh(x, &mut s),
+            Err(e) => {
+                self.scratch = s;
+                return Err(e);
+            }
+        };
+        self.scratch = s;
+        Ok(Step { bmu, mqe: self.mqe })
+    }
+
+    /// Trains on the rows of `rows` (row-major) one after another, then brings the MQE and
+    /// every BMU up to date once: exact after the batch, but with no MQE for the examples
+    /// inside it. Between refreshes a node may move many times; only its net displacement
+    /// matters to the bounds, so a batch of K rows costs far less than K single steps on
+    /// large data. A batch of one row is [`MqeTracker::train_one`]. Returns the last row's BMU.
+    /// Rows are all checked before any is learned.
+    pub fn train_batch(&mut self, rows: &[f64]) -> Result<Step, SomError> {
+        let n = self.som.dim();
+        if rows.len() % n != 0 || rows.is_empty() {
+            return Err(SomError::Dimension {
+                got: rows.len() % n.max(1),
+                expected: n,
+            });
+        }
+        for row in rows.chunks_exact(n) {
+            self.som.check(row)?;
+        }
+        if rows.len() == n {
+            return self.train_one(rows);
+        }
+        let mut s = std::mem::take(&mut self.scratch);
+        s.snapshot.clear();
+        s.snapshot
+            .extend((0..self.som.nodes()).flat_map(|j| self.som.node(j).to_vec()));
+        for row in rows.chunks_exact(n) {
+            // Rows were checked above, so training cannot fail.
+            let _ = self.som.train(row, &mut s.moved);
+        }
+        s.moved.clear();
+        for j in 0..self.som.nodes() {
+            let d = distance(&s.snapshot[j * n..(j + 1) * n], self.som.node(j));
+            if d > 0.0 {
+                s.moved.push(Moved {
+                    node: j as u32,
+                    displacement: d,
+                });
+            }
+        }
+        let bmu = self.refresh(rows, &mut s);
+        self.scratch = s;
+        Ok(Step { bmu, mqe: self.mqe })
+    }
+
+    /// After the map moved (the nodes in `s.moved`), revisits what may have changed and adds
+    /// the new `rows`; returns the BMU of the last one.
+    fn refresh(&mut self, rows: &[f64], s: &mut Scratch) -> usize {
+        self.changes.clear();
         let max_move = s.moved.iter().map(|m| m.displacement).fold(0.0, f64::max);
         // Inflate slightly so the running sum's own rounding can only make bounds looser.
         self.drift += max_move * (1.0 + 1e-9) + self.drift * 1e-15;
-        self.prepare(&mut s);
-        self.revisit_moved(&mut s);
-        self.revisit_unmoved(&mut s);
-        let bmu = self.add_example(x, &mut s);
-        self.apply(&mut s);
-        self.refresh_sums(&mut s);
+        self.prepare(s);
+        self.revisit_moved(s);
+        self.revisit_unmoved(s);
+        let mut bmu = 0;
+        for row in rows.chunks_exact(self.som.dim()) {
+            bmu = self.add_example(row, s);
+        }
+        self.apply(s);
+        self.refresh_sums(s);
         for m in &s.moved {
             s.is_moved[m.node as usize] = false;
         }
-        self.scratch = s;
-        Ok(Step { bmu, mqe: self.mqe })
+        bmu
     }
 
     fn prepare(&self, s: &mut Scratch) {
@@ -328,7 +395,11 @@ impl MqeTracker {
             if nearest_moved > 2.0 * r + tri_slack(nearest_moved, r) {
                 continue;
             }
+            // Sorting pays only for a node scanned several times before it changes again.
             if !self.sorted[b] {
+                self.unsorted_scans[b] += 1;
+            }
+            if !self.sorted[b] && self.unsorted_scans[b] >= SORT_AFTER_SCANS {
                 let dist = &self.dist;
                 self.members[b].sort_unstable_by(|&p, &q| {
                     dist[q as usize]
@@ -340,13 +411,16 @@ impl MqeTracker {
                 }
                 self.sorted[b] = true;
             }
+            let sorted = self.sorted[b];
             for &k in &self.members[b] {
                 let k = k as usize;
                 let d = self.dist[k];
-                // Members are sorted by distance, farthest first: once no moved node is within
-                // twice this distance, none is for the rest either.
                 if nearest_moved > 2.0 * d + tri_slack(nearest_moved, d) {
-                    break;
+                    // Sorted farthest first: no later member can be taken either.
+                    if sorted {
+                        break;
+                    }
+                    continue;
                 }
                 let lb = self.lower[k] - self.drift;
                 if d < lb - self.bound_slack(d) {
@@ -437,6 +511,7 @@ impl MqeTracker {
             self.node_sum[i] = sum;
             self.node_radius[i] = radius;
             self.sorted[i] = false;
+            self.unsorted_scans[i] = 0;
             s.dirty[i] = false;
         }
         s.dirty_list.clear();

@@ -198,3 +198,28 @@ fn mqe_grows_while_examples_are_novel_and_levels_off() {
         "early rise {early}, late rise {late}"
     );
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+
+    /// Batches of any size end in the same state as the naive recomputation after the batch.
+    #[test]
+    fn batches_equal_naive_at_every_checkpoint(p in params(), kind in data_kind(), dim in 1usize..9, len in 1usize..200, batch in 1usize..40, seed in any::<u64>()) {
+        let config = p.validate().map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let mut fast = MqeTracker::new(config.clone(), dim).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let mut slow = NaiveMqe::new(config, dim).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let rows: Vec<f64> = stream(&kind, dim, len, seed).concat();
+        for chunk in rows.chunks(batch * dim) {
+            let a = fast.train_batch(chunk).map_err(|e| TestCaseError::fail(e.to_string()))?;
+            let mut b = None;
+            for x in chunk.chunks(dim) {
+                b = Some(slow.train_one(x).map_err(|e| TestCaseError::fail(e.to_string()))?);
+            }
+            let b = b.unwrap_or(a);
+            prop_assert_eq!(a.bmu, b.bmu);
+            prop_assert_eq!(fast.bmus(), slow.bmus());
+            let rel = (a.mqe - b.mqe).abs() / b.mqe.abs().max(1e-300);
+            prop_assert!(rel <= 1e-9 || (a.mqe - b.mqe).abs() < 1e-15, "MQE {} vs naive {}", a.mqe, b.mqe);
+        }
+    }
+}

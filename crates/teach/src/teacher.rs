@@ -344,6 +344,6 @@ mod tests {
         };
         let p = perceive(&view);
         assert!((p.right - 27.5).abs() < 1.0, "{p:?}");
-        assert!(p.front > 200.0);
+        assert!(p.front > 150.0, "{p:?}"); // the −15° glance meets the floor wall at ~185 mm
     }
 }

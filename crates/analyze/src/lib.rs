@@ -1,0 +1,41 @@
+//! Scoring the coherence of any recorded demonstration data set: which episodes and
+//! operators act consistently on the same sensor evidence, before anyone trains on them.
+//!
+//! - [`input`]: CSV, Parquet (list columns such as LeRobot's `observation.state` expand to
+//!   their elements) and `coherence teach` session folders, into a [`Table`].
+//! - [`score`]: the rows streamed through a sensor map and an action map with the exact
+//!   incremental MQE (eq. 2), eq. 3 per episode, and a position-independent **incoherence**
+//!   score per episode and operator (defined in [`score`]), plus the sensor regions with the
+//!   widest spread of actions.
+//! - [`output`]: `mqe.csv`, `episodes.csv`, `operators.csv`, `regions.csv`, `summary.json`.
+//! - [`export`]: a session as a LeRobot-style Parquet data set.
+//!
+//! ```
+//! use coherence_analyze::{analyze, AnalyzeConfig, Table};
+//!
+//! // Four episodes of a 1-D policy a = s; the last one ignores its sensor.
+//! let mut t = Table { sensor_names: vec!["s".into()], action_names: vec!["a".into()], ..Table::default() };
+//! t.episode_names = ["one", "two", "three", "careless"].map(String::from).to_vec();
+//! for k in 0..800 {
+//!     let s = ((k / 4) % 20) as f64 / 20.0; // every episode visits every state
+//!     let e = (k % 4) as u32;
+//!     t.sensors.push(s);
+//!     t.actions.push(if e < 3 { s } else { ((k * 37) % 20) as f64 / 20.0 });
+//!     t.episode.push(e);
+//!     t.source_row.push(k + 1);
+//! }
+//! let a = analyze(&t, &AnalyzeConfig::default(), &mut |_| {})?;
+//! assert_eq!(a.episodes[3].rank, 4); // the careless episode is the least coherent
+//! # Ok::<(), coherence_analyze::AnalyzeError>(())
+//! ```
+#![deny(missing_docs)]
+
+mod error;
+pub mod export;
+pub mod input;
+pub mod output;
+pub mod score;
+
+pub use error::AnalyzeError;
+pub use input::{ColumnSpec, Table};
+pub use score::{analyze, Analysis, AnalyzeConfig, Normalize};
