@@ -184,6 +184,39 @@ impl Builder {
     }
 }
 
+/// The positions of the requested columns among `names`.
+struct Resolved {
+    sensors: Vec<usize>,
+    actions: Vec<usize>,
+    episode: Option<usize>,
+    operator: Option<usize>,
+    order: Option<usize>,
+    filter: Option<usize>,
+}
+
+fn resolve(spec: &ColumnSpec, names: &[String], file: &str) -> Result<Resolved, AnalyzeError> {
+    let find = |name: &str| {
+        names
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| AnalyzeError::MissingColumn {
+                file: file.to_string(),
+                column: name.to_string(),
+                available: names.join(", "),
+            })
+    };
+    let all = |cols: &[String]| cols.iter().map(|c| find(c)).collect::<Result<Vec<_>, _>>();
+    let opt = |c: &Option<String>| c.as_deref().map(find).transpose();
+    Ok(Resolved {
+        sensors: all(&spec.sensors)?,
+        actions: all(&spec.actions)?,
+        episode: opt(&spec.episode)?,
+        operator: opt(&spec.operator)?,
+        order: opt(&spec.order)?,
+        filter: opt(&spec.filter)?,
+    })
+}
+
 /// Reads a CSV file with a header row.
 pub fn read_csv(path: &Path, spec: &ColumnSpec) -> Result<Table, AnalyzeError> {
     let file = path.display().to_string();
@@ -202,33 +235,14 @@ pub fn read_csv(path: &Path, spec: &ColumnSpec) -> Result<Table, AnalyzeError> {
         .map(|h| h.trim().to_string())
         .collect();
     let mut b = Builder::new(&file, spec)?;
-    let find = |name: &str| {
-        header
-            .iter()
-            .position(|h| h == name)
-            .ok_or_else(|| AnalyzeError::MissingColumn {
-                file: file.clone(),
-                column: name.to_string(),
-                available: header.join(", "),
-            })
-    };
-    let sensor_ix: Vec<usize> = spec
-        .sensors
-        .iter()
-        .map(|c| find(c))
-        .collect::<Result<_, _>>()?;
-    let action_ix: Vec<usize> = spec
-        .actions
-        .iter()
-        .map(|c| find(c))
-        .collect::<Result<_, _>>()?;
-    let opt = |c: &Option<String>| c.as_deref().map(find).transpose();
-    let (episode_ix, operator_ix, order_ix, filter_ix) = (
-        opt(&spec.episode)?,
-        opt(&spec.operator)?,
-        opt(&spec.order)?,
-        opt(&spec.filter)?,
-    );
+    let Resolved {
+        sensors: sensor_ix,
+        actions: action_ix,
+        episode: episode_ix,
+        operator: operator_ix,
+        order: order_ix,
+        filter: filter_ix,
+    } = resolve(spec, &header, &file)?;
     b.table.sensor_names = spec.sensors.clone();
     b.table.action_names = spec.actions.clone();
     let mut record = csv::StringRecord::new();
@@ -369,33 +383,14 @@ pub fn read_parquet(path: &Path, spec: &ColumnSpec) -> Result<Table, AnalyzeErro
         .map_err(|e| io(format!("not a readable Parquet file: {e}")))?;
     let schema = builder.schema().clone();
     let names: Vec<String> = schema.fields().iter().map(|f| f.name().clone()).collect();
-    let find = |name: &str| {
-        names
-            .iter()
-            .position(|h| h == name)
-            .ok_or_else(|| AnalyzeError::MissingColumn {
-                file: file.clone(),
-                column: name.to_string(),
-                available: names.join(", "),
-            })
-    };
-    let sensor_ix: Vec<usize> = spec
-        .sensors
-        .iter()
-        .map(|c| find(c))
-        .collect::<Result<_, _>>()?;
-    let action_ix: Vec<usize> = spec
-        .actions
-        .iter()
-        .map(|c| find(c))
-        .collect::<Result<_, _>>()?;
-    let opt = |c: &Option<String>| c.as_deref().map(find).transpose();
-    let (episode_ix, operator_ix, order_ix, filter_ix) = (
-        opt(&spec.episode)?,
-        opt(&spec.operator)?,
-        opt(&spec.order)?,
-        opt(&spec.filter)?,
-    );
+    let Resolved {
+        sensors: sensor_ix,
+        actions: action_ix,
+        episode: episode_ix,
+        operator: operator_ix,
+        order: order_ix,
+        filter: filter_ix,
+    } = resolve(spec, &names, &file)?;
     let reader = builder
         .with_batch_size(8192)
         .build()
