@@ -30,14 +30,18 @@
 //!
 //! | N | incremental | naive | speed-up | memory beyond the data |
 //! |---|---|---|---|---|
-//! | 1 000 | 32.5 µs | 591 µs | 18× | 34 B/example |
-//! | 10 000 | 28.4 µs | 6 008 µs | 211× | 46 B/example |
-//! | 100 000 | 341 µs | 59 764 µs | 175× | 38 B/example |
+//! | 1 000 | 37.1 µs | 593 µs | 16× | 35 B/example |
+//! | 10 000 | 20.6 µs | 5 830 µs | 283× | 46 B/example |
+//! | 100 000 | 226 µs | 58 652 µs | 259× | 38 B/example |
+//!
+//! (largest relative MQE difference from naive in that run: 6.5e-15.)
 //!
 //! The radius floor of the default schedule (0.4 with a 2σ cut-off) means that once the map
 //! has ordered itself only the winner moves, so each step revisits about 1 % of the examples
 //! (those of the winner) plus the few near the winner's neighbours; at 100k examples the cost
-//! is dominated by cache misses on those scattered rows.
+//! is dominated by cache misses on those scattered rows. Per step the cost still grows with N
+//! (the winner's members must all be re-measured for an exact sum of Euclidean distances), so
+//! for very large data [`MqeTracker::train_batch`] refreshes the exact MQE every K rows.
 //!
 //! ```
 //! use coherence_som::{MqeTracker, NaiveMqe, SomParams};
