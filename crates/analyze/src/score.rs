@@ -2,7 +2,9 @@
 //!
 //! Rows go, in stream order, through a sensor SOM and an action SOM with the exact
 //! incremental MQE of eq. 2 (every row by default; `mqe_every = K` refreshes the exact MQE
-//! every K rows, for very large data). Per episode this gives the paper's eq. 3 for each map.
+//! every K rows and at every episode end, for very large data). The two maps learn
+//! independently, so they run on two threads. Per episode this gives the paper's eq. 3 for
+//! each map.
 //!
 //! Those raw predictions are not a fair per-episode score: an episode late in the stream adds
 //! its MQE to a bigger sum (the map reshuffles more old examples as it learns), and a map
@@ -203,30 +205,53 @@ pub fn analyze(
     let xa = apply(&table.actions, da, &action_scale);
     let mut sensor = MqeTracker::new(config.sensor_map.clone().validate()?, ds)?;
     let mut action = MqeTracker::new(config.action_map.clone().validate()?, da)?;
-    let mut monitor = Monitor::new();
-    let mut mqe = Vec::new();
+    // Checkpoints: never spanning two episodes, so eq. 3 stays per episode.
     let k = config.mqe_every.max(1);
+    let mut bounds = Vec::new();
     let mut start = 0;
     while start < n {
-        // A checkpoint never spans two episodes, so eq. 3 stays per episode.
         let ep = table.episode[start];
         let mut end = start + 1;
         while end < n && end - start < k && table.episode[end] == ep {
             end += 1;
         }
-        let s = sensor.train_batch(&xs[start * ds..end * ds])?;
-        let a = action.train_batch(&xa[start * da..end * da])?;
-        monitor.record(ep, s.mqe, a.mqe);
+        bounds.push((start, end));
+        start = end;
+    }
+    // The two maps learn independently: one thread each, the sensor map reporting progress.
+    let (sensor_mqe, action_mqe) = std::thread::scope(|scope| {
+        let action_run = scope.spawn(|| {
+            bounds
+                .iter()
+                .map(|&(s, e)| action.train_batch(&xa[s * da..e * da]).map(|x| x.mqe))
+                .collect::<Result<Vec<f64>, _>>()
+        });
+        let sensor_run = bounds
+            .iter()
+            .map(|&(s, e)| {
+                let step = sensor.train_batch(&xs[s * ds..e * ds]).map(|x| x.mqe);
+                if e % 4096 < e - s || e == n {
+                    progress(e);
+                }
+                step
+            })
+            .collect::<Result<Vec<f64>, _>>();
+        (sensor_run, action_run.join())
+    });
+    let sensor_mqe = sensor_mqe?;
+    let action_mqe =
+        action_mqe.map_err(|_| AnalyzeError::Usage("the action map's thread failed".into()))??;
+    let mut monitor = Monitor::new();
+    let mut mqe = Vec::with_capacity(bounds.len());
+    for (i, &(_, end)) in bounds.iter().enumerate() {
+        let ep = table.episode[end - 1];
+        monitor.record(ep, sensor_mqe[i], action_mqe[i]);
         mqe.push(MqeRow {
             p: end,
             episode: table.episode_names[ep as usize].clone(),
-            mqe_sensor: s.mqe,
-            mqe_action: a.mqe,
+            mqe_sensor: sensor_mqe[i],
+            mqe_action: action_mqe[i],
         });
-        start = end;
-        if start % 4096 < (end - start).max(1) || start == n {
-            progress(start);
-        }
     }
     let residuals = residuals(table, &sensor, &xa, da);
     let spread = {
