@@ -1,11 +1,11 @@
 //! `coherence analyze` and `coherence export` as a user runs them.
 
-use crate::common::{is_png, run_in, scratch};
+use crate::common::{is_png, run_in, run_ok, scratch};
 
 #[test]
 fn a_session_folder_is_analysed_with_no_flags_and_exports_to_parquet_that_reads_back() {
     let dir = scratch("analyze-session");
-    let out = run_in(
+    run_ok(
         &dir,
         &[
             "teach",
@@ -19,17 +19,7 @@ fn a_session_folder_is_analysed_with_no_flags_and_exports_to_parquet_that_reads_
             "sess",
         ],
     );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let out = run_in(&dir, &["analyze", "sess", "--out", "a", "--json"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = run_ok(&dir, &["analyze", "sess", "--out", "a", "--json"]);
     let summary: serde_json::Value =
         serde_json::from_slice(&out.stdout).expect("--json prints summary.json");
     assert_eq!(summary["episodes"], 3);
@@ -53,22 +43,12 @@ fn a_session_folder_is_analysed_with_no_flags_and_exports_to_parquet_that_reads_
         "{episodes}"
     );
 
-    let out = run_in(
+    run_ok(
         &dir,
         &["export", "sess", "--format", "lerobot", "--out", "lr"],
     );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     assert!(dir.join("lr/meta/info.json").exists());
-    let out = run_in(&dir, &["analyze", "lr/data.parquet", "--out", "b"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    run_ok(&dir, &["analyze", "lr/data.parquet", "--out", "b"]);
     let ranks = |f: &str| -> Vec<String> {
         std::fs::read_to_string(dir.join(f))
             .unwrap_or_default()
@@ -98,7 +78,7 @@ fn csv_with_operators_writes_operators_csv() {
         ));
     }
     std::fs::write(dir.join("d.csv"), text).unwrap_or_default();
-    let out = run_in(
+    run_ok(
         &dir,
         &[
             "analyze",
@@ -118,11 +98,6 @@ fn csv_with_operators_writes_operators_csv() {
             "--out",
             "o",
         ],
-    );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
     );
     let ops = std::fs::read_to_string(dir.join("o/operators.csv")).unwrap_or_default();
     assert!(ops.starts_with("operator,examples,"), "{ops}");

@@ -1,16 +1,11 @@
 //! `coherence arena show` and the default job.
 
-use crate::common::{is_png, run_in, scratch};
+use crate::common::{is_png, run_in, run_ok, scratch};
 
 #[test]
 fn arena_show_draws_a_builtin_as_png_and_svg() {
     let dir = scratch("arena-show");
-    let out = run_in(&dir, &["arena", "show", "paper", "--out", "paper.png"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    run_ok(&dir, &["arena", "show", "paper", "--out", "paper.png"]);
     assert!(is_png(&dir.join("paper.png")));
     let out = run_in(&dir, &["arena", "show", "maze", "--out", "maze.svg"]);
     assert!(out.status.success());
@@ -32,12 +27,7 @@ fn arena_show_reads_a_file_and_reports_a_bad_one() {
         "outer = [[0,0],[400,0],[400,400],[0,400],[0,0]]\n[[start]]\nx = 200.0\ny = 200.0\nheading_deg = 0.0\n",
     )
     .unwrap();
-    let out = run_in(&dir, &["arena", "show", "ok.toml", "--out", "ok.png"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    run_ok(&dir, &["arena", "show", "ok.toml", "--out", "ok.png"]);
     assert!(is_png(&dir.join("ok.png")));
 
     std::fs::write(dir.join("bad.toml"), "outer = [[0,0],[400,0],[400,400],[0,400]]\n[[start]]\nx = 200.0\ny = 200.0\nheading_deg = 0.0\n").unwrap();

@@ -1,16 +1,11 @@
 //! `coherence bench sim` prints parseable JSON with positive rates.
 
-use crate::common::{run_in, scratch};
+use crate::common::{run_in, run_ok, scratch};
 
 #[test]
 fn bench_sim_prints_json() {
     let dir = scratch("bench-sim");
-    let out = run_in(&dir, &["bench", "sim", "--steps", "20000"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = run_ok(&dir, &["bench", "sim", "--steps", "20000"]);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
     assert_eq!(v["bench"], "sim");
     assert!(
@@ -26,12 +21,7 @@ fn bench_sim_prints_json() {
 #[test]
 fn bench_mqe_reports_exact_agreement_and_a_ratio() {
     let dir = scratch("bench-mqe");
-    let out = run_in(&dir, &["bench", "mqe", "--n", "300,600", "--map", "5x5"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = run_ok(&dir, &["bench", "mqe", "--n", "300,600", "--map", "5x5"]);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
     let rows = v["rows"].as_array().expect("rows");
     assert_eq!(rows.len(), 2);

@@ -12,6 +12,19 @@ pub fn run_in(dir: &std::path::Path, args: &[&str]) -> Output {
         .expect("the coherence binary runs")
 }
 
+/// Runs `coherence` with `args` in `dir` and fails the test, showing stderr, unless it
+/// succeeds.
+pub fn run_ok(dir: &std::path::Path, args: &[&str]) -> Output {
+    let out = run_in(dir, args);
+    assert!(
+        out.status.success(),
+        "coherence {}: {}",
+        args.join(" "),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 /// A fresh, empty scratch folder unique to `name`.
 pub fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("coherence-e2e-{name}-{}", std::process::id()));

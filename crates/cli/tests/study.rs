@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use crate::common::{is_png, run_in, scratch};
+use crate::common::{is_png, run_in, run_ok, scratch};
 
 fn csv_rows(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     let mut r = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -23,12 +23,7 @@ fn csv_rows(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
 #[test]
 fn quick_study_writes_every_output_with_the_expected_shape() {
     let dir = scratch("study-quick");
-    let out = run_in(&dir, &["study", "--quick", "--out", "q"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    run_ok(&dir, &["study", "--quick", "--out", "q"]);
     let q = dir.join("q");
 
     let (header, rows) = csv_rows(&q.join("sessions.csv"));
@@ -122,12 +117,7 @@ fn shards_merge_into_the_same_tables_as_one_run() {
     let run = |extra: &[&str]| {
         let mut a: Vec<&str> = base.to_vec();
         a.extend_from_slice(extra);
-        let out = run_in(&dir, &a);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        run_ok(&dir, &a);
     };
     run(&["--out", "whole"]);
     run(&["--shard", "0/2", "--out", "s0"]);
@@ -136,12 +126,7 @@ fn shards_merge_into_the_same_tables_as_one_run() {
         !dir.join("s0/report.md").exists(),
         "a shard writes raw tables only"
     );
-    let out = run_in(&dir, &["merge", "s0", "s1", "--out", "merged"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    run_ok(&dir, &["merge", "s0", "s1", "--out", "merged"]);
     for f in ["sessions.csv", "mqe.csv", "table2.csv", "findings.json"] {
         assert_eq!(
             std::fs::read(dir.join("whole").join(f)).unwrap_or_default(),
@@ -181,7 +166,7 @@ fn bad_study_flags_are_rejected() {
 #[test]
 fn evolve_writes_a_reference_that_scores_2_on_itself() {
     let dir = scratch("evolve");
-    let out = run_in(
+    run_ok(
         &dir,
         &[
             "evolve",
@@ -192,11 +177,6 @@ fn evolve_writes_a_reference_that_scores_2_on_itself() {
             "--out",
             "ref.json",
         ],
-    );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
     );
     let r: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("ref.json")).unwrap_or_default())

@@ -1,6 +1,6 @@
 //! `coherence teach` as a user runs it.
 
-use crate::common::{is_png, run_in, scratch};
+use crate::common::{is_png, run_in, run_ok, scratch};
 
 #[test]
 fn teach_writes_its_records_identically_for_the_same_seed() {
@@ -20,9 +20,8 @@ fn teach_writes_its_records_identically_for_the_same_seed() {
             out,
         ]
     };
-    let a = run_in(&dir, &args("a"));
-    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
-    assert!(run_in(&dir, &args("b")).status.success());
+    run_ok(&dir, &args("a"));
+    run_ok(&dir, &args("b"));
     for f in ["examples.csv", "mqe.csv", "laps.csv"] {
         let x = std::fs::read(dir.join("a").join(f)).unwrap_or_default();
         assert!(!x.is_empty(), "{f} empty");
@@ -42,7 +41,7 @@ fn teach_writes_its_records_identically_for_the_same_seed() {
 #[test]
 fn wandering_sessions_run_too() {
     let dir = scratch("teach-wander");
-    let out = run_in(
+    run_ok(
         &dir,
         &[
             "teach",
@@ -53,11 +52,6 @@ fn wandering_sessions_run_too() {
             "--out",
             "w",
         ],
-    );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
     );
     assert!(dir.join("w/mqe.csv").exists());
 }

@@ -48,11 +48,6 @@ impl LapCounter {
         self.laps
     }
 
-    /// Progress through the current lap in [0, 1).
-    pub fn fraction(&self) -> f64 {
-        (self.winding.abs() / TAU).fract()
-    }
-
     /// Signed winding angle so far (radians, counter-clockwise positive).
     pub fn winding(&self) -> f64 {
         self.winding

@@ -104,11 +104,6 @@ impl Robot {
         self.pose
     }
 
-    /// Moves the robot to `pose` (no collision check: callers place it in free space).
-    pub fn set_pose(&mut self, pose: Pose) {
-        self.pose = pose;
-    }
-
     /// Collects walls within `radius` of the robot's centre into the scratch list, unless the
     /// list already covers that radius at this pose.
     fn gather_near(&mut self, arena: &Arena, radius: f64) {

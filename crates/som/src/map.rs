@@ -337,6 +337,15 @@ mod tests {
     }
 
     #[test]
+    fn quantization_error_is_the_mean_distance_to_the_bmu() {
+        let s = som(1, 1, 1);
+        let w = s.node(0)[0];
+        let data = [w + 0.1, w - 0.3];
+        assert!((s.quantization_error(&data) - 0.2).abs() < 1e-12);
+        assert_eq!(s.quantization_error(&[]), 0.0);
+    }
+
+    #[test]
     fn topographic_error_is_zero_for_an_ordered_line() {
         let mut s = som(10, 1, 1);
         let mut moved = Vec::new();

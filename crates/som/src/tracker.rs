@@ -164,18 +164,10 @@ impl MqeTracker {
     pub fn bmus(&self) -> &[u32] {
         &self.bmu
     }
-    /// Current distance of example `k` to its BMU.
-    pub fn distance_of(&self, k: usize) -> f64 {
-        self.dist[k]
-    }
     /// Example `k`'s values.
     pub fn example(&self, k: usize) -> &[f64] {
         let n = self.som.dim();
         &self.data[k * n..(k + 1) * n]
-    }
-    /// Examples whose BMU is node `i`.
-    pub fn members(&self, i: usize) -> &[u32] {
-        &self.members[i]
     }
     /// Past examples whose BMU changed during the last [`MqeTracker::train_one`] (the new
     /// example itself is not listed).

@@ -129,21 +129,6 @@ pub struct Session {
     pub learner: Learner,
 }
 
-impl Session {
-    /// The examples the learner received in periods `1..=lap` (plus period 0 if fed), in order.
-    pub fn examples_through(&self, lap: u32) -> Vec<Example> {
-        let first = if self.config.feed_teleop { 0 } else { 1 };
-        self.ticks
-            .iter()
-            .filter(|t| t.under_control && t.lap >= first && t.lap <= lap)
-            .map(|t| Example {
-                sensors: t.sensors,
-                action: t.action,
-            })
-            .collect()
-    }
-}
-
 /// Independent generators for the parts of a session, all from one seed.
 pub(crate) fn rngs(seed: u64) -> [SmallRng; 3] {
     let mut s = seed;
