@@ -10,6 +10,18 @@
 //! - [`output`]: `mqe.csv`, `episodes.csv`, `operators.csv`, `regions.csv`, `summary.json`.
 //! - [`export`]: a session as a LeRobot-style Parquet data set.
 //!
+//! # Speed (`coherence bench analyze`: 8 sensor + 2 action columns, episodes of 500 rows)
+//!
+//! On a 2-core AMD EPYC virtual machine, the two maps on one thread each:
+//!
+//! | rows | MQE | seconds | peak memory |
+//! |---|---|---|---|
+//! | 100 000 | exact after every row | 8.3 s | 61 MiB |
+//! | 1 000 000 | exact every 1 000 rows and at each episode end (`--mqe-every 1000`) | 62 s | 357 MiB |
+//!
+//! Both figures came from one session that also ran the version before member-local storage in
+//! the SOM tracker, which took 12.2 s and 149 s on the same inputs.
+//!
 //! ```
 //! use coherence_analyze::{analyze, AnalyzeConfig, Table};
 //!

@@ -2,7 +2,8 @@
 //!
 //! Rows go, in stream order, through a sensor SOM and an action SOM with the exact
 //! incremental MQE of eq. 2 (every row by default; `mqe_every = K` refreshes the exact MQE
-//! every K rows and at every episode end, for very large data). The two maps learn
+//! after each episode's first row, every K rows and at every episode end, for very large
+//! data). The two maps learn
 //! independently, so they run on two threads. Per episode this gives the paper's eq. 3 for
 //! each map.
 //!
@@ -205,19 +206,7 @@ pub fn analyze(
     let xa = apply(&table.actions, da, &action_scale);
     let mut sensor = MqeTracker::new(config.sensor_map.clone().validate()?, ds)?;
     let mut action = MqeTracker::new(config.action_map.clone().validate()?, da)?;
-    // Checkpoints: never spanning two episodes, so eq. 3 stays per episode.
-    let k = config.mqe_every.max(1);
-    let mut bounds = Vec::new();
-    let mut start = 0;
-    while start < n {
-        let ep = table.episode[start];
-        let mut end = start + 1;
-        while end < n && end - start < k && table.episode[end] == ep {
-            end += 1;
-        }
-        bounds.push((start, end));
-        start = end;
-    }
+    let bounds = checkpoints(&table.episode, config.mqe_every);
     // The two maps learn independently: one thread each, the sensor map reporting progress.
     let (sensor_mqe, action_mqe) = std::thread::scope(|scope| {
         let action_run = scope.spawn(|| {
@@ -355,6 +344,29 @@ pub fn analyze(
     })
 }
 
+/// The row ranges `[start, end)` after each of which the exact MQE is refreshed: one per row
+/// for `every = 1`; otherwise the first row of each episode alone (eq. 3 sums the increments
+/// from an episode's first example to its last, so it needs a point there), then `every` rows
+/// at a time, never spanning two episodes.
+fn checkpoints(episode: &[u32], every: usize) -> Vec<(usize, usize)> {
+    let k = every.max(1);
+    let n = episode.len();
+    let mut bounds = Vec::new();
+    let mut start = 0;
+    while start < n {
+        let ep = episode[start];
+        let first = start == 0 || episode[start - 1] != ep;
+        let len = if first { 1 } else { k };
+        let mut end = start + 1;
+        while end < n && end - start < len && episode[end] == ep {
+            end += 1;
+        }
+        bounds.push((start, end));
+        start = end;
+    }
+    bounds
+}
+
 /// Ranks by incoherence, 1 = most coherent (ties by order).
 fn rank(scores: &mut [Score]) {
     let mut order: Vec<usize> = (0..scores.len()).collect();
@@ -439,4 +451,51 @@ fn residuals(table: &Table, sensor: &MqeTracker, xa: &[f64], da: usize) -> Vec<f
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn checkpoints_start_every_episode_alone_and_never_span_two() {
+        assert_eq!(
+            checkpoints(&[0, 0, 0, 0, 0, 1, 1, 1], 3),
+            [(0, 1), (1, 4), (4, 5), (5, 6), (6, 8)]
+        );
+        assert_eq!(checkpoints(&[0, 0, 1], 1), [(0, 1), (1, 2), (2, 3)]);
+        // An episode that comes back later starts again.
+        assert_eq!(
+            checkpoints(&[0, 0, 1, 0], 10),
+            [(0, 1), (1, 2), (2, 3), (3, 4)]
+        );
+        assert!(checkpoints(&[], 5).is_empty());
+    }
+
+    #[test]
+    fn coarse_checkpoints_still_give_every_episode_a_prediction() {
+        let mut t = Table {
+            sensor_names: vec!["s".into()],
+            action_names: vec!["a".into()],
+            episode_names: (0..4).map(|e| e.to_string()).collect(),
+            ..Table::default()
+        };
+        for k in 0..800 {
+            let s = ((k * 7) % 50) as f64 / 50.0;
+            t.sensors.push(s);
+            t.actions.push(s);
+            t.episode.push((k / 200) as u32);
+            t.source_row.push(k + 1);
+        }
+        let config = AnalyzeConfig {
+            mqe_every: 1000,
+            ..AnalyzeConfig::default()
+        };
+        let a = analyze(&t, &config, &mut |_| {}).unwrap();
+        assert_eq!(a.mqe.len(), 8);
+        for e in &a.episodes {
+            assert!(e.prediction_sensor > 0.0, "{e:?}");
+            assert!(e.prediction_action > 0.0, "{e:?}");
+        }
+    }
 }

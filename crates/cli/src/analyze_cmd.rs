@@ -39,7 +39,8 @@ pub struct AnalyzeArgs {
     /// Sensor map size WIDTHxHEIGHT.
     #[arg(long, default_value = "10x10")]
     pub map: String,
-    /// Exact MQE every N rows (1 = after every row; larger is faster on big data).
+    /// Exact MQE every N rows (1 = after every row; larger is faster on big data). Each
+    /// episode's first and last rows always get one, so eq. 3 covers the whole episode.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     pub mqe_every: u64,
     /// Output folder.

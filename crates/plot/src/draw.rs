@@ -48,6 +48,8 @@ pub(crate) fn scene<DB: DrawingBackend>(area: &Area<'_, DB>, s: &Scene) -> Resul
         .x_desc("x (mm)")
         .y_desc("y (mm)")
         .label_style(font(12))
+        .x_label_formatter(&|v| tick_label(*v))
+        .y_label_formatter(&|v| tick_label(*v))
         .draw()
         .map_err(err)?;
     for wall in &s.walls {
@@ -144,6 +146,8 @@ pub(crate) fn chart<DB: DrawingBackend>(area: &Area<'_, DB>, c: &Chart) -> Resul
     let mut chart = ChartBuilder::on(area)
         .caption(c.title.clone(), font(18))
         .margin(10)
+        // Room on the right for the last x label, which is centred on the axis end.
+        .margin_right(30)
         .x_label_area_size(40)
         .y_label_area_size(60)
         .build_cartesian_2d(x0..x1, y0..y1)
@@ -163,7 +167,19 @@ pub(crate) fn chart<DB: DrawingBackend>(area: &Area<'_, DB>, c: &Chart) -> Resul
         .label_style(font(12))
         .axis_desc_style(font(14))
         .light_line_style(RGBColor(235, 235, 235));
-    if !c.bars.is_empty() {
+    mesh.y_label_formatter(&|v| tick_label(*v));
+    // Laps, cases and other counts: whole-number ticks only, rather than "2.5 laps".
+    let whole_x = c
+        .series
+        .iter()
+        .flat_map(|s| &s.points)
+        .all(|p| p.0.fract() == 0.0);
+    if c.bars.is_empty() {
+        mesh.x_label_formatter(&|v| tick_label(*v));
+        if whole_x && x1 - x0 <= 20.0 {
+            mesh.x_labels((x1 - x0).ceil() as usize + 1);
+        }
+    } else {
         mesh.x_labels(c.bars.len() * 2 + 1)
             .x_label_formatter(&bar_labels)
             .disable_x_mesh();
@@ -259,4 +275,48 @@ pub(crate) fn chart<DB: DrawingBackend>(area: &Area<'_, DB>, c: &Chart) -> Resul
             .map_err(err)?;
     }
     Ok(())
+}
+
+/// A short axis label: whole numbers without decimals, large ones as k or M (a million rows
+/// reads "1M", not "1000000.0"), others with three decimals, or two significant digits when smaller.
+fn tick_label(v: f64) -> String {
+    let trim = |t: String| {
+        if t.contains('.') {
+            t.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            t
+        }
+    };
+    let a = v.abs();
+    if a >= 1e6 {
+        format!("{}M", trim(format!("{:.2}", v / 1e6)))
+    } else if a >= 1e4 {
+        format!("{}k", trim(format!("{:.1}", v / 1e3)))
+    } else if (v - v.round()).abs() < 1e-9 * a.max(1.0) {
+        format!("{:.0}", v.round() + 0.0)
+    } else {
+        // Three decimals, or enough for two significant digits of a small value.
+        let decimals = (2.0 - a.log10().floor()).clamp(3.0, 12.0) as usize;
+        trim(format!("{v:.decimals$}"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tick_label;
+
+    #[test]
+    fn tick_labels_are_short() {
+        assert_eq!(tick_label(1_000_000.0), "1M");
+        assert_eq!(tick_label(1_250_000.0), "1.25M");
+        assert_eq!(tick_label(200_000.0), "200k");
+        assert_eq!(tick_label(12_500.0), "12.5k");
+        assert_eq!(tick_label(800.0), "800");
+        assert_eq!(tick_label(-0.0), "0");
+        assert_eq!(tick_label(0.225), "0.225");
+        assert_eq!(tick_label(0.5), "0.5");
+        assert_eq!(tick_label(-2.5), "-2.5");
+        assert_eq!(tick_label(0.0002), "0.0002");
+        assert_eq!(tick_label(0.00125), "0.00125");
+    }
 }

@@ -30,16 +30,20 @@
 //!
 //! | N | incremental | naive | speed-up | memory beyond the data |
 //! |---|---|---|---|---|
-//! | 1 000 | 37.1 µs | 593 µs | 16× | 35 B/example |
-//! | 10 000 | 20.6 µs | 5 830 µs | 283× | 46 B/example |
-//! | 100 000 | 226 µs | 58 652 µs | 259× | 38 B/example |
+//! | 1 000 | 40.0 µs | 716 µs | 18× | 72 B/example |
+//! | 10 000 | 24.2 µs | 7 077 µs | 292× | 77 B/example |
+//! | 100 000 | 130 µs | 70 976 µs | 547× | 82 B/example |
 //!
-//! (largest relative MQE difference from naive in that run: 6.5e-15.)
+//! (largest relative MQE difference from naive in that run: 6.5e-15.) The memory column counts
+//! 28 bytes of bookkeeping per example plus the unused capacity of the per-node lists, which
+//! grow by doubling, so up to the data's own size again.
 //!
 //! The radius floor of the default schedule (0.4 with a 2σ cut-off) means that once the map
 //! has ordered itself only the winner moves, so each step revisits about 1 % of the examples
-//! (those of the winner) plus the few near the winner's neighbours; at 100k examples the cost
-//! is dominated by cache misses on those scattered rows. Per step the cost still grows with N
+//! (those of the winner) plus the few near the winner's neighbours. Each node keeps its
+//! members' rows side by side, so that revisit streams through memory; with the rows in
+//! arrival order instead (the previous version, built and run beside this one), a cache miss
+//! per revisited example made the 100k step 1.8× slower (258 µs against 142 µs). Per step the cost still grows with N
 //! (the winner's members must all be re-measured for an exact sum of Euclidean distances), so
 //! for very large data [`MqeTracker::train_batch`] refreshes the exact MQE every K rows.
 //!

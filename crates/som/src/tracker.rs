@@ -25,8 +25,13 @@
 //! naive recomputation ([`crate::NaiveMqe`]): the same BMU for every example, and the same
 //! MQE up to summation order (tested to a relative 1e-9 on random streams).
 //!
-//! Memory beyond the data: a BMU index, distance, bound and list position per example, and its
-//! entry in its node's member list — 28 bytes per example (see [`MqeTracker::memory_bytes`]).
+//! Storage is member-local: each node keeps its members' values, distances and bounds side by
+//! side, so re-measuring a moved node's members streams through memory instead of jumping
+//! across the whole data set (on a million examples that jump, a cache miss per example, was
+//! most of the time). An example moves its values when it changes node.
+//!
+//! Memory beyond the data: a BMU index and list position per example, and its id, distance and
+//! bound in its node's list — 28 bytes per example (see [`MqeTracker::memory_bytes`]).
 
 use crate::config::SomConfig;
 use crate::error::SomError;
@@ -56,13 +61,11 @@ pub struct BmuChange {
 #[derive(Debug, Clone)]
 pub struct MqeTracker {
     som: Som,
-    data: Vec<f64>,
+    /// BMU of each example, by order of arrival.
     bmu: Vec<u32>,
-    dist: Vec<f64>,
-    /// Lower bound on the distance to any non-BMU node, plus `drift` at the time it was set.
-    lower: Vec<f64>,
+    /// Position of each example in its BMU's member list.
     slot: Vec<u32>,
-    members: Vec<Vec<u32>>,
+    members: Vec<Members>,
     node_sum: Vec<f64>,
     node_radius: Vec<f64>,
     /// Whether a node's members are sorted farthest first (sorted when next scanned).
@@ -73,6 +76,70 @@ pub struct MqeTracker {
     mqe: f64,
     changes: Vec<BmuChange>,
     scratch: Scratch,
+}
+
+/// The examples whose BMU a node is, as parallel columns in one order.
+#[derive(Debug, Clone, Default)]
+struct Members {
+    /// Example indices.
+    id: Vec<u32>,
+    /// Distance to the node.
+    dist: Vec<f64>,
+    /// Lower bound on the distance to any other node, plus `drift` at the time it was set.
+    lower: Vec<f64>,
+    /// Values, `dim` per member.
+    x: Vec<f64>,
+}
+
+impl Members {
+    fn len(&self) -> usize {
+        self.id.len()
+    }
+    fn is_empty(&self) -> bool {
+        self.id.is_empty()
+    }
+    fn row(&self, at: usize, n: usize) -> &[f64] {
+        &self.x[at * n..(at + 1) * n]
+    }
+    fn push(&mut self, id: u32, dist: f64, lower: f64, x: &[f64]) {
+        self.id.push(id);
+        self.dist.push(dist);
+        self.lower.push(lower);
+        self.x.extend_from_slice(x);
+    }
+    /// Removes the member at `at`, moving the last one into its place; returns that one's id.
+    fn swap_remove(&mut self, at: usize, n: usize) -> Option<u32> {
+        let last = self.len() - 1;
+        self.id.swap_remove(at);
+        self.dist.swap_remove(at);
+        self.lower.swap_remove(at);
+        if at != last {
+            self.x.copy_within(last * n..(last + 1) * n, at * n);
+        }
+        self.x.truncate(last * n);
+        self.id.get(at).copied()
+    }
+    /// Orders the members farthest first (ties by id) and records their new positions.
+    fn sort_farthest_first(&mut self, n: usize, slot: &mut [u32]) {
+        let mut order: Vec<u32> = (0..self.len() as u32).collect();
+        order.sort_unstable_by(|&p, &q| {
+            let (p, q) = (p as usize, q as usize);
+            self.dist[q]
+                .total_cmp(&self.dist[p])
+                .then(self.id[p].cmp(&self.id[q]))
+        });
+        let pick = |col: &[f64]| order.iter().map(|&i| col[i as usize]).collect::<Vec<f64>>();
+        let (dist, lower) = (pick(&self.dist), pick(&self.lower));
+        let id: Vec<u32> = order.iter().map(|&i| self.id[i as usize]).collect();
+        let mut x = Vec::with_capacity(self.x.capacity());
+        for &i in &order {
+            x.extend_from_slice(self.row(i as usize, n));
+        }
+        for (at, &k) in id.iter().enumerate() {
+            slot[k as usize] = at as u32;
+        }
+        *self = Self { id, dist, lower, x };
+    }
 }
 
 /// Per-step working memory, kept to avoid allocating on every example.
@@ -88,6 +155,8 @@ struct Scratch {
     sorted: Vec<Vec<(f64, u32)>>,
     sorted_ready: Vec<bool>,
     pending: Vec<Reassign>,
+    /// One example's values, while it moves between two nodes' lists.
+    row: Vec<f64>,
     dirty: Vec<bool>,
     dirty_list: Vec<u32>,
 }
@@ -112,6 +181,11 @@ fn tri_slack(a: f64, b: f64) -> f64 {
     1e-10 * (1.0 + a.abs() + b.abs())
 }
 
+/// Safety margin for a distance against a bound that has absorbed `drift`.
+fn bound_slack(drift: f64, d: f64) -> f64 {
+    1e-12 * (1.0 + drift + d.abs())
+}
+
 impl MqeTracker {
     /// A tracker over a fresh map for `dim`-dimensional data.
     pub fn new(config: SomConfig, dim: usize) -> Result<Self, SomError> {
@@ -119,12 +193,9 @@ impl MqeTracker {
         let u = som.nodes();
         Ok(Self {
             som,
-            data: Vec::new(),
             bmu: Vec::new(),
-            dist: Vec::new(),
-            lower: Vec::new(),
             slot: Vec::new(),
-            members: vec![Vec::new(); u],
+            members: vec![Members::default(); u],
             node_sum: vec![0.0; u],
             node_radius: vec![0.0; u],
             sorted: vec![true; u],
@@ -166,8 +237,7 @@ impl MqeTracker {
     }
     /// Example `k`'s values.
     pub fn example(&self, k: usize) -> &[f64] {
-        let n = self.som.dim();
-        &self.data[k * n..(k + 1) * n]
+        self.members[self.bmu[k] as usize].row(self.slot[k] as usize, self.som.dim())
     }
     /// Past examples whose BMU changed during the last [`MqeTracker::train_one`] (the new
     /// example itself is not listed).
@@ -177,14 +247,20 @@ impl MqeTracker {
 
     /// Bytes held beyond the example data itself (by capacity).
     pub fn memory_bytes(&self) -> usize {
-        let per = self.bmu.capacity() * 4
-            + self.dist.capacity() * 8
-            + self.lower.capacity() * 8
-            + self.slot.capacity() * 4;
-        let lists: usize = self.members.iter().map(|m| m.capacity() * 4 + 24).sum();
+        let per = self.bmu.capacity() * 4 + self.slot.capacity() * 4;
+        let lists: usize = self
+            .members
+            .iter()
+            .map(|m| {
+                m.id.capacity() * 4
+                    + m.dist.capacity() * 8
+                    + m.lower.capacity() * 8
+                    + (m.x.capacity() - m.x.len()) * 8
+                    + 4 * 24
+            })
+            .sum();
         per + lists + self.node_sum.len() * 21
     }
-
     /// Trains on one example and returns its BMU and the new MQE.
     pub fn train_one(&mut self, x: &[f64]) -> Result<Step, SomError> {
         self.som.check(x)?;
@@ -291,16 +367,18 @@ impl MqeTracker {
     fn revisit_moved(&mut self, s: &mut Scratch) {
         let u = self.som.nodes();
         let n = self.som.dim();
+        let drift = self.drift;
         for mi in 0..s.moved.len() {
             let a = s.moved[mi].node as usize;
             let wa = self.som.node(a);
-            for &k in &self.members[a] {
-                let k = k as usize;
-                let xk = &self.data[k * n..(k + 1) * n];
+            let mem = &mut self.members[a];
+            let many = mem.len() > SORT_FROM_MEMBERS;
+            for at in 0..mem.len() {
+                let xk = &mem.x[at * n..(at + 1) * n];
                 let d = distance(wa, xk);
-                let lb = self.lower[k] - self.drift;
-                if d < lb - self.bound_slack(d) {
-                    self.dist[k] = d;
+                let lb = mem.lower[at] - drift;
+                if d < lb - bound_slack(drift, d) {
+                    mem.dist[at] = d;
                     continue;
                 }
                 let row = &s.moved_to_node[mi * u..(mi + 1) * u];
@@ -322,7 +400,7 @@ impl MqeTracker {
                         second = second.min(dc);
                     }
                 };
-                if self.members[a].len() > SORT_FROM_MEMBERS {
+                if many {
                     // Many members to scan: sort the other nodes by distance once, then stop
                     // each scan at the first node beyond the limit.
                     if !s.sorted_ready[mi] {
@@ -358,14 +436,14 @@ impl MqeTracker {
                 }
                 second = second.min(unscanned.max(lb));
                 if best == a {
-                    self.dist[k] = d;
-                    self.lower[k] = second + self.drift;
+                    mem.dist[at] = d;
+                    mem.lower[at] = second + drift;
                 } else {
                     s.pending.push(Reassign {
-                        example: k as u32,
+                        example: mem.id[at],
                         to: best as u32,
                         dist: best_d,
-                        lower: second + self.drift,
+                        lower: second + drift,
                     });
                 }
             }
@@ -376,6 +454,7 @@ impl MqeTracker {
     fn revisit_unmoved(&mut self, s: &mut Scratch) {
         let u = self.som.nodes();
         let n = self.som.dim();
+        let drift = self.drift;
         for b in 0..u {
             if s.is_moved[b] || self.members[b].is_empty() {
                 continue;
@@ -392,21 +471,13 @@ impl MqeTracker {
                 self.unsorted_scans[b] += 1;
             }
             if !self.sorted[b] && self.unsorted_scans[b] >= SORT_AFTER_SCANS {
-                let dist = &self.dist;
-                self.members[b].sort_unstable_by(|&p, &q| {
-                    dist[q as usize]
-                        .total_cmp(&dist[p as usize])
-                        .then(p.cmp(&q))
-                });
-                for (at, &k) in self.members[b].iter().enumerate() {
-                    self.slot[k as usize] = at as u32;
-                }
+                self.members[b].sort_farthest_first(n, &mut self.slot);
                 self.sorted[b] = true;
             }
             let sorted = self.sorted[b];
-            for &k in &self.members[b] {
-                let k = k as usize;
-                let d = self.dist[k];
+            let mem = &self.members[b];
+            for at in 0..mem.len() {
+                let d = mem.dist[at];
                 if nearest_moved > 2.0 * d + tri_slack(nearest_moved, d) {
                     // Sorted farthest first: no later member can be taken either.
                     if sorted {
@@ -414,11 +485,11 @@ impl MqeTracker {
                     }
                     continue;
                 }
-                let lb = self.lower[k] - self.drift;
-                if d < lb - self.bound_slack(d) {
+                let lb = mem.lower[at] - drift;
+                if d < lb - bound_slack(drift, d) {
                     continue;
                 }
-                let xk = &self.data[k * n..(k + 1) * n];
+                let xk = mem.row(at, n);
                 let (mut best, mut best_d, mut second) = (b, d, f64::INFINITY);
                 for (mi, m) in s.moved.iter().enumerate() {
                     let g = s.moved_to_node[mi * u + b];
@@ -443,10 +514,10 @@ impl MqeTracker {
                 }
                 if best != b {
                     s.pending.push(Reassign {
-                        example: k as u32,
+                        example: mem.id[at],
                         to: best as u32,
                         dist: best_d,
-                        lower: second.min(lb) + self.drift,
+                        lower: second.min(lb) + drift,
                     });
                 }
             }
@@ -455,33 +526,30 @@ impl MqeTracker {
 
     fn add_example(&mut self, x: &[f64], s: &mut Scratch) -> usize {
         let ((b, d), (_, d2)) = self.som.best_two(x);
-        let k = self.bmu.len();
-        self.data.extend_from_slice(x);
+        let k = self.bmu.len() as u32;
         self.bmu.push(b as u32);
-        self.dist.push(d);
-        self.lower.push(d2 + self.drift);
         self.slot.push(self.members[b].len() as u32);
-        self.members[b].push(k as u32);
+        self.members[b].push(k, d, d2 + self.drift, x);
         mark(s, b as u32);
         b
     }
 
     fn apply(&mut self, s: &mut Scratch) {
+        let n = self.som.dim();
         for i in 0..s.pending.len() {
             let r = s.pending[i];
             let k = r.example as usize;
             let from = self.bmu[k] as usize;
             let to = r.to as usize;
             let at = self.slot[k] as usize;
-            self.members[from].swap_remove(at);
-            if let Some(&moved_in) = self.members[from].get(at) {
+            s.row.clear();
+            s.row.extend_from_slice(self.members[from].row(at, n));
+            if let Some(moved_in) = self.members[from].swap_remove(at, n) {
                 self.slot[moved_in as usize] = at as u32;
             }
             self.slot[k] = self.members[to].len() as u32;
-            self.members[to].push(k as u32);
+            self.members[to].push(r.example, r.dist, r.lower, &s.row);
             self.bmu[k] = to as u32;
-            self.dist[k] = r.dist;
-            self.lower[k] = r.lower;
             self.changes.push(BmuChange {
                 example: k,
                 from,
@@ -496,10 +564,10 @@ impl MqeTracker {
     fn refresh_sums(&mut self, s: &mut Scratch) {
         for &i in &s.dirty_list {
             let i = i as usize;
-            let dist = &self.dist;
-            let (sum, radius) = self.members[i].iter().fold((0.0, 0.0f64), |(acc, r), &k| {
-                (acc + dist[k as usize], r.max(dist[k as usize]))
-            });
+            let (sum, radius) = self.members[i]
+                .dist
+                .iter()
+                .fold((0.0, 0.0f64), |(acc, r), &d| (acc + d, r.max(d)));
             self.node_sum[i] = sum;
             self.node_radius[i] = radius;
             self.sorted[i] = false;
@@ -509,10 +577,6 @@ impl MqeTracker {
         s.dirty_list.clear();
         let total: f64 = self.node_sum.iter().sum();
         self.mqe = total / (self.som.nodes() * self.som.dim()) as f64;
-    }
-
-    fn bound_slack(&self, d: f64) -> f64 {
-        1e-12 * (1.0 + self.drift + d.abs())
     }
 }
 

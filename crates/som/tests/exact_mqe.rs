@@ -119,7 +119,8 @@ fn check_equal(
     let mut fast =
         MqeTracker::new(config.clone(), dim).map_err(|e| TestCaseError::fail(e.to_string()))?;
     let mut slow = NaiveMqe::new(config, dim).map_err(|e| TestCaseError::fail(e.to_string()))?;
-    for (p_ix, x) in stream(&kind, dim, len, seed).iter().enumerate() {
+    let rows = stream(&kind, dim, len, seed);
+    for (p_ix, x) in rows.iter().enumerate() {
         let a = fast
             .train_one(x)
             .map_err(|e| TestCaseError::fail(e.to_string()))?;
@@ -136,6 +137,10 @@ fn check_equal(
             b.mqe,
             p_ix
         );
+    }
+    // Examples travel between the nodes' member lists; each must still be found by its index.
+    for (k, x) in rows.iter().enumerate() {
+        prop_assert_eq!(fast.example(k), &x[..], "example {} lost its values", k);
     }
     Ok(())
 }
@@ -220,6 +225,9 @@ proptest! {
             prop_assert_eq!(fast.bmus(), slow.bmus());
             let rel = (a.mqe - b.mqe).abs() / b.mqe.abs().max(1e-300);
             prop_assert!(rel <= 1e-9 || (a.mqe - b.mqe).abs() < 1e-15, "MQE {} vs naive {}", a.mqe, b.mqe);
+        }
+        for (k, x) in rows.chunks(dim).enumerate() {
+            prop_assert_eq!(fast.example(k), x);
         }
     }
 }
