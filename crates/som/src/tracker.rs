@@ -151,8 +151,11 @@ struct Scratch {
     is_moved: Vec<bool>,
     /// `moved × nodes` distances from each moved node's new weights to every node.
     moved_to_node: Vec<f64>,
-    /// For moved node `i` (by position in `moved`), other nodes by distance, built on demand.
+    /// For moved node `i` (by position in `moved`), the other nodes its members can reach, by
+    /// distance, built on demand.
     sorted: Vec<Vec<(f64, u32)>>,
+    /// For moved node `i`, the distance to the nearest node left out of `sorted[i]`.
+    beyond: Vec<f64>,
     sorted_ready: Vec<bool>,
     pending: Vec<Reassign>,
     /// One example's values, while it moves between two nodes' lists.
@@ -355,6 +358,7 @@ impl MqeTracker {
         }
         s.sorted_ready.clear();
         s.sorted_ready.resize(s.moved.len(), false);
+        s.beyond.resize(s.moved.len(), f64::INFINITY);
         s.pending.clear();
         for i in 0..s.moved.len() {
             let node = s.moved[i].node;
@@ -402,19 +406,30 @@ impl MqeTracker {
                 };
                 if many {
                     // Many members to scan: sort the other nodes by distance once, then stop
-                    // each scan at the first node beyond the limit.
+                    // each scan at the first node beyond the limit. No member is farther
+                    // than the node's old radius plus its move, so nodes beyond twice that
+                    // are never scanned: only the nearest of them is kept, as the bound.
                     if !s.sorted_ready[mi] {
+                        let reach =
+                            (self.node_radius[a] + s.moved[mi].displacement) * (1.0 + 1e-9) + 1e-12;
+                        let cut = 2.0 * reach + tri_slack(reach, reach);
                         let list = &mut s.sorted[mi];
                         list.clear();
-                        list.extend(
-                            row.iter()
-                                .enumerate()
-                                .filter(|&(c, _)| c != a)
-                                .map(|(c, &g)| (g, c as u32)),
-                        );
+                        s.beyond[mi] = f64::INFINITY;
+                        for (c, &g) in row.iter().enumerate() {
+                            if c == a {
+                                continue;
+                            }
+                            if g > cut {
+                                s.beyond[mi] = s.beyond[mi].min(g);
+                            } else {
+                                list.push((g, c as u32));
+                            }
+                        }
                         list.sort_unstable_by(|p, q| p.0.total_cmp(&q.0).then(p.1.cmp(&q.1)));
                         s.sorted_ready[mi] = true;
                     }
+                    unscanned = s.beyond[mi] - d;
                     for &(g, c) in &s.sorted[mi] {
                         if g > limit {
                             unscanned = g - d;
