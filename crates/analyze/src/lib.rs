@@ -16,11 +16,14 @@
 //!
 //! | rows | MQE | seconds | peak memory |
 //! |---|---|---|---|
-//! | 100 000 | exact after every row | 8.3 s | 61 MiB |
-//! | 1 000 000 | exact every 1 000 rows and at each episode end (`--mqe-every 1000`) | 62 s | 357 MiB |
+//! | 100 000 | exact after every row | 7.8 s | 61 MiB |
+//! | 1 000 000 | exact after each episode's first row, every 1 000 rows and at each episode end (`--mqe-every 1000`) | 63 s | 357 MiB |
 //!
-//! Both figures came from one session that also ran the version before member-local storage in
-//! the SOM tracker, which took 12.2 s and 149 s on the same inputs.
+//! In the same session the version before member-local storage in the SOM tracker took
+//! 10.8 s and 133 s on the same inputs (the latter with half the checkpoints: it had none at
+//! episode starts). `coherence analyze` on a 1M-row LeRobot-style Parquet file of other
+//! synthetic data (list columns, 2000 episodes, 7 operators) took 84 s and 391 MiB, reading
+//! and all outputs included; `perf` put 95 % of that in the tracker.
 //!
 //! ```
 //! use coherence_analyze::{analyze, AnalyzeConfig, Table};

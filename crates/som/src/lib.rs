@@ -30,9 +30,9 @@
 //!
 //! | N | incremental | naive | speed-up | memory beyond the data |
 //! |---|---|---|---|---|
-//! | 1 000 | 40.0 µs | 716 µs | 18× | 72 B/example |
-//! | 10 000 | 24.2 µs | 7 077 µs | 292× | 77 B/example |
-//! | 100 000 | 130 µs | 70 976 µs | 547× | 82 B/example |
+//! | 1 000 | 44.6 µs | 718 µs | 16× | 72 B/example |
+//! | 10 000 | 20.0 µs | 6 292 µs | 314× | 77 B/example |
+//! | 100 000 | 120 µs | 61 839 µs | 517× | 82 B/example |
 //!
 //! (largest relative MQE difference from naive in that run: 6.5e-15.) The memory column counts
 //! 28 bytes of bookkeeping per example plus the unused capacity of the per-node lists, which
@@ -43,7 +43,7 @@
 //! (those of the winner) plus the few near the winner's neighbours. Each node keeps its
 //! members' rows side by side, so that revisit streams through memory; with the rows in
 //! arrival order instead (the previous version, built and run beside this one), a cache miss
-//! per revisited example made the 100k step 1.8× slower (258 µs against 142 µs). Per step the cost still grows with N
+//! per revisited example made the 100k step 1.9× slower (231 µs against 120 µs). Per step the cost still grows with N
 //! (the winner's members must all be re-measured for an exact sum of Euclidean distances), so
 //! for very large data [`MqeTracker::train_batch`] refreshes the exact MQE every K rows.
 //!
