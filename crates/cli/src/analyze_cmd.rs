@@ -106,6 +106,9 @@ fn spec_for(args: &AnalyzeArgs) -> Result<(PathBuf, ColumnSpec)> {
     Ok((args.input.clone(), spec))
 }
 
+/// Above this many rows, a run with the exact MQE after every row gets a note on its cost.
+const LONG_EXACT_RUN: usize = 200_000;
+
 pub fn run(args: AnalyzeArgs) -> Result<()> {
     let t = Instant::now();
     let (file, spec) = spec_for(&args)?;
@@ -120,6 +123,16 @@ pub fn run(args: AnalyzeArgs) -> Result<()> {
         NormalizeArg::None => Normalize::None,
     };
     config.mqe_every = args.mqe_every as usize;
+    if config.mqe_every == 1 && table.len() > LONG_EXACT_RUN {
+        // Each exact step re-measures the moved nodes' members, so cost per row grows with
+        // the rows already seen; say so before a run of many minutes, not after.
+        eprintln!(
+            "note: {} rows with the exact MQE after every row will take a while: the time \
+             grows faster than the row count (on 2 cores, 100k rows take about 8 s, 200k about \
+             23 s); --mqe-every 1000 keeps it exact at checkpoints, about a minute for 1M rows",
+            table.len()
+        );
+    }
     let bar = ProgressBar::new(table.len() as u64);
     bar.set_style(
         ProgressStyle::with_template("analyze [{bar:30}] {pos}/{len} rows, {per_sec}, ~{eta} left")
