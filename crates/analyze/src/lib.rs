@@ -23,7 +23,9 @@
 //! 10.8 s and 133 s on the same inputs (the latter with half the checkpoints: it had none at
 //! episode starts). `coherence analyze` on a 1M-row LeRobot-style Parquet file of other
 //! synthetic data (list columns, 2000 episodes, 7 operators) took 84 s and 391 MiB, reading
-//! and all outputs included; `perf` put 95 % of that in the tracker.
+//! and all outputs included; `perf` put 95 % of that in the tracker. This machine's speed
+//! drifted by about 20 % over that session (the 100k run took 6.5 s to 7.8 s, the old
+//! version 9.4 s to 10.8 s), so compare runs made side by side.
 //!
 //! ```
 //! use coherence_analyze::{analyze, AnalyzeConfig, Table};
