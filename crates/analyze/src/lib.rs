@@ -25,7 +25,7 @@
 //! synthetic data (list columns, 2000 episodes, 7 operators) took 84 s and 391 MiB, reading
 //! and all outputs included; `perf` put 95 % of that in the tracker. This machine's speed
 //! drifted by about 20 % over that session (the 100k run took 6.5 s to 7.8 s, the old
-//! version 9.4 s to 10.8 s), so compare runs made side by side.
+//! version 9.4 s to 12.2 s), so compare runs made side by side.
 //!
 //! ```
 //! use coherence_analyze::{analyze, AnalyzeConfig, Table};

@@ -3,9 +3,8 @@
 //! Rows go, in stream order, through a sensor SOM and an action SOM with the exact
 //! incremental MQE of eq. 2 (every row by default; `mqe_every = K` refreshes the exact MQE
 //! after each episode's first row, every K rows and at every episode end, for very large
-//! data). The two maps learn
-//! independently, so they run on two threads. Per episode this gives the paper's eq. 3 for
-//! each map.
+//! data). The two maps learn independently, so they run on two threads. Per episode this
+//! gives the paper's eq. 3 for each map.
 //!
 //! Those raw predictions are not a fair per-episode score: an episode late in the stream adds
 //! its MQE to a bigger sum (the map reshuffles more old examples as it learns), and a map

@@ -264,6 +264,7 @@ impl MqeTracker {
             .sum();
         per + lists + self.node_sum.len() * 21
     }
+
     /// Trains on one example and returns its BMU and the new MQE.
     pub fn train_one(&mut self, x: &[f64]) -> Result<Step, SomError> {
         self.som.check(x)?;
@@ -378,7 +379,7 @@ impl MqeTracker {
             let mem = &mut self.members[a];
             let many = mem.len() > SORT_FROM_MEMBERS;
             for at in 0..mem.len() {
-                let xk = &mem.x[at * n..(at + 1) * n];
+                let xk = mem.row(at, n);
                 let d = distance(wa, xk);
                 let lb = mem.lower[at] - drift;
                 if d < lb - bound_slack(drift, d) {
