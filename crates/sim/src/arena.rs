@@ -59,7 +59,7 @@ pub struct Arena {
 #[serde(deny_unknown_fields)]
 struct RawArena {
     name: Option<String>,
-    center: Option<[f64; 2]>,
+    center: Option<Spanned<[f64; 2]>>,
     outer: Spanned<Vec<[f64; 2]>>,
     #[serde(default)]
     obstacle: Vec<Spanned<RawObstacle>>,
@@ -179,8 +179,22 @@ impl Arena {
         let walls: Vec<Segment> = closed.iter().flat_map(|r| walls_of(r)).collect();
         let outer = closed[0].clone();
         let obstacles = closed[1..].to_vec();
-        let center = match raw.center {
-            Some([x, y]) => Vec2::new(x, y),
+        let center = match &raw.center {
+            Some(c) => {
+                let [x, y] = *c.get_ref();
+                let p = Vec2::new(x, y);
+                // Laps are counted by winding around the centre: a NaN centre or one outside
+                // the boundary never completes a lap, and every run would end at its limit.
+                if !(x.is_finite() && y.is_finite()) || !point_in_polygon(p, &outer) {
+                    return Err(ArenaError::BadCenter {
+                        origin: origin.to_string(),
+                        line: line_of(c.span().start),
+                        x,
+                        y,
+                    });
+                }
+                p
+            }
             None => bbox_center(&outer),
         };
         let mut arena = Arena {

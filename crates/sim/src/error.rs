@@ -123,6 +123,18 @@ pub enum ArenaError {
         /// What is wrong.
         what: String,
     },
+    /// The lap centre is not a finite point inside the outer boundary.
+    #[error("{origin}:{line}: center = [{x}, {y}]: expected a finite point inside the outer boundary (laps wind around it)")]
+    BadCenter {
+        /// File or built-in name.
+        origin: String,
+        /// Line of the `center` key.
+        line: usize,
+        /// x in mm.
+        x: f64,
+        /// y in mm.
+        y: f64,
+    },
     /// No start pose given.
     #[error("{origin}: the arena needs at least one [[start]] pose")]
     NoStart {

@@ -135,3 +135,16 @@ fn file_errors_carry_the_file_name() {
     assert!(e.contains("open.toml:1: outer"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn nan_center_is_refused_with_its_line() {
+    let e = err(&format!("center = [nan, 310.0]\n{BOX}{START}"));
+    assert!(e.starts_with("t.toml:1: center = [NaN, 310]"), "{e}");
+}
+
+#[test]
+fn center_outside_the_boundary_is_refused() {
+    let e = err(&format!("{BOX}center = [900.0, 250.0]\n{START}"));
+    assert!(e.contains("center = [900, 250]"), "{e}");
+    assert!(e.contains("inside the outer boundary"), "{e}");
+}

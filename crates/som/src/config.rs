@@ -43,6 +43,12 @@ impl Kernel {
     }
 }
 
+/// Most nodes a map may have (256 × 256). Every example's BMU search and the exact tracker's
+/// candidate scans visit each node, so at this size one example already costs 65 536 distance
+/// evaluations (about a third of a millisecond at 8-D) and a 1M-row data set hours: a larger
+/// grid is a typing slip, not a study, and is refused before it reaches the allocator.
+pub const MAX_NODES: usize = 65_536;
+
 /// Unchecked map parameters. `Default` is the project's sensor map: 10×10 rectangular,
 /// learning rate 0.5 → 0.02 (half-life 50 examples), radius 3 → 0.4 (half-life 50), truncated
 /// Gaussian at 2σ (below σ = 0.5 only the winner moves, which keeps the exact MQE cheap), nodes starting within ±0.05 of the centre of the unit cube.
@@ -106,6 +112,18 @@ impl SomParams {
             return Err(SomError::EmptyMap {
                 width: self.width,
                 height: self.height,
+            });
+        }
+        // Each side may be fine while the product overflows: check the product itself.
+        if self
+            .width
+            .checked_mul(self.height)
+            .is_none_or(|n| n > MAX_NODES)
+        {
+            return Err(SomError::TooManyNodes {
+                width: self.width,
+                height: self.height,
+                max: MAX_NODES,
             });
         }
         let check = |name, ok: bool, value: f64, expected| {
@@ -220,5 +238,15 @@ mod tests {
         }
         .validate();
         assert!(matches!(e, Err(SomError::Parameter { name: "radius", .. })));
+    }
+
+    #[test]
+    fn map_size_overflow_is_refused_not_wrapped() {
+        let huge = 1usize << (usize::BITS / 2);
+        let e = SomParams::with_grid(huge, huge).validate();
+        assert!(matches!(e, Err(SomError::TooManyNodes { .. })), "{e:?}");
+        let e = SomParams::with_grid(257, 256).validate();
+        assert!(matches!(e, Err(SomError::TooManyNodes { .. })), "{e:?}");
+        assert!(SomParams::with_grid(256, 256).validate().is_ok());
     }
 }

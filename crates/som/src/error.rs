@@ -11,6 +11,16 @@ pub enum SomError {
         /// Rows.
         height: usize,
     },
+    /// The grid has more nodes than [`crate::MAX_NODES`] (or more than a `usize` can count).
+    #[error("the map grid is {width}×{height}: at most {max} nodes are allowed")]
+    TooManyNodes {
+        /// Columns.
+        width: usize,
+        /// Rows.
+        height: usize,
+        /// The limit.
+        max: usize,
+    },
     /// The data dimension is zero.
     #[error("the data dimension must be at least 1")]
     ZeroDimension,

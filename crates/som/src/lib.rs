@@ -74,7 +74,7 @@ mod naive;
 mod schedule;
 pub mod tracker;
 
-pub use config::{Kernel, SomConfig, SomParams};
+pub use config::{Kernel, SomConfig, SomParams, MAX_NODES};
 pub use error::SomError;
 pub use grid::{Grid, Topology};
 pub use map::{distance, Moved, Som};
