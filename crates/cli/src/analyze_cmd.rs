@@ -11,7 +11,7 @@ use coherence_analyze::{
 use coherence_plot::{Bar, Chart, Figure, Panel, Series};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::io::{ensure_dir, write_atomic};
+use crate::io::{ensure_dir, write_atomic, OutputDir};
 
 /// Flags of `coherence analyze`.
 #[derive(Args)]
@@ -113,6 +113,7 @@ pub fn run(args: AnalyzeArgs) -> Result<()> {
     let t = Instant::now();
     let (file, spec) = spec_for(&args)?;
     let (w, h) = crate::parse_map_size(&args.map)?;
+    let out = OutputDir::create(&args.out)?;
     let table = input::read(&file, &spec)?;
     let mut config = AnalyzeConfig::default();
     config.sensor_map.width = w;
@@ -147,7 +148,8 @@ pub fn run(args: AnalyzeArgs) -> Result<()> {
         &file.display().to_string(),
         t.elapsed().as_secs_f64(),
     );
-    write_all(&args.out, &analysis, &table, &summary)?;
+    write_all(out.path(), &analysis, &table, &summary)?;
+    out.commit("analyze")?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
@@ -164,7 +166,6 @@ pub fn run(args: AnalyzeArgs) -> Result<()> {
 }
 
 fn write_all(dir: &Path, a: &Analysis, table: &Table, summary: &output::Summary) -> Result<()> {
-    ensure_dir(dir)?;
     write_atomic(&dir.join("mqe.csv"), |w| output::write_mqe(a, w))?;
     write_atomic(&dir.join("episodes.csv"), |w| output::write_episodes(a, w))?;
     if !a.operators.is_empty() {
@@ -284,8 +285,9 @@ pub struct ExportArgs {
 pub fn export(args: ExportArgs) -> Result<()> {
     let (bytes, rows) = export::lerobot_parquet(&args.session)
         .with_context(|| format!("exporting {}", args.session.display()))?;
-    ensure_dir(&args.out.join("meta"))?;
-    write_atomic(&args.out.join("data.parquet"), |w| w.write_all(&bytes))?;
+    let out = OutputDir::create(&args.out)?;
+    ensure_dir(&out.path().join("meta"))?;
+    write_atomic(&out.path().join("data.parquet"), |w| w.write_all(&bytes))?;
     let info = serde_json::json!({
         "format": "LeRobot-style single-file data set",
         "source": args.session.display().to_string(),
@@ -298,9 +300,10 @@ pub fn export(args: ExportArgs) -> Result<()> {
             "index": {"dtype": "int64"}, "task_index": {"dtype": "int64"}, "teacher": {"dtype": "string"}, "case": {"dtype": "int64"}
         }
     });
-    write_atomic(&args.out.join("meta/info.json"), |w| {
+    write_atomic(&out.path().join("meta/info.json"), |w| {
         serde_json::to_writer_pretty(w, &info)
     })?;
+    out.commit("export")?;
     println!(
         "wrote {} rows to {}",
         rows,

@@ -7,8 +7,10 @@ mod io;
 mod study_cmd;
 mod teach_cmd;
 
+use std::process::ExitCode;
+
 use anyhow::Result;
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 /// Teach a simulated Khepera robot by teleoperation and measure how coherent the teaching is.
 #[derive(Parser)]
@@ -40,8 +42,44 @@ enum Command {
     Bench(bench_cmd::BenchCommand),
 }
 
-fn main() -> Result<()> {
-    let cli = Cli::parse();
+/// Errors end the program with status 1 and their causes on one line: a plain input
+/// error is not a crash, so it never prints a stack trace, whatever `RUST_BACKTRACE` says.
+fn main() -> ExitCode {
+    match run(parse_flags()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {}", one_line(&e));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The error and its causes joined by ": ", skipping a cause whose text the message already
+/// holds (library errors often quote their source as well as exposing it).
+fn one_line(e: &anyhow::Error) -> String {
+    let mut line = e.to_string();
+    for cause in e.chain().skip(1) {
+        let text = cause.to_string();
+        if !line.contains(&text) {
+            line.push_str(": ");
+            line.push_str(&text);
+        }
+    }
+    line
+}
+
+/// Parses the flags, letting every value start with '-' so that `--expertise -1` is refused by
+/// its range check ("expected a number in [0, 1]") instead of as an unknown flag.
+fn parse_flags() -> Cli {
+    fn allow_negative(cmd: clap::Command) -> clap::Command {
+        cmd.allow_negative_numbers(true)
+            .mut_subcommands(allow_negative)
+    }
+    let matches = allow_negative(Cli::command()).get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+}
+
+fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Some(Command::Arena(c)) => arena_cmd::run(c),
         Some(Command::Bench(c)) => bench_cmd::run(c),
@@ -71,5 +109,19 @@ fn parse_map_size(text: &str) -> Result<(usize, usize)> {
             ),
         },
         None => anyhow::bail!("map size '{text}': expected WIDTHxHEIGHT, e.g. 10x10"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_line_keeps_each_cause_once() {
+        let inner = std::io::Error::new(std::io::ErrorKind::NotFound, "no such file");
+        let e = anyhow::Error::new(inner).context("data.csv: cannot open");
+        assert_eq!(one_line(&e), "data.csv: cannot open: no such file");
+        let quoted = anyhow::anyhow!("no such file").context("data.csv: no such file");
+        assert_eq!(one_line(&quoted), "data.csv: no such file");
     }
 }

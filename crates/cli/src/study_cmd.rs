@@ -13,7 +13,7 @@ use coherence_study::{
 use coherence_teach::Behavior;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::io::{ensure_dir, write_atomic};
+use crate::io::{write_atomic, OutputDir};
 
 /// Flags of `coherence study`.
 #[derive(Args, Default)]
@@ -101,17 +101,19 @@ pub fn run(args: StudyArgs) -> Result<()> {
         .unwrap_or_else(|_| ProgressStyle::default_bar())
         .progress_chars("=> "),
     );
+    let out = OutputDir::create(&args.out)?;
     let t = Instant::now();
     let results = coherence_study::run(&config, &|| bar.inc(1))?;
     bar.finish_and_clear();
     let info = tables::StudyInfo::of(&config, t.elapsed().as_secs_f64());
     write_outputs(
-        &args.out,
+        out.path(),
         &info,
         &results,
         &config.arena,
         config.shard.is_none(),
     )?;
+    out.commit("study")?;
     println!("wrote {} in {:.1} s", args.out.display(), info.seconds);
     Ok(())
 }
@@ -124,7 +126,6 @@ fn write_outputs(
     arena: &Arena,
     complete: bool,
 ) -> Result<()> {
-    ensure_dir(dir)?;
     write_atomic(&dir.join("study.json"), |w| {
         serde_json::to_writer_pretty(w, info)
     })?;
@@ -240,7 +241,9 @@ pub fn merge(args: MergeArgs) -> Result<()> {
     }
     let (info, results) = tables::merge(parts)?;
     let arena = Arena::by_name_or_path(&info.arena)?;
-    write_outputs(&args.out, &info, &results, &arena, true)?;
+    let out = OutputDir::create(&args.out)?;
+    write_outputs(out.path(), &info, &results, &arena, true)?;
+    out.commit("merge")?;
     println!(
         "merged {} shards into {}",
         args.shards.len(),

@@ -11,7 +11,7 @@ use coherence_teach::{record, run_session, Behavior, Session, SessionConfig, Syn
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::arena_cmd::walls_of;
-use crate::io::{ensure_dir, write_atomic};
+use crate::io::{ensure_dir, write_atomic, OutputDir};
 
 /// Flags of `coherence teach`.
 #[derive(Args)]
@@ -80,6 +80,7 @@ pub fn run(args: TeachArgs) -> Result<()> {
     config.laps = args.laps;
     config.feed_teleop = args.feed_teleop;
     config.arena = Arena::by_name_or_path(&args.arena)?;
+    let out = OutputDir::create(&args.out)?;
     let mut teacher = SyntheticTeacher::new(behavior, args.expertise);
     let bar = ProgressBar::new(u64::from(args.laps) + 1);
     bar.set_style(
@@ -99,7 +100,7 @@ pub fn run(args: TeachArgs) -> Result<()> {
         }
     })?;
     bar.finish_and_clear();
-    write_session(&session, &args.out)?;
+    write_session(&session, out.path())?;
     let about = serde_json::json!({
         "behavior": behavior.name(),
         "case": case.number(),
@@ -108,9 +109,10 @@ pub fn run(args: TeachArgs) -> Result<()> {
         "laps": args.laps,
         "arena": session.config.arena.name(),
     });
-    crate::io::write_atomic(&args.out.join("session.json"), |w| {
+    write_atomic(&out.path().join("session.json"), |w| {
         serde_json::to_writer_pretty(w, &about)
     })?;
+    out.commit("teach")?;
     let last = session.laps.last().map(|l| l.interventions).unwrap_or(0);
     println!(
         "wrote {}: {} examples, {} interventions in lap 1, {} in lap {}",

@@ -4,5 +4,6 @@ mod analyze;
 mod arena;
 mod bench;
 mod common;
+mod reliability;
 mod study;
 mod teach;

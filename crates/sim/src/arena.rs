@@ -185,7 +185,7 @@ impl Arena {
                 let p = Vec2::new(x, y);
                 // Laps are counted by winding around the centre: a NaN centre or one outside
                 // the boundary never completes a lap, and every run would end at its limit.
-                if !(x.is_finite() && y.is_finite()) || !point_in_polygon(p, &outer) {
+                if !(x.is_finite() && y.is_finite() && point_in_polygon(p, &outer)) {
                     return Err(ArenaError::BadCenter {
                         origin: origin.to_string(),
                         line: line_of(c.span().start),

@@ -1,0 +1,3 @@
+//! The fuzz targets, one module per input that comes from outside.
+
+mod arena;
