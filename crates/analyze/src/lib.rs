@@ -1,14 +1,18 @@
 //! Scoring the coherence of any recorded demonstration data set: which episodes and
 //! operators act consistently on the same sensor evidence, before anyone trains on them.
 //!
-//! - [`input`]: CSV, Parquet (list columns such as LeRobot's `observation.state` expand to
-//!   their elements) and `coherence teach` session folders, into a [`Table`].
+//! - [`input`]: CSV and Parquet files (list columns such as LeRobot's `observation.state`
+//!   expand to their elements), several files or a folder of them as one data set, LeRobot
+//!   data set folders (codebase v3.0 and v2.1) and `coherence teach` session folders, into a
+//!   [`Table`].
 //! - [`score`]: the rows streamed through a sensor map and an action map with the exact
 //!   incremental MQE (eq. 2), eq. 3 per episode, and a position-independent **incoherence**
-//!   score per episode and operator (defined in [`score`]), plus the sensor regions with the
-//!   widest spread of actions.
-//! - [`output`]: `mqe.csv`, `episodes.csv`, `operators.csv`, `regions.csv`, `summary.json`.
-//! - [`export`]: a session as a LeRobot-style Parquet data set.
+//!   score per episode and operator (defined in [`score`]) with the evidence behind it, the
+//!   ranking's stability across map seeds, and the sensor regions with the widest spread of
+//!   actions.
+//! - [`output`]: `mqe.csv`, `episodes.csv`, `operators.csv`, `regions.csv`, `summary.json`;
+//!   [`figures`]: `mqe` and `episodes`.
+//! - [`export`]: a session (or any frames) as a LeRobot v3.0 data set.
 //!
 //! # Speed (`coherence bench analyze`: 8 sensor + 2 action columns, episodes of 500 rows)
 //!
@@ -42,17 +46,19 @@
 //!     t.source_row.push(k + 1);
 //! }
 //! let a = analyze(&t, &AnalyzeConfig::default(), &mut |_| {})?;
-//! assert_eq!(a.episodes[3].rank, 4); // the careless episode is the least coherent
+//! assert_eq!(a.episodes[3].rank, Some(4)); // the careless episode is the least coherent
 //! # Ok::<(), coherence_analyze::AnalyzeError>(())
 //! ```
 #![deny(missing_docs)]
 
 mod error;
 pub mod export;
+pub mod figures;
 pub mod input;
 pub mod output;
 pub mod score;
 
 pub use error::AnalyzeError;
-pub use input::{ColumnSpec, Table};
+pub use error::Location;
+pub use input::{ColumnSpec, Request, Table};
 pub use score::{analyze, Analysis, AnalyzeConfig, Normalize};

@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use crate::error::AnalyzeError;
 use crate::input::Table;
-use crate::score::{Analysis, Score};
+use crate::score::{Analysis, Score, Stability};
 
 fn csv_err(file: &str) -> impl Fn(csv::Error) -> AnalyzeError + '_ {
     move |e| AnalyzeError::Io {
@@ -44,6 +44,8 @@ fn write_scores<W: Write>(
         "prediction_sensor",
         "prediction_action",
         "incoherence",
+        "support",
+        "evidence",
         "rank",
     ]);
     w.write_record(&header).map_err(&e)?;
@@ -57,15 +59,28 @@ fn write_scores<W: Write>(
             s.prediction_sensor.to_string(),
             s.prediction_action.to_string(),
             s.incoherence.to_string(),
-            s.rank.to_string(),
+            s.support.to_string(),
+            evidence(s).to_string(),
+            s.rank.map(|r| r.to_string()).unwrap_or_default(),
         ]);
         w.write_record(&row).map_err(&e)?;
     }
     w.flush().map_err(|x| e(x.into()))
 }
 
+/// What the score of `s` rests on: `supported` (ranked), or `unsupported` (most of its rows
+/// are in states no other episode visited: its incoherence is measured against the nearest
+/// states they did visit, and it gets no rank).
+fn evidence(s: &Score) -> &'static str {
+    if s.supported {
+        "supported"
+    } else {
+        "unsupported"
+    }
+}
+
 /// Writes `episodes.csv`: `episode, [operator,] examples, prediction_sensor,
-/// prediction_action, incoherence, rank`.
+/// prediction_action, incoherence, support, evidence, rank` (rank empty when unsupported).
 pub fn write_episodes<W: Write>(a: &Analysis, out: W) -> Result<(), AnalyzeError> {
     let with_operator = a.episodes.iter().any(|s| s.operator.is_some());
     write_scores(&a.episodes, with_operator, "episode", "episodes.csv", out)
@@ -106,8 +121,12 @@ pub fn write_regions<W: Write>(a: &Analysis, table: &Table, out: W) -> Result<()
 /// The summary of an analysis.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
-    /// Input file.
+    /// What was given as input.
     pub input: String,
+    /// The data files read, in order.
+    pub files: Vec<String>,
+    /// Frames per second, when the data set says.
+    pub fps: Option<f64>,
     /// Rows analysed.
     pub rows: usize,
     /// Episodes.
@@ -124,29 +143,87 @@ pub struct Summary {
     pub mqe_action: f64,
     /// Mean incoherence over all rows.
     pub overall_incoherence: f64,
-    /// Most coherent episodes first (up to 5).
+    /// Most coherent episodes first (up to 5, at most half the ranked episodes).
     pub most_coherent_episodes: Vec<String>,
-    /// Least coherent episodes first (up to 5).
+    /// Least coherent episodes first (as many; none that ties with a most coherent one).
     pub least_coherent_episodes: Vec<String>,
+    /// Why no episodes are named, when none are.
+    pub ranking_note: Option<String>,
+    /// Episodes whose states the others did not visit: not ranked.
+    pub unsupported_episodes: Vec<String>,
+    /// Spearman between the episode rankings from several sensor-map seeds.
+    pub ranking_stability: Option<Stability>,
     /// Operators, most coherent first.
     pub operator_ranking: Vec<String>,
     /// How the score is defined.
     pub incoherence_definition: String,
-    /// Wall-clock seconds.
-    pub seconds: f64,
+    /// Wall-clock seconds, by phase.
+    pub seconds: Timings,
 }
 
+/// Wall-clock seconds of a run, by phase.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Timings {
+    /// Reading the input into a table.
+    pub read: f64,
+    /// Both maps, the scores and the stability maps.
+    pub analyze: f64,
+    /// Writing every output file but this summary.
+    pub write: f64,
+    /// All of it.
+    pub total: f64,
+}
+
+/// The ranked scores, most coherent first.
 fn by_rank(scores: &[Score]) -> Vec<&Score> {
-    let mut v: Vec<&Score> = scores.iter().collect();
+    let mut v: Vec<&Score> = scores.iter().filter(|s| s.rank.is_some()).collect();
     v.sort_by_key(|s| s.rank);
     v
 }
 
+/// The most and least coherent of `ranked` (most coherent first), or why none are named:
+/// with fewer than three ranked there is no majority to judge by, and when every score ties
+/// there is no order.
+fn extremes(ranked: &[&Score]) -> (Vec<String>, Vec<String>, Option<String>) {
+    if ranked.len() < 3 {
+        return (
+            Vec::new(),
+            Vec::new(),
+            Some(format!(
+                "{} ranked episode(s): each is judged only by the others, too few to name the                  most and least coherent",
+                ranked.len()
+            )),
+        );
+    }
+    let (lo, hi) = (ranked[0].incoherence, ranked[ranked.len() - 1].incoherence);
+    if hi - lo <= 1e-12 * hi.abs().max(1.0) {
+        return (
+            Vec::new(),
+            Vec::new(),
+            Some("every ranked episode has the same incoherence".into()),
+        );
+    }
+    let k = (ranked.len() / 2).min(5);
+    let most: Vec<&Score> = ranked[..k].to_vec();
+    let bar = most.last().map_or(lo, |s| s.incoherence);
+    let least = ranked
+        .iter()
+        .rev()
+        .take(k)
+        .filter(|s| s.incoherence > bar)
+        .map(|s| s.name.clone())
+        .collect();
+    (most.iter().map(|s| s.name.clone()).collect(), least, None)
+}
+
 /// The summary of `a` over `table` read from `input`.
-pub fn summary(a: &Analysis, table: &Table, input: &str, seconds: f64) -> Summary {
+pub fn summary(a: &Analysis, table: &Table, input: &str, seconds: Timings) -> Summary {
     let ranked = by_rank(&a.episodes);
+    let (most, least, note) = extremes(&ranked);
     Summary {
         input: input.to_string(),
+        files: table.files.clone(),
+        fps: table.fps,
         rows: table.len(),
         episodes: a.episodes.len(),
         operators: a.operators.len(),
@@ -155,10 +232,69 @@ pub fn summary(a: &Analysis, table: &Table, input: &str, seconds: f64) -> Summar
         mqe_sensor: a.sensor_map.mqe(),
         mqe_action: a.action_map.mqe(),
         overall_incoherence: a.overall_incoherence,
-        most_coherent_episodes: ranked.iter().take(5).map(|s| s.name.clone()).collect(),
-        least_coherent_episodes: ranked.iter().rev().take(5).map(|s| s.name.clone()).collect(),
+        most_coherent_episodes: most,
+        least_coherent_episodes: least,
+        ranking_note: note,
+        unsupported_episodes: a
+            .episodes
+            .iter()
+            .filter(|s| !s.supported)
+            .map(|s| s.name.clone())
+            .collect(),
+        ranking_stability: a.stability.clone(),
         operator_ranking: by_rank(&a.operators).iter().map(|s| s.name.clone()).collect(),
-        incoherence_definition: "mean distance of the episode's actions from the other episodes' mean action in the same sensor state (sensor-map BMU), divided by the data set's mean distance of actions from the mean action; 0 = fully coherent, about 1 = actions unrelated to the sensors".into(),
+        incoherence_definition: "mean distance of the episode's actions from the other episodes' mean action in the same sensor state (sensor-map BMU, or the nearest node they visited), divided by the data set's mean distance of actions from the mean action; 0 = fully coherent, about 1 = actions unrelated to the sensors; operators are compared with the other operators; an episode with most of its rows in states the others did not visit is unsupported and not ranked".into(),
         seconds,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scores(values: &[f64]) -> Vec<Score> {
+        let mut v: Vec<Score> = values
+            .iter()
+            .enumerate()
+            .map(|(i, &x)| Score {
+                name: format!("e{i}"),
+                operator: None,
+                examples: 10,
+                prediction_sensor: 0.0,
+                prediction_action: 0.0,
+                incoherence: x,
+                support: 1.0,
+                supported: true,
+                rank: None,
+            })
+            .collect();
+        crate::score::rank::rank(&mut v);
+        v
+    }
+
+    fn names(values: &[f64]) -> (Vec<String>, Vec<String>, Option<String>) {
+        let s = scores(values);
+        extremes(&by_rank(&s))
+    }
+
+    #[test]
+    fn no_least_coherent_episodes_when_all_tie_or_there_are_two() {
+        let (most, least, note) = names(&[0.3, 0.3, 0.3, 0.3]);
+        assert!(most.is_empty() && least.is_empty());
+        assert!(note.is_some_and(|n| n.contains("same incoherence")));
+        let (most, least, note) = names(&[0.1, 0.9]);
+        assert!(most.is_empty() && least.is_empty() && note.is_some());
+        let (most, least, note) = names(&[0.4, 0.1, 0.9, 0.2]);
+        assert_eq!(
+            (most, least, note),
+            (
+                vec!["e1".into(), "e3".into()],
+                vec!["e2".into(), "e0".into()],
+                None
+            )
+        );
+        // One outlier among ties: it is named, the tied ones are not called least coherent.
+        let (most, least, _) = names(&[0.2, 0.2, 0.2, 0.2, 0.8]);
+        assert_eq!((most.len(), least), (2, vec!["e4".to_string()]));
     }
 }

@@ -39,18 +39,22 @@ fn csv_errors_name_the_place() {
     );
     let e = csv_error("s1,s2,a,ep\n1,2,3,x\n1,oops,3,x\n");
     assert!(
-        e.contains("row 2, column 's2': 'oops' is not a number"),
+        e.contains("data row 2 (line 3), column 's2': 'oops' is not a number"),
         "{e}"
     );
     let e = csv_error("s1,s2,a,ep\n1,2,NaN,x\n");
     assert!(
-        e.contains("row 1, column 'a'") && e.contains("not a finite number"),
+        e.contains("data row 1 (line 2), column 'a'") && e.contains("not a finite number"),
         "{e}"
     );
     let e = csv_error("s1,s2,a,ep\n");
     assert!(e.contains("no data rows"), "{e}");
     let e = csv_error("s1,s2,a,ep\n1,2,3,x\n1,2,3\n");
-    assert!(e.contains("line 3 has 3 fields, the header has 4"), "{e}");
+    // A ragged line names its place the same way as a bad cell.
+    assert!(
+        e.contains("data row 2 (line 3) has 3 fields, the header has 4"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -105,7 +109,7 @@ fn list_columns_expand_and_must_keep_their_length() {
             let m = e.to_string();
             assert!(
                 m.contains(
-                    "row 3, column 'observation.state': list of 2 values, earlier rows have 3"
+                    "data row 3, column 'observation.state': list of 2 values, earlier rows have 3"
                 ),
                 "{m}"
             );

@@ -5,23 +5,7 @@ use rand::rngs::SmallRng;
 use rand::{RngExt, SeedableRng};
 use rand_distr::StandardNormal;
 
-/// The policy: a 2-D latent state seen through 8 sensors, and an action that depends on it.
-fn state(rng: &mut SmallRng) -> ([f64; 8], [f64; 2]) {
-    let (u, v): (f64, f64) = (rng.random(), rng.random());
-    let mut s = [0.0; 8];
-    for (i, x) in s.iter_mut().enumerate() {
-        *x = 0.5
-            + 0.4 * (2.0 * u + 1.3 * i as f64).sin() * (0.6 + 0.4 * (2.5 * v + i as f64).cos())
-            + 0.01 * rng.sample::<f64, _>(StandardNormal);
-    }
-    (
-        s,
-        [
-            0.5 + 0.4 * (3.0 * u - 1.5).tanh(),
-            0.5 + 0.3 * (4.0 * v - 2.0).sin(),
-        ],
-    )
-}
+use crate::data::state;
 
 struct Episode {
     name: String,
@@ -119,6 +103,12 @@ fn spearman(x: &[f64], y: &[f64]) -> f64 {
 fn scores_by_name(path: &std::path::Path) -> (EpisodeScores, Vec<OperatorScore>) {
     let table = input::read(path, &spec()).unwrap();
     let a = analyze(&table, &AnalyzeConfig::default(), &mut |_| {}).unwrap();
+    // The ranking must not be an accident of one map's seed: issue 12's target, fixed before
+    // it was measured, is a Spearman of at least 0.9 between the rankings of 5 seeds.
+    let st = a.stability.clone().unwrap();
+    eprintln!("ranking stability over seeds {:?}: {st:?}", st.seeds);
+    assert_eq!(st.seeds.len(), 5);
+    assert!(st.spearman_min.is_some_and(|r| r >= 0.9), "{st:?}");
     let eps = a
         .episodes
         .iter()
@@ -127,7 +117,7 @@ fn scores_by_name(path: &std::path::Path) -> (EpisodeScores, Vec<OperatorScore>)
     let ops = a
         .operators
         .iter()
-        .map(|s| (s.name.clone(), s.rank, s.incoherence))
+        .map(|s| (s.name.clone(), s.rank.unwrap_or(0), s.incoherence))
         .collect();
     (eps, ops)
 }

@@ -1,4 +1,7 @@
 //! Integration tests of the analyzer.
 
 mod bad_input;
+mod data;
 mod known_noise;
+mod lerobot;
+mod robust;

@@ -3,21 +3,23 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::Args;
 use coherence_analyze::{
-    analyze, export, input, output, Analysis, AnalyzeConfig, ColumnSpec, Normalize, Table,
+    analyze, export, input, output, Analysis, AnalyzeConfig, Normalize, Request, Table,
 };
-use coherence_plot::{Bar, Chart, Figure, Panel, Series};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::io::{ensure_dir, write_atomic, OutputDir};
+use crate::io::{write_atomic, OutputDir};
 
 /// Flags of `coherence analyze`.
 #[derive(Args)]
 pub struct AnalyzeArgs {
-    /// A CSV or Parquet file, or a session folder written by `coherence teach`.
-    pub input: PathBuf,
+    /// What to score: a LeRobot data set folder (v3.0 or v2.1), a session folder written by
+    /// `coherence teach`, or CSV / Parquet files and folders of them, read in the order
+    /// given as one data set.
+    #[arg(required = true)]
+    pub inputs: Vec<PathBuf>,
     /// Sensor columns, comma-separated (a Parquet list column stands for all its elements).
     #[arg(long, value_delimiter = ',')]
     pub sensor_cols: Vec<String>,
@@ -27,7 +29,8 @@ pub struct AnalyzeArgs {
     /// Column identifying the episode of each row.
     #[arg(long)]
     pub episode_col: Option<String>,
-    /// Column identifying the operator of each row.
+    /// Column identifying the operator of each row (`task` in a LeRobot data set: the
+    /// operator is named in each episode's task).
     #[arg(long)]
     pub operator_col: Option<String>,
     /// Column giving the order of the rows (default: file order).
@@ -43,6 +46,14 @@ pub struct AnalyzeArgs {
     /// episode's first and last rows always get one, so eq. 3 covers the whole episode.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     pub mqe_every: u64,
+    /// Session folders: score the teleoperation lap too (default: as the session's learner
+    /// did, `feed_teleop` in session.json).
+    #[arg(long)]
+    pub include_teleop: bool,
+    /// Sensor-map seeds whose episode rankings are compared for summary.json's
+    /// `ranking_stability` (below 2: not measured).
+    #[arg(long, default_value_t = 5)]
+    pub stability_seeds: usize,
     /// Output folder.
     #[arg(long, default_value = "analyze-out")]
     pub out: PathBuf,
@@ -62,59 +73,55 @@ pub enum NormalizeArg {
     None,
 }
 
-fn spec_for(args: &AnalyzeArgs) -> Result<(PathBuf, ColumnSpec)> {
-    if args.input.is_dir() {
-        let file = args.input.join("examples.csv");
-        if !file.exists() {
-            bail!(
-                "{}: a folder must be a session folder with examples.csv",
-                args.input.display()
-            );
-        }
-        return Ok((file, input::session_spec()));
+fn request(args: &AnalyzeArgs) -> Request {
+    Request {
+        sensors: args.sensor_cols.clone(),
+        actions: args.action_cols.clone(),
+        episode: args.episode_col.clone(),
+        operator: args.operator_col.clone(),
+        order: args.order_col.clone(),
+        include_teleop: args.include_teleop.then_some(true),
     }
-    let lerobot = args.sensor_cols.is_empty() && args.action_cols.is_empty();
-    let spec = if lerobot {
-        // A LeRobot-style file (for example from `coherence export`) needs no flags.
-        ColumnSpec {
-            sensors: vec!["observation.state".into()],
-            actions: vec!["action".into()],
-            episode: Some(
-                args.episode_col
-                    .clone()
-                    .unwrap_or_else(|| "episode_index".into()),
-            ),
-            operator: args.operator_col.clone(),
-            order: args.order_col.clone(),
-            filter: None,
-        }
-    } else {
-        if args.sensor_cols.is_empty() || args.action_cols.is_empty() {
-            bail!(
-                "give both --sensor-cols and --action-cols (or neither, for a LeRobot-style file)"
-            );
-        }
-        ColumnSpec {
-            sensors: args.sensor_cols.clone(),
-            actions: args.action_cols.clone(),
-            episode: args.episode_col.clone(),
-            operator: args.operator_col.clone(),
-            order: args.order_col.clone(),
-            filter: None,
-        }
-    };
-    Ok((args.input.clone(), spec))
 }
 
 /// Above this many rows, a run with the exact MQE after every row gets a note on its cost.
 const LONG_EXACT_RUN: usize = 200_000;
 
 pub fn run(args: AnalyzeArgs) -> Result<()> {
+    let summary = execute(&args, true)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        let least = if summary.least_coherent_episodes.is_empty() {
+            summary.ranking_note.clone().unwrap_or_default()
+        } else {
+            format!(
+                "least coherent: {}",
+                summary.least_coherent_episodes.join(", ")
+            )
+        };
+        println!(
+            "wrote {}: {} rows, {} episodes, overall incoherence {:.3}; {least}",
+            args.out.display(),
+            summary.rows,
+            summary.episodes,
+            summary.overall_incoherence,
+        );
+    }
+    Ok(())
+}
+
+/// The whole command: reads the inputs, analyses, writes every output file; with
+/// `progress`, shows a progress bar and notes on stderr.
+pub fn execute(args: &AnalyzeArgs, progress: bool) -> Result<output::Summary> {
     let t = Instant::now();
-    let (file, spec) = spec_for(&args)?;
     let (w, h) = crate::parse_map_size(&args.map)?;
     let out = OutputDir::create(&args.out)?;
-    let table = input::read(&file, &spec)?;
+    let table = input::open(&args.inputs, &request(args))?;
+    let mut seconds = output::Timings {
+        read: t.elapsed().as_secs_f64(),
+        ..Default::default()
+    };
     let mut config = AnalyzeConfig::default();
     config.sensor_map.width = w;
     config.sensor_map.height = h;
@@ -124,7 +131,8 @@ pub fn run(args: AnalyzeArgs) -> Result<()> {
         NormalizeArg::None => Normalize::None,
     };
     config.mqe_every = args.mqe_every as usize;
-    if config.mqe_every == 1 && table.len() > LONG_EXACT_RUN {
+    config.stability_seeds = args.stability_seeds;
+    if progress && config.mqe_every == 1 && table.len() > LONG_EXACT_RUN {
         // Each exact step re-measures the moved nodes' members, so cost per row grows with
         // the rows already seen; say so before a run of many minutes, not after.
         eprintln!(
@@ -134,38 +142,40 @@ pub fn run(args: AnalyzeArgs) -> Result<()> {
             table.len()
         );
     }
-    let bar = ProgressBar::new(table.len() as u64);
+    let bar = if progress {
+        ProgressBar::new(table.len() as u64)
+    } else {
+        ProgressBar::hidden()
+    };
     bar.set_style(
         ProgressStyle::with_template("analyze [{bar:30}] {pos}/{len} rows, {per_sec}, ~{eta} left")
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> "),
     );
+    let t_analyze = Instant::now();
     let analysis = analyze(&table, &config, &mut |done| bar.set_position(done as u64))?;
+    seconds.analyze = t_analyze.elapsed().as_secs_f64();
     bar.finish_and_clear();
-    let summary = output::summary(
-        &analysis,
-        &table,
-        &file.display().to_string(),
-        t.elapsed().as_secs_f64(),
-    );
-    write_all(out.path(), &analysis, &table, &summary)?;
+    let input = args
+        .inputs
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect::<Vec<_>>()
+        .join(", ");
+    let t_write = Instant::now();
+    write_all(out.path(), &analysis, &table)?;
+    seconds.write = t_write.elapsed().as_secs_f64();
+    seconds.total = t.elapsed().as_secs_f64();
+    let summary = output::summary(&analysis, &table, &input, seconds);
+    write_atomic(&out.path().join("summary.json"), |w| {
+        serde_json::to_writer_pretty(w, &summary)
+    })?;
     out.commit("analyze")?;
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
-    } else {
-        println!(
-            "wrote {}: {} rows, {} episodes, overall incoherence {:.3}; least coherent: {}",
-            args.out.display(),
-            summary.rows,
-            summary.episodes,
-            summary.overall_incoherence,
-            summary.least_coherent_episodes.join(", ")
-        );
-    }
-    Ok(())
+    Ok(summary)
 }
 
-fn write_all(dir: &Path, a: &Analysis, table: &Table, summary: &output::Summary) -> Result<()> {
+/// Every output file but `summary.json`.
+fn write_all(dir: &Path, a: &Analysis, table: &Table) -> Result<()> {
     write_atomic(&dir.join("mqe.csv"), |w| output::write_mqe(a, w))?;
     write_atomic(&dir.join("episodes.csv"), |w| output::write_episodes(a, w))?;
     if !a.operators.is_empty() {
@@ -182,91 +192,12 @@ fn write_all(dir: &Path, a: &Analysis, table: &Table, summary: &output::Summary)
     write_atomic(&dir.join("action_map.json"), |w| {
         w.write_all(a.action_map.som().to_json().as_bytes())
     })?;
-    for (name, fig) in figures(a) {
+    for (name, fig) in coherence_analyze::figures::figures(a) {
         for ext in ["png", "svg"] {
             coherence_plot::save(&fig, &dir.join(format!("{name}.{ext}")))?;
         }
     }
-    write_atomic(&dir.join("summary.json"), |w| {
-        serde_json::to_writer_pretty(w, summary)
-    })
-}
-
-fn figures(a: &Analysis) -> Vec<(&'static str, Figure)> {
-    let boundaries: Vec<f64> = a
-        .mqe
-        .windows(2)
-        .filter(|w| w[0].episode != w[1].episode)
-        .map(|w| w[0].p as f64)
-        .collect();
-    let mqe = |title: &str, pick: fn(&coherence_analyze::score::MqeRow) -> f64, color| {
-        Panel::Chart(Chart {
-            title: title.into(),
-            x_label: "rows learned".into(),
-            y_label: "MQE (eq. 2, normalized units)".into(),
-            series: vec![Series::line(
-                "MQE",
-                a.mqe.iter().map(|r| (r.p as f64, pick(r))).collect(),
-            )
-            .colored(color)],
-            boundaries: if boundaries.len() <= 200 {
-                boundaries.clone()
-            } else {
-                Vec::new()
-            },
-            boundary_label: if boundaries.len() <= 200 {
-                "episode boundary".into()
-            } else {
-                String::new()
-            },
-            ..Chart::default()
-        })
-    };
-    let mut f1 = Figure::grid(
-        "MQE over the stream",
-        vec![
-            mqe("sensor map", |r| r.mqe_sensor, 0),
-            mqe("action map", |r| r.mqe_action, 1),
-        ],
-        1,
-    );
-    f1.panel_size = (900, 360);
-    let scores = if a.episodes.len() <= 60 {
-        Chart {
-            title: "incoherence per episode (higher = less coherent)".into(),
-            x_label: "episode".into(),
-            y_label: "incoherence".into(),
-            bars: a
-                .episodes
-                .iter()
-                .map(|s| Bar {
-                    group: s.name.clone(),
-                    value: s.incoherence,
-                    range: None,
-                })
-                .collect(),
-            ..Chart::default()
-        }
-    } else {
-        Chart {
-            title: "incoherence per episode (higher = less coherent)".into(),
-            x_label: "episode (order of appearance)".into(),
-            y_label: "incoherence".into(),
-            series: vec![Series::line(
-                "episodes",
-                a.episodes
-                    .iter()
-                    .enumerate()
-                    .map(|(i, s)| (i as f64, s.incoherence))
-                    .collect(),
-            )
-            .styled(coherence_plot::SeriesStyle::Points)],
-            ..Chart::default()
-        }
-    };
-    let mut f2 = Figure::single(Panel::Chart(scores));
-    f2.panel_size = (900, 420);
-    vec![("mqe", f1), ("episodes", f2)]
+    Ok(())
 }
 
 /// Flags of `coherence export`.
@@ -277,37 +208,36 @@ pub struct ExportArgs {
     /// Output format.
     #[arg(long, default_value = "lerobot", value_parser = ["lerobot"])]
     pub format: String,
-    /// Output folder.
+    /// Export the teleoperation lap too (default: as the session's learner did,
+    /// `feed_teleop` in session.json).
+    #[arg(long)]
+    pub include_teleop: bool,
+    /// Output folder (an earlier output there is replaced).
     #[arg(long, default_value = "export-out")]
     pub out: PathBuf,
 }
 
 pub fn export(args: ExportArgs) -> Result<()> {
-    let (bytes, rows) = export::lerobot_parquet(&args.session)
+    let request = Request {
+        include_teleop: args.include_teleop.then_some(true),
+        ..Request::default()
+    };
+    let frames = export::session_frames(&args.session, &request)
         .with_context(|| format!("exporting {}", args.session.display()))?;
     let out = OutputDir::create(&args.out)?;
-    ensure_dir(&out.path().join("meta"))?;
-    write_atomic(&out.path().join("data.parquet"), |w| w.write_all(&bytes))?;
-    let info = serde_json::json!({
-        "format": "LeRobot-style single-file data set",
-        "source": args.session.display().to_string(),
-        "fps": 10,
-        "rows": rows,
-        "features": {
-            "observation.state": {"dtype": "float32", "shape": [8], "names": ["s1", "s2", "s3", "s4", "s5", "s6", "s7", "s8"]},
-            "action": {"dtype": "float32", "shape": [2], "names": ["left", "right"]},
-            "timestamp": {"dtype": "float32"}, "frame_index": {"dtype": "int64"}, "episode_index": {"dtype": "int64"},
-            "index": {"dtype": "int64"}, "task_index": {"dtype": "int64"}, "teacher": {"dtype": "string"}, "case": {"dtype": "int64"}
-        }
-    });
-    write_atomic(&out.path().join("meta/info.json"), |w| {
-        serde_json::to_writer_pretty(w, &info)
-    })?;
+    export::lerobot::write(&frames, out.path(), FRAMES_PER_FILE)?;
     out.commit("export")?;
     println!(
-        "wrote {} rows to {}",
-        rows,
-        args.out.join("data.parquet").display()
+        "wrote {}: LeRobot {} data set, {} episodes, {} frames, {} examples (frames under \
+         teacher control)",
+        args.out.display(),
+        export::lerobot::CODEBASE_VERSION,
+        frames.episode_len.len(),
+        frames.len(),
+        frames.examples()
     );
     Ok(())
 }
+
+/// Frames per data file: about LeRobot's 100 MB default at 8 state and 2 action elements.
+pub const FRAMES_PER_FILE: usize = 1_000_000;

@@ -28,15 +28,20 @@ pub enum BenchCommand {
         #[arg(long, default_value_t = 1)]
         seed: u64,
     },
-    /// `coherence analyze` on a synthetic data set (8 sensor + 2 action columns, episodes of
-    /// 500 rows): seconds and peak memory.
+    /// The whole `coherence analyze` command (reading Parquet, both maps, scores, stability,
+    /// every output file) on a synthetic LeRobot v3.0 data set it writes first (8 state + 2
+    /// action elements, episodes of 500 frames, 7 operators named in the tasks): seconds and
+    /// peak memory of the command alone.
     Analyze {
-        /// Rows.
+        /// Frames.
         #[arg(long, default_value_t = 100_000)]
         rows: usize,
         /// Exact MQE every N rows.
         #[arg(long, default_value_t = 1)]
         mqe_every: usize,
+        /// Sensor-map seeds for the ranking's stability.
+        #[arg(long, default_value_t = 5)]
+        stability_seeds: usize,
     },
 }
 
@@ -50,29 +55,63 @@ pub fn run(c: BenchCommand) -> Result<()> {
             println!("{}", serde_json::to_string_pretty(&json)?);
             Ok(())
         }
-        BenchCommand::Analyze { rows, mqe_every } => {
+        BenchCommand::Analyze {
+            rows,
+            mqe_every,
+            stability_seeds,
+        } => {
             anyhow::ensure!(
                 rows > 0 && mqe_every > 0,
                 "--rows and --mqe-every must be positive"
             );
-            let table = synthetic_table(rows);
-            let config = coherence_analyze::AnalyzeConfig {
-                mqe_every,
-                ..Default::default()
+            let dir = std::env::temp_dir().join(format!("coherence-bench-{}", std::process::id()));
+            let data = dir.join("dataset");
+            let t = std::time::Instant::now();
+            coherence_analyze::export::lerobot::write(
+                &synthetic_frames(rows),
+                &data,
+                crate::analyze_cmd::FRAMES_PER_FILE,
+            )?;
+            let write_seconds = t.elapsed().as_secs_f64();
+            let peak_reset = reset_peak_rss();
+            let args = crate::analyze_cmd::AnalyzeArgs {
+                inputs: vec![data],
+                sensor_cols: Vec::new(),
+                action_cols: Vec::new(),
+                episode_col: None,
+                operator_col: Some("task".into()),
+                order_col: None,
+                normalize: crate::analyze_cmd::NormalizeArg::Minmax,
+                map: "10x10".into(),
+                mqe_every: mqe_every as u64,
+                include_teleop: false,
+                stability_seeds,
+                out: dir.join("out"),
+                json: false,
             };
             let t = std::time::Instant::now();
-            let a = coherence_analyze::analyze(&table, &config, &mut |_| {})?;
+            let summary = crate::analyze_cmd::execute(&args, false);
             let seconds = t.elapsed().as_secs_f64();
+            let peak = peak_rss_mib();
+            let _ = std::fs::remove_dir_all(&dir);
+            let summary = summary?;
             let json = serde_json::json!({
                 "bench": "analyze",
                 "machine": machine(),
                 "rows": rows,
                 "mqe_every": mqe_every,
-                "episodes": a.episodes.len(),
+                "stability_seeds": stability_seeds,
+                "episodes": summary.episodes,
+                "operators": summary.operators,
+                "data_files": summary.files.len(),
+                "write_dataset_seconds": write_seconds,
                 "seconds": seconds,
+                "seconds_by_phase": summary.seconds,
+                "whole_over_core": seconds / summary.seconds.analyze,
                 "rows_per_s": rows as f64 / seconds,
-                "peak_rss_mib": peak_rss_mib(),
-                "mqe_points": a.mqe.len(),
+                "peak_rss_mib": peak,
+                "peak_rss_of": if peak_reset { "the analyze command alone (peak reset after writing the data set)" } else { "the whole process, data set writing included" },
+                "ranking_stability": summary.ranking_stability,
             });
             println!("{}", serde_json::to_string_pretty(&json)?);
             Ok(())
@@ -119,25 +158,51 @@ pub fn machine() -> serde_json::Value {
     })
 }
 
-/// Sensor-like rows with actions that follow them, in episodes of 500 rows.
-fn synthetic_table(rows: usize) -> coherence_analyze::Table {
+/// Sensor-like frames with actions that follow them, in episodes of 500 frames; seven
+/// operators take turns, each with its own amount of action noise.
+fn synthetic_frames(rows: usize) -> coherence_analyze::export::Frames {
     let sensors = coherence_som::bench::sensor_like_stream(8, rows, 3);
-    let actions = sensors
-        .chunks_exact(8)
-        .flat_map(|s| [0.5 + 0.4 * (s[0] - s[5]), 0.5 + 0.4 * (s[2] - s[3])])
-        .collect();
     let episodes = rows.div_ceil(500);
-    coherence_analyze::Table {
-        sensor_names: (1..=8).map(|i| format!("s{i}")).collect(),
-        action_names: vec!["a1".into(), "a2".into()],
-        sensors,
-        actions,
-        episode: (0..rows).map(|r| (r / 500) as u32).collect(),
-        episode_names: (0..episodes).map(|e| e.to_string()).collect(),
-        operator: None,
-        operator_names: Vec::new(),
-        source_row: (1..=rows).collect(),
+    let operators = 7;
+    let action: Vec<f32> = sensors
+        .chunks_exact(8)
+        .enumerate()
+        .flat_map(|(r, s)| {
+            // Deterministic noise: a hash of the row, scaled by the operator's level.
+            let op = (r / 500) % operators;
+            let h = |k: u64| {
+                let x = (r as u64 * 2 + k).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+                (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            };
+            let noise = 0.05 * op as f64;
+            [
+                (0.5 + 0.4 * (s[0] - s[5]) + noise * h(0)) as f32,
+                (0.5 + 0.4 * (s[2] - s[3]) + noise * h(1)) as f32,
+            ]
+        })
+        .collect();
+    let mut episode_len = vec![500; episodes];
+    if let Some(last) = episode_len.last_mut() {
+        *last = rows - 500 * (episodes - 1);
     }
+    coherence_analyze::export::Frames {
+        fps: 10,
+        robot_type: Some("synthetic".into()),
+        state_names: (1..=8).map(|i| format!("s{i}")).collect(),
+        action_names: vec!["a1".into(), "a2".into()],
+        state: sensors.iter().map(|&v| v as f32).collect(),
+        action,
+        under_control: None,
+        episode_task: (0..episodes).map(|e| e % operators).collect(),
+        episode_len,
+        tasks: (0..operators).map(|o| format!("operator {o}")).collect(),
+    }
+}
+
+/// Resets this process's peak resident memory (Linux: `5` into `/proc/self/clear_refs`);
+/// whether it worked.
+fn reset_peak_rss() -> bool {
+    std::fs::write("/proc/self/clear_refs", "5").is_ok()
 }
 
 /// Peak resident memory of this process so far (Linux), MiB.

@@ -107,6 +107,7 @@ pub fn run(args: TeachArgs) -> Result<()> {
         "expertise": args.expertise,
         "seed": args.seed,
         "laps": args.laps,
+        "feed_teleop": args.feed_teleop,
         "arena": session.config.arena.name(),
     });
     write_atomic(&out.path().join("session.json"), |w| {

@@ -2,10 +2,19 @@
 
 use crate::common::{is_png, run_in, run_ok, scratch};
 
+/// The number in `text` right after `label` (e.g. "3417 examples" → 3417 for "examples").
+fn count_before(text: &str, label: &str) -> Option<u64> {
+    let words: Vec<&str> = text.split_whitespace().collect();
+    words
+        .windows(2)
+        .find(|w| w[1].trim_end_matches([',', ';']) == label)
+        .and_then(|w| w[0].parse().ok())
+}
+
 #[test]
-fn a_session_folder_is_analysed_with_no_flags_and_exports_to_parquet_that_reads_back() {
+fn teach_export_and_analyze_count_the_same_examples_and_the_export_scores_as_the_session() {
     let dir = scratch("analyze-session");
-    run_ok(
+    let taught = run_ok(
         &dir,
         &[
             "teach",
@@ -19,10 +28,14 @@ fn a_session_folder_is_analysed_with_no_flags_and_exports_to_parquet_that_reads_
             "sess",
         ],
     );
+    let examples = count_before(&String::from_utf8_lossy(&taught.stdout), "examples");
+    assert!(examples.is_some_and(|n| n > 0), "teach prints its examples");
     let out = run_ok(&dir, &["analyze", "sess", "--out", "a", "--json"]);
     let summary: serde_json::Value =
         serde_json::from_slice(&out.stdout).expect("--json prints summary.json");
-    assert_eq!(summary["episodes"], 3);
+    // The learner was not fed the teleoperation lap, so neither is the analysis.
+    assert_eq!(summary["episodes"], 2);
+    assert_eq!(summary["rows"].as_u64(), examples);
     for f in [
         "mqe.csv",
         "episodes.csv",
@@ -38,30 +51,120 @@ fn a_session_folder_is_analysed_with_no_flags_and_exports_to_parquet_that_reads_
     assert!(is_png(&dir.join("a/mqe.png")) && is_png(&dir.join("a/episodes.png")));
     let episodes = std::fs::read_to_string(dir.join("a/episodes.csv")).unwrap_or_default();
     assert!(
-        episodes
-            .starts_with("episode,examples,prediction_sensor,prediction_action,incoherence,rank\n"),
+        episodes.starts_with(
+            "episode,examples,prediction_sensor,prediction_action,incoherence,support,evidence,rank\n"
+        ),
         "{episodes}"
     );
+    // Two episodes: each is judged by the other alone, so none is named least coherent.
+    assert_eq!(summary["least_coherent_episodes"], serde_json::json!([]));
+    assert!(summary["ranking_note"].is_string(), "{summary}");
 
-    run_ok(
+    let exported = run_ok(
         &dir,
         &["export", "sess", "--format", "lerobot", "--out", "lr"],
     );
+    let said = String::from_utf8_lossy(&exported.stdout).to_string();
+    assert_eq!(count_before(&said, "examples"), examples, "{said}");
     assert!(dir.join("lr/meta/info.json").exists());
-    run_ok(&dir, &["analyze", "lr/data.parquet", "--out", "b"]);
-    let ranks = |f: &str| -> Vec<String> {
+    assert!(dir.join("lr/data/chunk-000/file-000.parquet").exists());
+    let out = run_ok(&dir, &["analyze", "lr", "--out", "b", "--json"]);
+    let from_export: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap_or_default();
+    assert_eq!(from_export["rows"].as_u64(), examples);
+    assert_eq!(from_export["fps"], 10.0);
+    let column = |f: &str, c: usize| -> Vec<String> {
         std::fs::read_to_string(dir.join(f))
             .unwrap_or_default()
             .lines()
             .skip(1)
-            .map(|l| l.rsplit(',').next().unwrap_or("").to_string())
+            .map(|l| l.split(',').nth(c).unwrap_or("").to_string())
             .collect()
     };
-    assert_eq!(
-        ranks("a/episodes.csv"),
-        ranks("b/episodes.csv"),
-        "the exported data set scores as the session does"
+    // The export stores float32, as LeRobot does: the same ranks, scores equal to 1e-6.
+    assert_eq!(column("a/episodes.csv", 7), column("b/episodes.csv", 7));
+    let scores = |f: &str| -> Vec<f64> {
+        column(f, 4)
+            .iter()
+            .map(|v| v.parse().unwrap_or(f64::NAN))
+            .collect()
+    };
+    for (a, b) in scores("a/episodes.csv")
+        .iter()
+        .zip(scores("b/episodes.csv"))
+    {
+        assert!(
+            (a - b).abs() < 1e-6,
+            "the export scores as the session: {a} vs {b}"
+        );
+    }
+
+    // With the teleoperation lap, all three agree again.
+    let out = run_ok(
+        &dir,
+        &[
+            "analyze",
+            "sess",
+            "--include-teleop",
+            "--out",
+            "c",
+            "--json",
+        ],
     );
+    let with_teleop: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap_or_default();
+    assert_eq!(with_teleop["episodes"], 3);
+    let exported = run_ok(
+        &dir,
+        &["export", "sess", "--include-teleop", "--out", "lr2"],
+    );
+    assert_eq!(
+        count_before(&String::from_utf8_lossy(&exported.stdout), "examples"),
+        with_teleop["rows"].as_u64()
+    );
+}
+
+#[test]
+fn several_csv_files_or_their_folder_are_one_data_set() {
+    let dir = scratch("analyze-multi");
+    std::fs::create_dir_all(dir.join("parts")).unwrap_or_default();
+    let mut all = String::from("x1,x2,y,ep\n");
+    let mut parts = [String::from("x1,x2,y,ep\n"), String::from("x1,x2,y,ep\n")];
+    for k in 0..400 {
+        let x = (k % 20) as f64 / 20.0;
+        let ep = k / 80;
+        let y = if ep == 4 {
+            (k * 7 % 20) as f64 / 20.0
+        } else {
+            x
+        };
+        let line = format!("{x},{},{y},{ep}\n", 1.0 - x);
+        all.push_str(&line);
+        parts[usize::from(k >= 200)].push_str(&line);
+    }
+    std::fs::write(dir.join("all.csv"), all).unwrap_or_default();
+    for (i, p) in parts.iter().enumerate() {
+        std::fs::write(dir.join(format!("parts/p{i}.csv")), p).unwrap_or_default();
+    }
+    let flags = [
+        "--sensor-cols",
+        "x1,x2",
+        "--action-cols",
+        "y",
+        "--episode-col",
+        "ep",
+        "--map",
+        "5x5",
+    ];
+    let run = |inputs: &[&str], out: &str| {
+        let mut args = vec!["analyze"];
+        args.extend_from_slice(inputs);
+        args.extend_from_slice(&flags);
+        args.extend_from_slice(&["--out", out]);
+        run_ok(&dir, &args);
+        std::fs::read_to_string(dir.join(out).join("episodes.csv")).unwrap_or_default()
+    };
+    let merged = run(&["all.csv"], "m");
+    assert_eq!(run(&["parts"], "f"), merged);
+    assert_eq!(run(&["parts/p0.csv", "parts/p1.csv"], "l"), merged);
 }
 
 #[test]
@@ -116,11 +219,15 @@ fn bad_input_names_the_place_and_leaves_nothing_behind() {
         (
             "text.csv",
             "s,y\n1,2\nx,3\n",
-            "row 2, column 's': 'x' is not a number",
+            "data row 2 (line 3), column 's': 'x' is not a number",
         ),
-        ("nan.csv", "s,y\n1,NaN\n", "row 1, column 'y'"),
+        ("nan.csv", "s,y\n1,NaN\n", "data row 1 (line 2), column 'y'"),
         ("empty.csv", "s,y\n", "no data rows"),
-        ("ragged.csv", "s,y\n1,2\n3\n", "line 3 has 1 fields"),
+        (
+            "ragged.csv",
+            "s,y\n1,2\n3\n",
+            "data row 2 (line 3) has 1 fields",
+        ),
     ];
     for (name, text, needle) in cases {
         std::fs::write(dir.join(name), text).unwrap_or_default();
@@ -153,5 +260,27 @@ fn bad_input_names_the_place_and_leaves_nothing_behind() {
     assert!(!out.status.success());
     assert!(
         String::from_utf8_lossy(&out.stderr).contains("give both --sensor-cols and --action-cols")
+    );
+}
+
+#[test]
+fn bench_analyze_runs_the_whole_command_on_a_lerobot_dataset() {
+    let dir = scratch("bench-analyze");
+    let out = run_ok(
+        &dir,
+        &["bench", "analyze", "--rows", "3000", "--mqe-every", "100"],
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap_or_default();
+    assert_eq!(json["rows"], 3000);
+    assert_eq!(json["episodes"], 6);
+    assert_eq!(
+        json["operators"], 6,
+        "6 episodes, operators take turns: 0..5"
+    );
+    assert_eq!(json["data_files"], 1);
+    assert!(json["seconds"].as_f64().is_some_and(|s| s > 0.0), "{json}");
+    assert!(
+        json["ranking_stability"]["spearman_min"].is_number(),
+        "{json}"
     );
 }

@@ -1,0 +1,111 @@
+//! Session folders written by `coherence teach`: `examples.csv` (every tick) and
+//! `session.json` (behaviour, case, expertise, whether the learner was fed the
+//! teleoperation lap).
+//!
+//! The examples are the ticks under teacher control (`under_control = 1`), one episode per
+//! lap. The teleoperation lap (lap 0) counts only when the session's learner learned from it
+//! (`feed_teleop` in `session.json`), unless the request says otherwise, so `teach`,
+//! `export` and `analyze` count the same examples.
+
+use std::path::Path;
+
+use serde_json::Value;
+
+use super::table::{ColumnSpec, Table};
+use super::Request;
+use crate::error::AnalyzeError;
+
+/// The lap of pure teleoperation.
+pub const TELEOP_LAP: &str = "0";
+
+/// Whether `dir` is a session folder.
+pub fn is_session(dir: &Path) -> bool {
+    dir.join("examples.csv").is_file()
+}
+
+/// What `session.json` says (all optional: older sessions lack some fields).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct About {
+    /// Behaviour taught.
+    pub behavior: Option<String>,
+    /// Noise case 1..4.
+    pub case: Option<i64>,
+    /// The synthetic teacher's expertise.
+    pub expertise: Option<f64>,
+    /// Whether the learner learned from the teleoperation lap.
+    pub feed_teleop: bool,
+}
+
+impl About {
+    /// The session as a task sentence (LeRobot tasks are sentences).
+    pub fn task(&self) -> String {
+        let mut task = self
+            .behavior
+            .clone()
+            .unwrap_or_else(|| "teaching".into())
+            .replace('_', " ");
+        if let Some(c) = self.case {
+            task.push_str(&format!(", noise case {c}"));
+        }
+        if let Some(e) = self.expertise {
+            task.push_str(&format!(", synthetic teacher of expertise {e:.2}"));
+        }
+        task
+    }
+}
+
+/// Reads `session.json` in `dir` (defaults when it is absent).
+pub fn about(dir: &Path) -> Result<About, AnalyzeError> {
+    let path = dir.join("session.json");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok(About::default());
+    };
+    let v: Value = serde_json::from_str(&text).map_err(|e| AnalyzeError::Layout {
+        file: path.display().to_string(),
+        message: format!("not JSON: {e}"),
+    })?;
+    Ok(About {
+        behavior: v["behavior"].as_str().map(str::to_string),
+        case: v["case"].as_i64(),
+        expertise: v["expertise"].as_f64(),
+        feed_teleop: v["feed_teleop"].as_bool().unwrap_or(false),
+    })
+}
+
+/// The columns of `examples.csv`: sensors, actions and laps; `examples_only` keeps the
+/// ticks under teacher control; the teleoperation lap is left out unless `teleop`.
+pub fn spec(examples_only: bool, teleop: bool) -> ColumnSpec {
+    ColumnSpec {
+        sensors: (1..=8).map(|i| format!("s{i}")).collect(),
+        actions: vec!["left".into(), "right".into()],
+        episode: Some("lap".into()),
+        operator: None,
+        order: None,
+        filter: examples_only.then(|| "under_control".into()),
+        exclude_episodes: if teleop {
+            Vec::new()
+        } else {
+            vec![TELEOP_LAP.into()]
+        },
+    }
+}
+
+/// Whether the teleoperation lap counts: as asked, else as the session's learner did.
+pub fn teleop_included(dir: &Path, request: &Request) -> Result<bool, AnalyzeError> {
+    Ok(match request.include_teleop {
+        Some(t) => t,
+        None => about(dir)?.feed_teleop,
+    })
+}
+
+/// Reads the examples of the session in `dir`.
+pub fn read(dir: &Path, request: &Request) -> Result<Table, AnalyzeError> {
+    if !request.sensors.is_empty() || !request.actions.is_empty() {
+        return Err(AnalyzeError::Usage(format!(
+            "{}: a session folder has fixed columns; drop --sensor-cols and --action-cols",
+            dir.display()
+        )));
+    }
+    let teleop = teleop_included(dir, request)?;
+    super::read(&dir.join("examples.csv"), &spec(true, teleop))
+}
