@@ -104,6 +104,12 @@ fn table_files(dir: &Path) -> Result<Vec<PathBuf>, AnalyzeError> {
 /// number of CSV / Parquet files and folders of them (read in the order given, each folder's
 /// files by name).
 pub fn open(inputs: &[PathBuf], request: &Request) -> Result<Table, AnalyzeError> {
+    if let Some(p) = inputs.iter().find(|p| !p.exists()) {
+        return Err(AnalyzeError::Io {
+            file: p.display().to_string(),
+            message: "no such file or folder".into(),
+        });
+    }
     let whole = |p: &Path| p.is_dir() && (lerobot::is_dataset(p) || session::is_session(p));
     match inputs {
         [] => return Err(AnalyzeError::Usage("no input given".into())),
