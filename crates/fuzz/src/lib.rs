@@ -86,3 +86,13 @@ fn clock_seed() -> u64 {
         .map(|d| d.as_nanos() as u64)
         .unwrap_or(1)
 }
+
+/// `n` inputs from `strategy`, from a fixed seed: for checking that a generator makes the
+/// inputs a target needs (a fuzzer whose inputs are all rejected tests only the first check).
+pub fn sample<S: Strategy>(strategy: &S, n: usize) -> Vec<S::Value> {
+    use proptest::strategy::ValueTree;
+    let mut runner = TestRunner::deterministic();
+    (0..n)
+        .filter_map(|_| strategy.new_tree(&mut runner).ok().map(|t| t.current()))
+        .collect()
+}

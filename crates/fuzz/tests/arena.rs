@@ -5,7 +5,6 @@
 
 use coherence_sim::{Arena, Robot, SimParams, WheelCommand};
 use proptest::prelude::*;
-use proptest::strategy::ValueTree;
 use rand::{rngs::SmallRng, SeedableRng};
 
 /// A coordinate: mostly ordinary millimetres, sometimes a value no arena should hold.
@@ -226,16 +225,10 @@ fn arena_toml_never_panics_and_accepted_arenas_are_drivable() {
 
 #[test]
 fn the_generator_makes_valid_arenas_too() {
-    // A fuzzer that only ever builds rejected files tests the first check alone.
-    let mut accepted = 0;
-    let mut runner = proptest::test_runner::TestRunner::deterministic();
-    for _ in 0..500 {
-        let raw = file()
-            .new_tree(&mut runner)
-            .map(|t| t.current())
-            .expect("the generator draws");
-        accepted += usize::from(Arena::from_toml_str(&raw.text(), "fuzz.toml").is_ok());
-    }
+    let accepted = coherence_fuzz::sample(&file(), 500)
+        .iter()
+        .filter(|raw| Arena::from_toml_str(&raw.text(), "fuzz.toml").is_ok())
+        .count();
     assert!(
         accepted >= 10,
         "only {accepted} of 500 generated arenas load"

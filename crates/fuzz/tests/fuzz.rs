@@ -1,3 +1,4 @@
 //! The fuzz targets, one module per input that comes from outside.
 
 mod arena;
+mod tables;
