@@ -42,6 +42,10 @@ pub struct StudyArgs {
     /// Reference controller file from `coherence evolve` (default: the project's).
     #[arg(long)]
     pub reference: Option<PathBuf>,
+    /// The learner's association X̂→Ŷ: recent-mean (default; later corrections win) or vote
+    /// (the plurality of all examples).
+    #[arg(long, default_value = "recent-mean", value_parser = ["recent-mean", "vote"])]
+    pub association: String,
 }
 
 fn parse_shard(text: &str) -> std::result::Result<(usize, usize), String> {
@@ -88,6 +92,9 @@ pub fn run(args: StudyArgs) -> Result<()> {
         config.laps = l;
     }
     config.shard = args.shard;
+    if args.association == "vote" {
+        config.learner.association = coherence_learn::Association::Vote;
+    }
     let jobs = (0..config.subjects)
         .filter(|i| config.shard.is_none_or(|(k, n)| i % n == k))
         .count()

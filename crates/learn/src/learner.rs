@@ -1,12 +1,24 @@
 //! The interactive learner: a sensor map over the 8 IR readings, an action map over the two
 //! wheel speeds, and the association X̂ → Ŷ between their nodes.
 //!
-//! The association is the co-occurrence count of (sensor BMU, action BMU) over *all* examples,
-//! each under the *current* weights; the exact MQE trackers report every BMU change, so the
-//! counts are kept exact at no extra search. To act, the robot finds the sensor BMU of what it
-//! senses and executes the prototype of that node's most associated action node; a sensor
-//! node no example maps to falls back to the nearest node (in sensor space) that has some.
-//! Before any example the robot stands still.
+//! Every example's BMUs are taken under the *current* weights; the exact MQE trackers report
+//! every BMU change, so the association is kept exact at no extra search. To act, the robot
+//! finds the sensor BMU of what it senses and executes the prototype of the action node the
+//! [`Association`] picks for it; a sensor node no example maps to falls back to the nearest
+//! node (in sensor space) that has some. Before any example the robot stands still.
+//!
+//! Two associations, both a map from sensor node to action node:
+//! - [`Association::RecentMean`] (default): the action node nearest the mean action of the
+//!   sensor node's most recent examples, so a correction given later overturns the habit
+//!   taught earlier in the same situation;
+//! - [`Association::Vote`]: the paper's reading — the action node most often co-occurring
+//!   with the sensor node over all examples, where early habits outvote later corrections.
+//!
+//! Measured with `coherence study --behavior wall-following` (seed 1, 30 subjects, case 1,
+//! medians over subjects; see the README's study section for the table): the recent mean
+//! is the default because the taught robot drives better with it.
+
+use std::collections::BTreeSet;
 
 use coherence_som::{MqeTracker, SomParams};
 use serde::{Deserialize, Serialize};
@@ -32,6 +44,27 @@ pub struct Example {
     pub action: Action,
 }
 
+/// How a sensor node picks its action node.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Association {
+    /// The action node nearest the mean action of the sensor node's `window` most recent
+    /// examples.
+    RecentMean {
+        /// Examples averaged (default 25: 2.5 s of teaching in one situation).
+        window: usize,
+    },
+    /// The action node most often co-occurring with the sensor node (plurality vote over
+    /// all examples).
+    Vote,
+}
+
+impl Default for Association {
+    fn default() -> Self {
+        Association::RecentMean { window: 25 }
+    }
+}
+
 /// Map sizes and schedules of the learner. `Default`: a 10×10 sensor map and a 6×6 action map
 /// with the SOM crate's default schedules; the two maps start from different seeds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -41,6 +74,8 @@ pub struct LearnerConfig {
     pub sensor_map: SomParams,
     /// The action map.
     pub action_map: SomParams,
+    /// The association X̂ → Ŷ.
+    pub association: Association,
 }
 
 impl Default for LearnerConfig {
@@ -54,6 +89,7 @@ impl Default for LearnerConfig {
                 seed: 2,
                 ..SomParams::with_grid(6, 6)
             },
+            association: Association::default(),
         }
     }
 }
@@ -80,6 +116,9 @@ pub struct Learner {
     counts: Vec<u32>,
     /// Examples per sensor node (row sums of `counts`).
     row_total: Vec<u32>,
+    /// The examples each sensor node is the BMU of, by index (so the most recent are last).
+    members: Vec<BTreeSet<usize>>,
+    association: Association,
     actions: Vec<Action>,
 }
 
@@ -123,6 +162,8 @@ impl Learner {
             action,
             counts: vec![0; us * ua],
             row_total: vec![0; us],
+            members: vec![BTreeSet::new(); us],
+            association: config.association,
             actions: Vec::new(),
         })
     }
@@ -183,6 +224,8 @@ impl Learner {
             self.counts[c.to * ua + a] += 1;
             self.row_total[c.from] -= 1;
             self.row_total[c.to] += 1;
+            self.members[c.from].remove(&c.example);
+            self.members[c.to].insert(c.example);
         }
         let a_step = self
             .action
@@ -198,6 +241,7 @@ impl Learner {
         }
         self.counts[s_step.bmu * ua + a_step.bmu] += 1;
         self.row_total[s_step.bmu] += 1;
+        self.members[s_step.bmu].insert(self.actions.len());
         self.actions.push(example.action);
         Ok(LearnStep {
             mqe_sensor: s_step.mqe,
@@ -229,6 +273,33 @@ impl Learner {
             .map(|(i, _)| i)
     }
 
+    /// The action node sensor node `s` (which has examples) acts with.
+    fn action_node(&self, s: usize) -> usize {
+        match self.association {
+            Association::Vote => {
+                let ua = self.action.som().nodes();
+                let row = &self.counts[s * ua..(s + 1) * ua];
+                row.iter()
+                    .enumerate()
+                    .fold(0, |b, (i, &c)| if c > row[b] { i } else { b })
+            }
+            Association::RecentMean { window } => {
+                let recent: Vec<usize> = self.members[s]
+                    .iter()
+                    .rev()
+                    .take(window.max(1))
+                    .copied()
+                    .collect();
+                let n = recent.len().max(1) as f64;
+                let (l, r) = recent.iter().fold((0.0, 0.0), |(l, r), &k| {
+                    (l + self.actions[k].left, r + self.actions[k].right)
+                });
+                let mean = [scale::speed(l / n), scale::speed(r / n)];
+                self.action.som().bmu(&mean).0
+            }
+        }
+    }
+
     /// What the robot does when it senses `sensors` (invalid readings make it stand still).
     pub fn act(&self, sensors: &[f64; 8]) -> Action {
         if sensors.iter().any(|v| !v.is_finite()) {
@@ -237,13 +308,7 @@ impl Learner {
         let Some(s) = self.acting_node(sensors) else {
             return Action::default();
         };
-        let ua = self.action.som().nodes();
-        let row = &self.counts[s * ua..(s + 1) * ua];
-        let best = row
-            .iter()
-            .enumerate()
-            .fold(0, |b, (i, &c)| if c > row[b] { i } else { b });
-        let w = self.action.som().node(best);
+        let w = self.action.som().node(self.action_node(s));
         Action {
             left: scale::unscale_speed(w[0]),
             right: scale::unscale_speed(w[1]),

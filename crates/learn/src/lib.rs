@@ -2,7 +2,8 @@
 //! are (sections III–IV of the paper).
 //!
 //! - [`Learner`]: a sensor SOM over the 8 IR readings, an action SOM over the two wheel
-//!   speeds, and the association X̂ → Ŷ as exact co-occurrence counts; learns online
+//!   speeds, and the association X̂ → Ŷ ([`Association`]: by default the action node nearest
+//!   the recent mean action of the sensor node, so later corrections win); learns online
 //!   ([`Learner::learn`]) or in batch ([`Learner::batch`]), and acts ([`Learner::act`]).
 //!   Readings are scaled by 1/1023 and speeds from ±20 units to [0, 1] ([`scale`]) before the
 //!   maps see them, so MQEs are in those units.
@@ -35,7 +36,7 @@ mod regions;
 pub mod scale;
 
 pub use error::LearnError;
-pub use learner::{Action, Example, LearnStep, Learner, LearnerConfig};
+pub use learner::{Action, Association, Example, LearnStep, Learner, LearnerConfig};
 pub use monitor::{stop_lap, Monitor, MqePoint, Prediction};
 pub use noise::{Noise, NoiseCase, NoiseParams};
 pub use regions::{regions, regions_of, Region};

@@ -2,9 +2,9 @@
 //! by their ±20 unit range.
 
 /// Highest IR reading.
-pub const SENSOR_MAX: f64 = 1023.0;
+pub const SENSOR_MAX: f64 = coherence_sim::khepera::MAX_READING;
 /// Largest wheel speed in Khepera units.
-pub const SPEED_MAX: f64 = 20.0;
+pub const SPEED_MAX: f64 = coherence_sim::khepera::MAX_SPEED_UNITS;
 
 /// A sensor reading in [0, 1].
 pub fn sensor(v: f64) -> f64 {

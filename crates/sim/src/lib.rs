@@ -7,7 +7,8 @@
 //!   ([`WheelCommand`]), collisions that slide or stop but never pass through a wall, and eight
 //!   IR sensors ([`sensors`]) numbered as in the paper's Fig. 3.
 //! - [`LapCounter`]: laps by winding angle around the arena's centre.
-//! - [`SimParams`]: every tunable, with units.
+//! - [`SimParams`]: every tunable, with units; [`khepera`]: the robot's fixed numbers (tick,
+//!   reading range, speed limit) that every crate uses.
 //!
 //! Determinism: a robot's motion depends only on its pose, the arena, the parameters and the
 //! commands; sensor noise draws from the generator passed in, so the same seed gives the same
@@ -34,6 +35,7 @@ pub mod arena;
 pub mod bench;
 mod error;
 pub mod geometry;
+pub mod khepera;
 mod laps;
 mod params;
 mod robot;

@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::khepera;
+
 /// Every tunable of the simulator. `Default` gives the Khepera values of DESIGN.md.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -45,11 +47,11 @@ pub const MAX_RAYS: u32 = 9;
 impl Default for SimParams {
     fn default() -> Self {
         Self {
-            dt_s: 0.1,
+            dt_s: khepera::TICK_S,
             substeps: 4,
-            wheel_base_mm: 53.0,
-            speed_unit_mm_s: 8.0,
-            max_speed_units: 20.0,
+            wheel_base_mm: khepera::WHEEL_BASE_MM,
+            speed_unit_mm_s: khepera::SPEED_UNIT_MM_S,
+            max_speed_units: khepera::MAX_SPEED_UNITS,
             sensor: SensorParams::default(),
         }
     }

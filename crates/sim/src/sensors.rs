@@ -21,7 +21,7 @@ use crate::params::{SensorParams, MAX_RAYS};
 /// Number of IR sensors.
 pub const SENSOR_COUNT: usize = 8;
 /// Highest reading.
-pub const MAX_READING: f64 = 1023.0;
+pub const MAX_READING: f64 = crate::khepera::MAX_READING;
 
 /// One reading per sensor, 0..=1023, high when close.
 pub type Readings = [f64; SENSOR_COUNT];

@@ -3,9 +3,15 @@
 //! `d` is the mean distance from the robot's body to the nearest wall over a lap and `t` the
 //! lap time; `α1 = 1/d_ref`, `α2 = 1/t_ref` come from the reference controller, which
 //! therefore scores 2. One lap is too noisy to compare laps, so a behaviour is run alone for
-//! one lap from each of several fixed start poses and the scores are averaged; a lap not
-//! finished within [`EvalSettings::limit_s`] counts as that limit plus
-//! [`EvalSettings::penalty_s`].
+//! one lap from each of several fixed start poses and the scores are averaged (their spread
+//! is reported too).
+//!
+//! A lap not finished within [`EvalSettings::limit_s`] is scored by its progress: its time is
+//! extrapolated from the fraction of the lap completed (`limit / fraction`), capped at
+//! [`EvalSettings::cap_factor`] times the limit. A flat penalty would make eq. 4 measure
+//! only whether a lap finished; the extrapolation keeps the robot that got 90 % round apart
+//! from the one that went nowhere, and the cap keeps one start that went nowhere from
+//! swamping the mean over starts.
 
 use coherence_learn::{Action, NoiseCase, NoiseParams};
 use coherence_sim::{Arena, SimParams};
@@ -21,8 +27,10 @@ pub struct EvalSettings {
     pub starts: usize,
     /// Time limit of an evaluation lap, s (default 120).
     pub limit_s: f64,
-    /// Penalty added to the limit for an unfinished lap, s (default 60).
-    pub penalty_s: f64,
+    /// An unfinished lap's extrapolated time is capped at this many times the limit (default
+    /// 2: a robot that does not make half a lap in the limit is not following the wall at
+    /// all, and how badly it fails says nothing more about its driving).
+    pub cap_factor: f64,
     /// Seed of the evaluation runs' sensor noise.
     pub seed: u64,
 }
@@ -32,8 +40,23 @@ impl Default for EvalSettings {
         Self {
             starts: 5,
             limit_s: 120.0,
-            penalty_s: 60.0,
+            cap_factor: 2.0,
             seed: 0,
+        }
+    }
+}
+
+impl EvalSettings {
+    /// Lap time of a run as scored: its time, or if unfinished its time extrapolated from
+    /// its progress, capped at `cap_factor · limit_s`.
+    pub fn scored_time(&self, run: &SoloRun) -> f64 {
+        let cap = self.cap_factor * self.limit_s;
+        if run.finished {
+            run.time_s
+        } else if run.progress * cap > run.time_s {
+            run.time_s / run.progress
+        } else {
+            cap
         }
     }
 }
@@ -54,19 +77,11 @@ impl Evaluation {
             .sum::<f64>()
             / self.runs.len().max(1) as f64
     }
-    /// Lap time of a run as scored: its time, or the limit plus the penalty if unfinished.
-    pub fn scored_time(run: &SoloRun, limit_s: f64, penalty_s: f64) -> f64 {
-        if run.finished {
-            run.time_s
-        } else {
-            limit_s + penalty_s
-        }
-    }
     /// Mean scored lap time, s.
-    pub fn mean_time_s(&self, limit_s: f64, penalty_s: f64) -> f64 {
+    pub fn mean_time_s(&self, settings: &EvalSettings) -> f64 {
         self.runs
             .iter()
-            .map(|r| Self::scored_time(r, limit_s, penalty_s))
+            .map(|r| settings.scored_time(r))
             .sum::<f64>()
             / self.runs.len().max(1) as f64
     }
@@ -76,7 +91,7 @@ impl Evaluation {
             .iter()
             .map(|r| {
                 reference.alpha1 * r.mean_wall_distance_mm
-                    + reference.alpha2 * Self::scored_time(r, settings.limit_s, settings.penalty_s)
+                    + reference.alpha2 * settings.scored_time(r)
             })
             .collect()
     }
@@ -112,4 +127,33 @@ pub fn evaluate(
         })
         .collect();
     Evaluation { runs }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(finished: bool, progress: f64, time_s: f64) -> SoloRun {
+        SoloRun {
+            finished,
+            progress,
+            time_s,
+            mean_wall_distance_mm: 20.0,
+            collisions: 0,
+            travelled_mm: 0.0,
+            path: Vec::new(),
+            clearances: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn unfinished_laps_are_scored_by_progress_up_to_the_cap() {
+        let s = EvalSettings::default();
+        assert_eq!(s.scored_time(&run(true, 1.0, 30.0)), 30.0);
+        // 80 % of the lap in the 120 s limit: 150 s.
+        assert!((s.scored_time(&run(false, 0.8, 120.0)) - 150.0).abs() < 1e-9);
+        // 10 % (or going backwards, progress 0): the cap, 240 s.
+        assert_eq!(s.scored_time(&run(false, 0.1, 120.0)), 240.0);
+        assert_eq!(s.scored_time(&run(false, 0.0, 120.0)), 240.0);
+    }
 }

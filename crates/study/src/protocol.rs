@@ -12,7 +12,7 @@
 //! not depend on scheduling. `shard = (k, n)` runs the subjects with `i % n == k` only; the
 //! shards' raw tables concatenate into the full study ([`crate::merge`]).
 
-use coherence_learn::{Learner, NoiseCase, NoiseParams};
+use coherence_learn::{Learner, LearnerConfig, NoiseCase, NoiseParams};
 use coherence_sim::{Arena, SimParams};
 use coherence_teach::{run_session_with, Behavior, SessionConfig, SyntheticTeacher};
 use rand::rngs::SmallRng;
@@ -48,6 +48,8 @@ pub struct StudyConfig {
     pub arena: Arena,
     /// Run only subjects `i` with `i % n == k`.
     pub shard: Option<(usize, usize)>,
+    /// The learner of every session.
+    pub learner: LearnerConfig,
 }
 
 impl StudyConfig {
@@ -68,6 +70,7 @@ impl StudyConfig {
             arena: Arena::builtin("paper")
                 .unwrap_or_else(|| unreachable!("built-in arenas pass their checks")),
             shard: None,
+            learner: LearnerConfig::default(),
         }
     }
     /// A small study that finishes in seconds: 3 subjects, 4 laps, 2 evaluation starts.
@@ -279,6 +282,7 @@ fn run_job(
     );
     sc.laps = config.laps;
     sc.arena = config.arena.clone();
+    sc.learner = config.learner.clone();
     let sim = SimParams::default();
     let noise = NoiseParams::default();
     let mut teacher = SyntheticTeacher::new(job.behavior, expertise);

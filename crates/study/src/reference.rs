@@ -8,7 +8,7 @@
 //! minimises, averaged over the starts, `t/60 s + band + 0.5·collisions`: `band` is the mean
 //! over ticks of how far (per 20 mm) the body strays outside 10–40 mm from the wall — within
 //! sensor range yet clear of it, since eq. 4 alone would reward scraping along the wall — and
-//! an unfinished lap counts as the time limit plus the penalty. Every candidate is scored on the same fixed starts and
+//! an unfinished lap is scored by its progress as in eq. 4 ([`EvalSettings::scored_time`]). Every candidate is scored on the same fixed starts and
 //! sensor-noise seeds, in parallel.
 
 use coherence_learn::{Action, NoiseCase, NoiseParams};
@@ -38,7 +38,7 @@ impl LinearController {
             w[0] + readings
                 .iter()
                 .zip(&w[1..])
-                .map(|(r, k)| k * r / 1023.0)
+                .map(|(r, k)| k * r / coherence_sim::khepera::MAX_READING)
                 .sum::<f64>()
         };
         Action {
@@ -115,15 +115,11 @@ pub struct EvolveConfig {
     pub eval: EvalSettings,
 }
 
-fn cost(e: &Evaluation, limit_s: f64, penalty_s: f64) -> f64 {
+fn cost(e: &Evaluation, settings: &EvalSettings) -> f64 {
     e.runs
         .iter()
         .map(|r| {
-            let t = if r.finished {
-                r.time_s
-            } else {
-                limit_s + penalty_s
-            };
+            let t = settings.scored_time(r);
             let band = r
                 .clearances
                 .iter()
@@ -153,7 +149,6 @@ fn score(c: &LinearController, config: &EvolveConfig) -> Evaluation {
 pub fn evolve(config: &EvolveConfig, generation_done: &(dyn Fn(u32, f64) + Sync)) -> Reference {
     let mut rng = SmallRng::seed_from_u64(config.seed);
     let p = config.population.max(4);
-    let (limit, penalty) = (config.eval.limit_s, config.eval.penalty_s);
     let mut pop: Vec<[f64; 18]> = (0..p)
         .map(|_| {
             let mut g = [0.0; 18];
@@ -174,8 +169,7 @@ pub fn evolve(config: &EvolveConfig, generation_done: &(dyn Fn(u32, f64) + Sync)
             .map(|g| {
                 cost(
                     &score(&LinearController::from_genes(g), config),
-                    limit,
-                    penalty,
+                    &config.eval,
                 )
             })
             .collect();
@@ -218,7 +212,7 @@ pub fn evolve(config: &EvolveConfig, generation_done: &(dyn Fn(u32, f64) + Sync)
 pub fn measure(controller: LinearController, config: &EvolveConfig) -> Reference {
     let e = score(&controller, config);
     let d = e.mean_distance_mm();
-    let t = e.mean_time_s(config.eval.limit_s, config.eval.penalty_s);
+    let t = e.mean_time_s(&config.eval);
     Reference {
         behavior: Behavior::WallFollowing.name().to_string(),
         arena: config.arena.name().to_string(),

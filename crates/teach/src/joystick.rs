@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 /// Deflection below which an axis counts as centred.
 pub const DEAD_ZONE: f64 = 0.05;
 /// Wheel speed at full deflection, Khepera units.
-pub const FULL_SPEED: f64 = 20.0;
+pub const FULL_SPEED: f64 = coherence_sim::khepera::MAX_SPEED_UNITS;
 
 /// Stick position: `forward` and `turn` (positive = left) in [−1, 1].
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]

@@ -5,7 +5,8 @@
 //!   then interactive laps; every tick under teacher control is an example learned at once.
 //! - [`SyntheticTeacher`] drives like a person from the overhead view, for
 //!   [`Behavior::WallFollowing`] or [`Behavior::Wandering`]; its human factors follow from
-//!   its expertise ([`Style`], [`preset`]).
+//!   its expertise ([`Style`], [`preset`]); every trait's constant lives in
+//!   [`TeacherParams`].
 //! - [`solo_run`] lets a learned behaviour drive alone, for evaluation.
 //! - [`record`] writes `examples.csv`, `mqe.csv` and `laps.csv`.
 //!
@@ -26,6 +27,8 @@
 mod behavior;
 mod error;
 mod joystick;
+mod params;
+mod percept;
 pub mod record;
 mod session;
 mod teacher;
@@ -33,7 +36,8 @@ mod teacher;
 pub use behavior::{Behavior, WANDER_PERIOD_TICKS};
 pub use error::TeachError;
 pub use joystick::{Joystick, DEAD_ZONE, FULL_SPEED};
+pub use params::{Span, Style, TeacherParams};
 pub use session::{
     run_session, run_session_with, solo_run, LapRecord, Session, SessionConfig, SoloRun, TickRecord,
 };
-pub use teacher::{preset, Style, SyntheticTeacher, Teacher, View};
+pub use teacher::{preset, SyntheticTeacher, Teacher, View};

@@ -2,8 +2,9 @@
 //! take over, and every tick under the teacher's control is an example learned at once.
 //!
 //! Protocol (paper §IV-C): period 0 is one lap of pure teleoperation — the robot has no
-//! behaviour of its own and stands still whenever the stick is released, so its interventions
-//! are the teacher's separate stick strokes (Fig. 4). It is not given to the learner unless
+//! behaviour of its own (it stands still whenever the stick is released), so the teacher
+//! drives the whole lap ([`crate::View::teleop`]) and its interventions are the teacher's
+//! corrective strokes (Fig. 4). It is not given to the learner unless
 //! [`SessionConfig::feed_teleop`] says so: interactive learning starts from zero knowledge at
 //! period 1 (Fig. 7's steep first phase). Then come [`SessionConfig::laps`] interactive
 //! periods. Wall following counts laps by winding angle; a lap not finished within
@@ -85,6 +86,9 @@ pub struct TickRecord {
     pub action: Action,
     /// Whether the teacher held the stick: the tick is an example.
     pub under_control: bool,
+    /// Whether the stick was a correction ([`crate::Teacher::correcting`]): interventions
+    /// count these strokes. Outside teleoperation it equals `under_control`.
+    pub correcting: bool,
     /// Whether the robot touched a wall during the tick.
     pub collided: bool,
     /// Body-to-nearest-wall distance, mm.
@@ -96,7 +100,8 @@ pub struct TickRecord {
 pub struct LapRecord {
     /// Period.
     pub lap: u32,
-    /// Separate stretches of teacher control.
+    /// Separate stretches of teacher correction (in the teleoperation lap, where the teacher
+    /// drives throughout, their corrective strokes).
     pub interventions: u32,
     /// Ticks under teacher control.
     pub examples: u32,
@@ -162,6 +167,8 @@ struct Periods {
     laps: LapCounter,
     lap_ticks: u64,
     limit_ticks: u64,
+    /// Winding of the last period that ended unfinished, radians.
+    ended_winding: f64,
 }
 
 impl Periods {
@@ -174,6 +181,7 @@ impl Periods {
                     self.laps = LapCounter::new(center, pos);
                     Some(true)
                 } else if self.lap_ticks >= self.limit_ticks {
+                    self.ended_winding = self.laps.winding();
                     self.laps = LapCounter::new(center, pos);
                     Some(false)
                 } else {
@@ -224,6 +232,7 @@ pub fn run_session_with(
         laps: LapCounter::new(arena.center(), start.position()),
         lap_ticks: 0,
         limit_ticks: (config.lap_time_limit_s / config.sim.dt_s).ceil() as u64,
+        ended_winding: 0.0,
     };
     let mut ticks = Vec::new();
     let mut laps = Vec::new();
@@ -241,11 +250,13 @@ pub fn run_session_with(
             pose: robot.pose(),
             collided,
             travelled_mm: travelled,
+            teleop: lap == 0,
         };
         let stick = teacher
             .decide(&view, &mut teacher_rng)
             .filter(|s| s.engaged());
         let under_control = stick.is_some();
+        let correcting = under_control && teacher.correcting().unwrap_or(true);
         let action = match stick {
             Some(s) => executable(
                 noise.corrupt_action(s.to_action(), &mut noise_rng),
@@ -273,6 +284,7 @@ pub fn run_session_with(
             sensors: seen,
             action,
             under_control,
+            correcting,
             collided,
             clearance_mm,
         });
@@ -322,7 +334,7 @@ fn summarize(lap: u32, ticks: &[TickRecord], finished: bool, dt: f64) -> LapReco
     let n = ticks.len().max(1) as f64;
     LapRecord {
         lap,
-        interventions: rising_edges(ticks, |t| t.under_control),
+        interventions: rising_edges(ticks, |t| t.correcting),
         examples: ticks.iter().filter(|t| t.under_control).count() as u32,
         prediction_sensor: 0.0,
         prediction_action: 0.0,
@@ -338,6 +350,8 @@ fn summarize(lap: u32, ticks: &[TickRecord], finished: bool, dt: f64) -> LapReco
 pub struct SoloRun {
     /// Whether the lap was completed in the time limit (wandering: always true).
     pub finished: bool,
+    /// Fraction of the lap completed, by winding angle, in [0, 1] (1 when finished).
+    pub progress: f64,
     /// Time taken (the limit if unfinished), s.
     pub time_s: f64,
     /// Mean body-to-wall distance, mm.
@@ -375,6 +389,7 @@ pub fn solo_run(
         laps: LapCounter::new(arena.center(), start.position()),
         lap_ticks: 0,
         limit_ticks: (limit_s / sim.dt_s).ceil() as u64,
+        ended_winding: 0.0,
     };
     let mut readings = [0.0; 8];
     let (mut clearance, mut collisions, mut touching, mut travelled) = (0.0, 0u32, false, 0.0);
@@ -396,8 +411,14 @@ pub fn solo_run(
         path.push((p.x, p.y));
         if let Some(finished) = periods.tick(p.position(), arena.center()) {
             let n = periods.lap_ticks as f64;
+            let progress = if finished {
+                1.0
+            } else {
+                (periods.ended_winding.abs() / std::f64::consts::TAU).min(1.0)
+            };
             return SoloRun {
                 finished,
+                progress,
                 time_s: n * sim.dt_s,
                 mean_wall_distance_mm: clearance / n,
                 collisions,

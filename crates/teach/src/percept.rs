@@ -1,0 +1,172 @@
+//! What a synthetic teacher perceives from the overhead view, one glance per tick.
+//!
+//! One notion of "the wall" for teacher and learner: the wall the teacher follows is the
+//! nearest wall on the robot's right side — any wall, obstacle or boundary, exactly what the
+//! right-hand IR sensors would see — and the task is to follow the arena's boundary, so a
+//! right-hand wall that belongs to an obstacle is the wrong wall. Distances are clearances
+//! from the body's edge, as the sensors measure from the rim.
+
+use coherence_sim::geometry::{wrap_angle, Vec2};
+use coherence_sim::{Pose, Segment, BODY_RADIUS_MM};
+
+use crate::teacher::View;
+
+/// A wall point the teacher attends to, relative to the robot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct WallRef {
+    /// Body-edge clearance to the point, mm.
+    pub clearance: f64,
+    /// Heading relative to the wall's direction of travel (wall on the right), radians;
+    /// positive when heading away from the wall.
+    pub angle: f64,
+    /// Bearing of the point from the heading, radians.
+    pub bearing: f64,
+    /// Whether the point is a wall's end: the wall bends away there (an outside corner), so
+    /// keeping the clearance means turning round it.
+    pub corner: bool,
+}
+
+/// Everything judged in one glance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Percept {
+    /// The nearest wall on the right side (what the right sensors see), if any within sight.
+    pub right: Option<WallRef>,
+    /// Whether that wall is the arena's boundary (the wall to follow).
+    pub right_is_boundary: bool,
+    /// The nearest boundary point, wherever it is: what a lost teacher heads for.
+    pub boundary: Option<WallRef>,
+    /// Clearance straight ahead (±15°), mm, capped at sight.
+    pub front: f64,
+    /// The wall those glances ahead meet first, if any.
+    pub ahead: Option<WallRef>,
+    /// Clearance at +40° (front left), mm.
+    pub front_left: f64,
+    /// Clearance at −40° (front right), mm.
+    pub front_right: f64,
+    /// Whether the robot touched a wall in the last tick.
+    pub collided: bool,
+    /// Distance moved in the last tick, mm.
+    pub travelled_mm: f64,
+    /// The robot's heading, radians (for its turn rate).
+    pub heading: f64,
+}
+
+/// Bearings counted as "on the right": from behind to slightly left of ahead, so that a wall
+/// coming up in front at a concave corner is the one to turn along.
+const RIGHT_SIDE: (f64, f64) = (-std::f64::consts::PI, 0.35);
+
+fn clearance(walls: &[Segment], pose: Pose, angle: f64, sight: f64) -> f64 {
+    let dir = Vec2::from_angle(pose.heading + angle);
+    walls
+        .iter()
+        .filter_map(|w| w.ray_hit(pose.position(), dir, sight))
+        .fold(sight, f64::min)
+        - BODY_RADIUS_MM
+}
+
+fn wall_ref(pose: Pose, w: &Segment) -> WallRef {
+    let q = w.closest_point(pose.position());
+    let corner = q.minus(w.a).length() < 1e-6 || q.minus(w.b).length() < 1e-6;
+    let p = pose.position();
+    let away = p.minus(q);
+    let dist = away.length().max(1e-9);
+    let n = away.scale(1.0 / dist);
+    // Travel direction along a wall kept on the right: the outward normal turned clockwise.
+    let tangent = n.y.atan2(n.x) - std::f64::consts::FRAC_PI_2;
+    let to = q.minus(p);
+    WallRef {
+        clearance: dist - BODY_RADIUS_MM,
+        angle: wrap_angle(pose.heading - tangent),
+        bearing: wrap_angle(to.y.atan2(to.x) - pose.heading),
+        corner,
+    }
+}
+
+fn nearest(walls: &[Segment], pose: Pose, sight: f64, right_only: bool) -> Option<WallRef> {
+    walls
+        .iter()
+        .map(|w| wall_ref(pose, w))
+        .filter(|r| r.clearance + BODY_RADIUS_MM <= sight)
+        .filter(|r| !right_only || (RIGHT_SIDE.0..=RIGHT_SIDE.1).contains(&r.bearing))
+        .min_by(|a, b| a.clearance.total_cmp(&b.clearance))
+}
+
+/// The wall met first by glances at 0° and ±15°, with its clearance along the glance.
+fn ahead(walls: &[Segment], pose: Pose, sight: f64) -> (f64, Option<WallRef>) {
+    let mut best = (sight, None);
+    for deg in [0.0f64, 15.0, -15.0] {
+        let dir = Vec2::from_angle(pose.heading + deg.to_radians());
+        for w in walls {
+            if let Some(t) = w.ray_hit(pose.position(), dir, best.0) {
+                best = (t, Some(w));
+            }
+        }
+    }
+    (best.0 - BODY_RADIUS_MM, best.1.map(|w| wall_ref(pose, w)))
+}
+
+/// One glance at `view`, judging distances up to `sight` mm.
+pub(crate) fn perceive(view: &View<'_>, sight: f64) -> Percept {
+    let all = view.arena.walls();
+    let a = |deg: f64| clearance(all, view.pose, deg.to_radians(), sight);
+    let right = nearest(all, view.pose, sight, true);
+    let right_boundary = nearest(view.arena.boundary_walls(), view.pose, sight, true);
+    let (front, ahead) = ahead(all, view.pose, sight);
+    Percept {
+        right,
+        right_is_boundary: match (right, right_boundary) {
+            (Some(r), Some(b)) => b.clearance <= r.clearance + 1e-9,
+            _ => false,
+        },
+        boundary: nearest(view.arena.boundary_walls(), view.pose, f64::INFINITY, false),
+        front,
+        ahead,
+        front_left: a(40.0),
+        front_right: a(-40.0),
+        collided: view.collided,
+        travelled_mm: view.travelled_mm,
+        heading: view.pose.heading,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use coherence_sim::Arena;
+
+    fn view(arena: &Arena, pose: Pose) -> View<'_> {
+        View {
+            arena,
+            pose,
+            collided: false,
+            travelled_mm: 5.0,
+            teleop: false,
+        }
+    }
+
+    #[test]
+    fn sees_the_boundary_on_the_right_parallel() {
+        let arena = Arena::builtin("paper").unwrap_or_else(|| unreachable!());
+        let p = perceive(&view(&arena, Pose::new(500.0, 55.0, 0.0)), 300.0);
+        let r = p
+            .right
+            .unwrap_or_else(|| unreachable!("the floor wall is 27.5 mm away"));
+        assert!((r.clearance - 27.5).abs() < 1e-6, "{r:?}");
+        assert!(r.angle.abs() < 1e-9, "parallel: {r:?}");
+        assert!(p.right_is_boundary);
+        // Turned 20° to the left, the robot heads away from the wall.
+        let p = perceive(&view(&arena, Pose::new(500.0, 55.0, 0.35)), 300.0);
+        assert!(p.right.is_some_and(|r| (r.angle - 0.35).abs() < 1e-9));
+    }
+
+    #[test]
+    fn the_obstacle_on_the_right_is_the_wrong_wall() {
+        let arena = Arena::builtin("paper").unwrap_or_else(|| unreachable!());
+        // Heading −x just under the obstacle's floor edge (y = 200): obstacle on the right.
+        let p = perceive(
+            &view(&arena, Pose::new(500.0, 170.0, std::f64::consts::PI)),
+            300.0,
+        );
+        assert!(!p.right_is_boundary, "{p:?}");
+    }
+}
