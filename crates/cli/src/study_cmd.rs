@@ -42,9 +42,9 @@ pub struct StudyArgs {
     /// Reference controller file from `coherence evolve` (default: the project's).
     #[arg(long)]
     pub reference: Option<PathBuf>,
-    /// The learner's association X̂→Ŷ: recent-mean (default; later corrections win) or vote
-    /// (the plurality of all examples).
-    #[arg(long, default_value = "recent-mean", value_parser = ["recent-mean", "vote"])]
+    /// The learner's association X̂→Ŷ: vote (the plurality of all examples), recent-vote
+    /// (votes halve every 200 examples) or recent-mean (the mean of the node's last 25).
+    #[arg(long, default_value = "vote", value_parser = ["vote", "recent-vote", "recent-mean"])]
     pub association: String,
 }
 
@@ -92,9 +92,11 @@ pub fn run(args: StudyArgs) -> Result<()> {
         config.laps = l;
     }
     config.shard = args.shard;
-    if args.association == "vote" {
-        config.learner.association = coherence_learn::Association::Vote;
-    }
+    config.learner.association = match args.association.as_str() {
+        "recent-vote" => coherence_learn::Association::RecentVote { half_life: 200.0 },
+        "recent-mean" => coherence_learn::Association::RecentMean { window: 25 },
+        _ => coherence_learn::Association::Vote,
+    };
     let jobs = (0..config.subjects)
         .filter(|i| config.shard.is_none_or(|(k, n)| i % n == k))
         .count()
@@ -146,7 +148,8 @@ fn write_outputs(
     }
     let outcomes = analysis::stop_outcomes(results);
     let table = analysis::table2(&outcomes);
-    let findings = analysis::findings(results, &table);
+    let findings = analysis::findings(results);
+    let strategies = coherence_study::stopping::compare(results, info.seed);
     write_atomic(&dir.join("table2.csv"), |w| write_table2_csv(&table, w))?;
     write_atomic(&dir.join("table2.md"), |w| {
         w.write_all(report::table2_markdown(&table).as_bytes())
@@ -162,7 +165,7 @@ fn write_outputs(
     }
     let names: Vec<String> = figs.iter().map(|(n, _)| n.clone()).collect();
     write_atomic(&dir.join("report.md"), |w| {
-        w.write_all(report::report(info, &table, &findings, &names).as_bytes())
+        w.write_all(report::report(info, &table, &findings, &strategies, &names).as_bytes())
     })?;
     Ok(())
 }

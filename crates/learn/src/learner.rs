@@ -57,6 +57,12 @@ pub enum Association {
     /// The action node most often co-occurring with the sensor node (plurality vote over
     /// all examples).
     Vote,
+    /// The plurality vote with each example weighted by `2^(−age / half_life)`, its age
+    /// counted in examples given since.
+    RecentVote {
+        /// Half-life of an example's vote, in examples.
+        half_life: f64,
+    },
 }
 
 impl Default for Association {
@@ -282,6 +288,19 @@ impl Learner {
                 row.iter()
                     .enumerate()
                     .fold(0, |b, (i, &c)| if c > row[b] { i } else { b })
+            }
+            Association::RecentVote { half_life } => {
+                let ua = self.action.som().nodes();
+                let now = self.actions.len() as f64;
+                let mut votes = vec![0.0f64; ua];
+                for &k in &self.members[s] {
+                    votes[self.action.bmu_of(k)] +=
+                        (-(now - k as f64) / half_life.max(1e-9)).exp2();
+                }
+                votes
+                    .iter()
+                    .enumerate()
+                    .fold(0, |b, (i, &v)| if v > votes[b] { i } else { b })
             }
             Association::RecentMean { window } => {
                 let recent: Vec<usize> = self.members[s]

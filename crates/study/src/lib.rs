@@ -5,7 +5,8 @@
 //! - [`performance`]: eq. 4 over evaluation laps from fixed starts.
 //! - [`protocol`]: subjects, sessions in parallel, per-lap performance ([`run`],
 //!   [`StudyConfig`], [`StudyResults`]), with sharding.
-//! - [`analysis`]: Table II and the paper's findings checked as holds / does not hold.
+//! - [`analysis`]: Table II and the paper's findings, each with its statistic, spread and a
+//!   test across subjects; [`stopping`]: the stopping rule against baselines.
 //! - [`figures`]: figs. 4–10; [`report`]: `report.md`; [`tables`]: the raw CSV tables and
 //!   the merge of shards.
 //!
@@ -33,6 +34,7 @@ pub mod protocol;
 pub mod reference;
 pub mod report;
 pub mod stats;
+pub mod stopping;
 pub mod tables;
 
 pub use error::StudyError;

@@ -145,6 +145,9 @@ pub struct LapRow {
     pub performance_sd: Option<f64>,
     /// Evaluation laps finished.
     pub solo_finished: Option<u32>,
+    /// The learner after this lap against the teacher's examples of the next lap: mean
+    /// absolute difference per wheel, Khepera units (held-out prediction of the teacher).
+    pub next_lap_action_error: Option<f64>,
 }
 
 impl LapRow {
@@ -288,9 +291,13 @@ fn run_job(
     let mut teacher = SyntheticTeacher::new(job.behavior, expertise);
     let mut perf: Vec<Option<(f64, f64, u32)>> = vec![None; config.laps as usize + 1];
     let mut last_learner: Option<Learner> = None;
+    let mut learners: Vec<Option<Learner>> = vec![None; config.laps as usize + 1];
     let session = run_session_with(&sc, &mut teacher, &mut |_, _| {}, &mut |lap, learner| {
         if lap == 0 {
             return;
+        }
+        if lap < config.laps {
+            learners[lap as usize] = Some(learner.clone());
         }
         if job.behavior == Behavior::WallFollowing {
             let policy = |r: &[f64; 8]| learner.act(r);
@@ -321,6 +328,10 @@ fn run_job(
     let mut out = StudyResults::default();
     for rec in &session.laps {
         let p = perf.get(rec.lap as usize).copied().flatten();
+        let next_lap_action_error = learners
+            .get(rec.lap as usize)
+            .and_then(Option::as_ref)
+            .and_then(|l| next_lap_error(l, &session.ticks, rec.lap + 1));
         out.laps.push(LapRow {
             behavior: job.behavior.name().to_string(),
             subject: job.subject,
@@ -338,6 +349,7 @@ fn run_job(
             performance: p.map(|x| x.0),
             performance_sd: p.map(|x| x.1),
             solo_finished: p.map(|x| x.2),
+            next_lap_action_error,
         });
     }
     if figure {
@@ -385,6 +397,24 @@ fn run_job(
         }
     }
     Ok(out)
+}
+
+/// Mean absolute per-wheel difference between what `learner` would do and what the teacher
+/// did, over the examples of lap `lap` (`None` without examples).
+fn next_lap_error(
+    learner: &Learner,
+    ticks: &[coherence_teach::TickRecord],
+    lap: u32,
+) -> Option<f64> {
+    let (sum, n) = ticks
+        .iter()
+        .filter(|t| t.lap == lap && t.under_control)
+        .fold((0.0, 0usize), |(sum, n), t| {
+            let a = learner.act(&t.sensors);
+            let e = ((a.left - t.action.left).abs() + (a.right - t.action.right).abs()) / 2.0;
+            (sum + e, n + 1)
+        });
+    (n > 0).then(|| sum / n as f64)
 }
 
 /// Median over subjects of `value(row)` for each lap, per case: `[(case, [(lap, summary)])]`.

@@ -5,6 +5,7 @@ use std::fmt::Write;
 
 use crate::analysis::{Finding, Table2Row, PAPER_TABLE2};
 use crate::stats::Summary;
+use crate::stopping::StrategyOutcome;
 use crate::tables::StudyInfo;
 
 fn s(x: &Summary, digits: usize) -> String {
@@ -38,11 +39,33 @@ pub fn table2_markdown(table: &[Table2Row]) -> String {
     out
 }
 
+/// The stopping strategies as markdown: stop lap, % lost and % saved (medians over sessions,
+/// savings paying for any look-ahead).
+pub fn stopping_markdown(strategies: &[StrategyOutcome]) -> String {
+    let mut out = String::from(
+        "| strategy | stop lap | % performance lost | % examples saved |\n|---|---|---|---|\n",
+    );
+    for st in strategies {
+        let q =
+            |v: &[f64]| crate::stats::summary(v).map_or_else(|| "n/a".to_string(), |x| s(&x, 1));
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} |",
+            st.strategy,
+            s(&st.stop_lap, 1),
+            q(&st.lost_pct),
+            q(&st.saved_pct)
+        );
+    }
+    out
+}
+
 /// The whole report.
 pub fn report(
     info: &StudyInfo,
     table: &[Table2Row],
     findings: &[Finding],
+    strategies: &[StrategyOutcome],
     figures: &[String],
 ) -> String {
     let mut out = String::new();
@@ -74,15 +97,27 @@ pub fn report(
         let _ = writeln!(out, "- wall-clock time: {:.1} s", info.seconds);
     }
     let _ = writeln!(out, "\n## Findings of the paper\n");
+    let _ = writeln!(
+        out,
+        "Each claim is judged by a test across subjects or sessions (paired where the data are: per subject, case against case), two-sided at α = {}, with a 95 % bootstrap interval of the median difference. Thresholds are fixed in the code with their reasons.\n",
+        crate::analysis::ALPHA
+    );
     for f in findings {
         let _ = writeln!(
             out,
-            "- **{}** — {}. {}",
+            "- **{}** — {}. {}\n  *Reading:* {}",
             if f.holds { "holds" } else { "does not hold" },
             f.claim,
-            f.evidence
+            f.evidence,
+            f.reading
         );
     }
+    let _ = writeln!(out, "\n## Stopping rule against baselines\n");
+    let _ = writeln!(
+        out,
+        "Median [IQR] over sessions. Savings count every lap a strategy must see: the paper's rule decides at lap j only after lap j + 1. `oracle` stops at the best measured lap (unknowable while teaching); `settled coherence` is ours: the first lap j ≥ 2 whose prediction is under half of lap 1's.\n"
+    );
+    out.push_str(&stopping_markdown(strategies));
     let _ = writeln!(
         out,
         "\n## Table II — effect of applying the stopping rule\n"

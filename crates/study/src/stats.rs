@@ -1,4 +1,8 @@
-//! Small statistics: quantiles, median and interquartile range, Spearman's rank correlation.
+//! Small statistics: quantiles, median and interquartile range, Spearman's rank correlation
+//! (and its partial form), the exact two-sided sign test and a seeded bootstrap interval.
+
+use rand::rngs::SmallRng;
+use rand::{RngExt, SeedableRng};
 
 /// The `q`-quantile (0..=1) of `values` by linear interpolation between order statistics;
 /// `None` when empty. NaNs are ignored.
@@ -73,9 +77,88 @@ pub fn spearman(x: &[f64], y: &[f64]) -> Option<f64> {
     Some(cov / (vx * vy).sqrt())
 }
 
+/// Spearman's ρ of `x` and `y` with `z` partialled out:
+/// `(ρxy − ρxz·ρyz) / √((1 − ρxz²)(1 − ρyz²))`; `None` when any ρ is undefined or `z`
+/// explains `x` or `y` entirely.
+pub fn partial_spearman(x: &[f64], y: &[f64], z: &[f64]) -> Option<f64> {
+    let (xy, xz, yz) = (spearman(x, y)?, spearman(x, z)?, spearman(y, z)?);
+    let d = ((1.0 - xz * xz) * (1.0 - yz * yz)).sqrt();
+    (d > 1e-12).then(|| (xy - xz * yz) / d)
+}
+
+/// Exact two-sided sign test of `diffs` against a median of 0 (zeros dropped): the
+/// probability under a fair coin of a split at least as uneven. `None` without non-zero
+/// differences.
+pub fn sign_test(diffs: &[f64]) -> Option<f64> {
+    let pos = diffs.iter().filter(|d| **d > 0.0).count();
+    let n = diffs.iter().filter(|d| **d != 0.0 && !d.is_nan()).count();
+    if n == 0 {
+        return None;
+    }
+    let k = pos.min(n - pos);
+    // P(X ≤ k) for X ~ Binomial(n, 1/2), by the recurrence C(n, i+1) = C(n, i)·(n−i)/(i+1).
+    let mut term = 0.5f64.powi(n as i32);
+    let mut tail = 0.0;
+    for i in 0..=k {
+        tail += term;
+        term *= (n - i) as f64 / (i + 1) as f64;
+    }
+    Some((2.0 * tail).min(1.0))
+}
+
+/// A 95 % percentile bootstrap interval of the median of `values` (`reps` resamples drawn
+/// with `seed`); `None` when empty.
+pub fn bootstrap_median_ci(values: &[f64], reps: usize, seed: u64) -> Option<(f64, f64)> {
+    if values.is_empty() {
+        return None;
+    }
+    let mut rng = SmallRng::seed_from_u64(seed);
+    let mut sample = vec![0.0; values.len()];
+    let medians: Vec<f64> = (0..reps.max(1))
+        .filter_map(|_| {
+            for v in sample.iter_mut() {
+                *v = values[rng.random_range(0..values.len())];
+            }
+            quantile(&sample, 0.5)
+        })
+        .collect();
+    Some((quantile(&medians, 0.025)?, quantile(&medians, 0.975)?))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sign_test_matches_the_binomial() {
+        // 10 of 10 positive: 2 · 2^−10.
+        assert!((sign_test(&[1.0; 10]).unwrap() - 2.0 / 1024.0).abs() < 1e-12);
+        // 5 of 10: p = 1.
+        let half: Vec<f64> = (0..10).map(|i| if i < 5 { 1.0 } else { -1.0 }).collect();
+        assert_eq!(sign_test(&half), Some(1.0));
+        assert_eq!(sign_test(&[0.0, 0.0]), None);
+    }
+
+    #[test]
+    fn bootstrap_interval_brackets_the_median_and_partial_removes_a_common_cause() {
+        let v: Vec<f64> = (0..31).map(f64::from).collect();
+        let (lo, hi) = bootstrap_median_ci(&v, 500, 1).unwrap();
+        assert!(lo < 15.0 && hi > 15.0 && lo > 5.0 && hi < 25.0, "{lo} {hi}");
+        // x and y both follow z, with independent wiggles: ρxy is high, the partial is not.
+        let z: Vec<f64> = (0..40).map(f64::from).collect();
+        let x: Vec<f64> = z
+            .iter()
+            .enumerate()
+            .map(|(i, v)| v + [3.0, -3.0][i % 2])
+            .collect();
+        let y: Vec<f64> = z
+            .iter()
+            .enumerate()
+            .map(|(i, v)| v + [2.0, 2.0, -2.0, -2.0][i % 4])
+            .collect();
+        assert!(spearman(&x, &y).unwrap() > 0.9);
+        assert!(partial_spearman(&x, &y, &z).unwrap().abs() < 0.5);
+    }
 
     #[test]
     fn quartiles_of_one_to_five() {

@@ -1,5 +1,6 @@
 //! Table II and merging on hand-made results whose answers are known.
 
+mod findings;
 use coherence_study::protocol::LapRow;
 use coherence_study::tables::{merge, StudyInfo};
 use coherence_study::{analysis, StudyResults};
@@ -29,6 +30,7 @@ fn row(
         performance: (lap > 0).then_some(performance),
         performance_sd: (lap > 0).then_some(0.0),
         solo_finished: (lap > 0).then_some(5),
+        next_lap_action_error: None,
     }
 }
 

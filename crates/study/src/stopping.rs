@@ -1,0 +1,179 @@
+//! The paper's stopping rule judged against baselines, session by session.
+//!
+//! Every strategy picks a stop lap `j` for a session from what it may know and pays for the
+//! examples it needed to see: the paper's rule decides at lap `j` only after lap `j + 1`
+//! (it compares `prediction_j` with `prediction_{j+1}`), so it pays for lap `j + 1` too.
+//! Strategies:
+//! - `paper rule`: first `j > 1` with `prediction_j − prediction_{j+1} < 0`, else the last lap;
+//! - `fixed lap 2`, `fixed lap 3`: always stop there;
+//! - `random`: a lap drawn uniformly from 2..L−1 with a seed per session;
+//! - `shuffled`: the paper's rule on the session's predictions in a random lap order — what
+//!   the rule does when eq. 3 carries no information about the laps' order;
+//! - `oracle`: the lap with the best measured performance (unknowable while teaching; the
+//!   bound any rule is measured against);
+//! - `settled coherence` (ours): the first `j ≥ 2` whose prediction is under half of lap 1's
+//!   (the MQE has stopped growing much since the first lap), else the last lap; it needs no
+//!   look-ahead.
+//!
+//! For each: the median over sessions of the performance lost, `(perf_j − perf_L)/perf_L`,
+//! and of the examples saved, `(E_L − E_paid)/E_paid`, both in percent.
+
+use coherence_teach::Behavior;
+use rand::rngs::SmallRng;
+use rand::seq::SliceRandom;
+use rand::{RngExt, SeedableRng};
+use serde::Serialize;
+
+use crate::protocol::{LapRow, StudyResults};
+use crate::stats::{self, Summary};
+
+/// One session's laps 1..L in order.
+pub(crate) fn sessions(results: &StudyResults) -> Vec<Vec<&LapRow>> {
+    let name = Behavior::WallFollowing.name();
+    let mut keys: Vec<(usize, u8)> = results
+        .laps
+        .iter()
+        .filter(|r| r.behavior == name)
+        .map(|r| (r.subject, r.case))
+        .collect();
+    keys.sort_unstable();
+    keys.dedup();
+    keys.into_iter()
+        .map(|(s, c)| {
+            let mut rows: Vec<&LapRow> = results
+                .laps
+                .iter()
+                .filter(|r| r.behavior == name && r.subject == s && r.case == c && r.lap >= 1)
+                .collect();
+            rows.sort_by_key(|r| r.lap);
+            rows
+        })
+        .filter(|rows| rows.len() >= 3 && rows.iter().all(|r| r.performance.is_some()))
+        .collect()
+}
+
+/// The paper's rule over predictions of laps 1..L (index 0 = lap 1): (stop lap, laps paid).
+fn paper_rule(pred: &[f64]) -> (usize, usize) {
+    let last = pred.len();
+    (2..last)
+        .find(|&j| pred[j - 1] - pred[j] < 0.0)
+        .map_or((last, last), |j| (j, j + 1))
+}
+
+/// A stopping strategy by name.
+pub const STRATEGIES: [&str; 7] = [
+    "paper rule",
+    "fixed lap 2",
+    "fixed lap 3",
+    "random",
+    "shuffled",
+    "oracle",
+    "settled coherence",
+];
+
+/// `strategy`'s (stop lap, laps paid) for one session.
+fn choose(strategy: &str, rows: &[&LapRow], seed: u64) -> (usize, usize) {
+    let last = rows.len();
+    let pred: Vec<f64> = rows.iter().map(|r| r.prediction()).collect();
+    let mut rng = SmallRng::seed_from_u64(seed);
+    match strategy {
+        "paper rule" => paper_rule(&pred),
+        "fixed lap 2" => (2.min(last), 2.min(last)),
+        "fixed lap 3" => (3.min(last), 3.min(last)),
+        "random" => {
+            let j = rng.random_range(2..last.max(3));
+            (j.min(last), j.min(last))
+        }
+        "shuffled" => {
+            let mut order: Vec<usize> = (0..last).collect();
+            order.shuffle(&mut rng);
+            let shuffled: Vec<f64> = order.iter().map(|&i| pred[i]).collect();
+            paper_rule(&shuffled)
+        }
+        "oracle" => {
+            let j = (1..=last)
+                .min_by(|&a, &b| {
+                    let p = |j: usize| rows[j - 1].performance.unwrap_or(f64::INFINITY);
+                    p(a).total_cmp(&p(b))
+                })
+                .unwrap_or(last);
+            (j, j)
+        }
+        _ => {
+            let j = (2..=last)
+                .find(|&j| pred[j - 1] < 0.5 * pred[0])
+                .unwrap_or(last);
+            (j, j)
+        }
+    }
+}
+
+/// One strategy over all sessions.
+#[derive(Debug, Clone, Serialize)]
+pub struct StrategyOutcome {
+    /// Strategy name.
+    pub strategy: String,
+    /// Stop lap.
+    pub stop_lap: Summary,
+    /// % performance lost against the last lap, per session.
+    pub lost_pct: Vec<f64>,
+    /// % examples saved against teaching to the end, paying for look-ahead, per session.
+    pub saved_pct: Vec<f64>,
+}
+
+impl StrategyOutcome {
+    /// Median % performance lost.
+    pub fn median_lost(&self) -> f64 {
+        stats::quantile(&self.lost_pct, 0.5).unwrap_or(f64::NAN)
+    }
+    /// Median % examples saved.
+    pub fn median_saved(&self) -> f64 {
+        stats::quantile(&self.saved_pct, 0.5).unwrap_or(f64::NAN)
+    }
+}
+
+/// Every strategy over the wall-following sessions of `results` (in the order of
+/// [`STRATEGIES`]); `seed` draws the random and shuffled strategies.
+pub fn compare(results: &StudyResults, seed: u64) -> Vec<StrategyOutcome> {
+    let sessions = sessions(results);
+    STRATEGIES
+        .iter()
+        .map(|&name| {
+            let (mut laps, mut lost, mut saved) = (Vec::new(), Vec::new(), Vec::new());
+            for (i, rows) in sessions.iter().enumerate() {
+                let (j, paid) = choose(name, rows, seed.wrapping_mul(7919).wrapping_add(i as u64));
+                let perf = |k: usize| rows[k - 1].performance.unwrap_or(f64::NAN);
+                let last = rows.len();
+                let examples =
+                    |k: usize| rows[..k].iter().map(|r| f64::from(r.examples)).sum::<f64>();
+                laps.push(j as f64);
+                lost.push(100.0 * (perf(j) - perf(last)) / perf(last));
+                saved.push(100.0 * (examples(last) - examples(paid)) / examples(paid).max(1.0));
+            }
+            StrategyOutcome {
+                strategy: name.to_string(),
+                stop_lap: stats::summary(&laps).unwrap_or(Summary {
+                    median: f64::NAN,
+                    q1: f64::NAN,
+                    q3: f64::NAN,
+                    n: 0,
+                }),
+                lost_pct: lost,
+                saved_pct: saved,
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_paper_rule_pays_for_the_lap_it_looks_at() {
+        // Predictions 5, 3, 2, 4, 1: stop at 3, having seen lap 4.
+        assert_eq!(paper_rule(&[5.0, 3.0, 2.0, 4.0, 1.0]), (3, 4));
+        // Never rising: to the end.
+        assert_eq!(paper_rule(&[5.0, 4.0, 3.0]), (3, 3));
+    }
+}

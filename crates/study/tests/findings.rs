@@ -1,0 +1,113 @@
+//! `findings()` on constructed studies: with the paper's effects built in, each finding
+//! must hold; with them absent, each must fail.
+
+use coherence_study::analysis::{findings, Finding};
+use coherence_study::protocol::LapRow;
+use coherence_study::StudyResults;
+
+const SUBJECTS: usize = 12;
+const LAPS: u32 = 6;
+
+/// A deterministic wiggle in [−1, 1] per (subject, case, lap).
+fn wiggle(s: usize, c: u8, l: u32) -> f64 {
+    // splitmix64 of the triple: no order across laps.
+    let mut z = (s as u64) << 32 ^ u64::from(c) << 16 ^ u64::from(l);
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    (z % 2001) as f64 / 1000.0 - 1.0
+}
+
+/// With `effect`, interventions fall over laps and are higher with sensor noise, noisy cases
+/// perform worse, and eq. 3 follows performance beyond the examples; without it, every lap
+/// and case looks alike up to the wiggle.
+fn study(effect: bool) -> StudyResults {
+    let mut laps = Vec::new();
+    for subject in 0..SUBJECTS {
+        for case in 1..=4u8 {
+            let noisy = case == 2 || case == 4;
+            for lap in 0..=LAPS {
+                let w = wiggle(subject, case, lap);
+                let (iv, perf) = if effect {
+                    let base = if noisy { 6.0 } else { 0.0 };
+                    let iv = if lap == 0 {
+                        30.0
+                    } else {
+                        20.0 - 2.0 * f64::from(lap)
+                    };
+                    (
+                        iv + base + 0.3 * w,
+                        3.0 + 0.3 * f64::from(LAPS - lap) + base + 0.05 * w,
+                    )
+                } else {
+                    (15.0 + 3.0 * w, 3.0 + 0.5 * w)
+                };
+                // Examples wiggle independently of the lap's performance, so eq. 3 carries
+                // information beyond them only when it follows performance.
+                let examples = 300.0 + 50.0 * wiggle(subject + 100, case, lap);
+                let prediction = if effect {
+                    perf / 10.0
+                } else {
+                    0.3 + 0.1 * wiggle(subject + 200, case, lap)
+                };
+                laps.push(LapRow {
+                    behavior: "wall-following".into(),
+                    subject,
+                    expertise: 0.5,
+                    case,
+                    lap,
+                    interventions: iv.round() as u32,
+                    examples: examples.round() as u32,
+                    prediction_sensor: prediction * if noisy || !effect { 1.0 } else { 0.5 },
+                    prediction_action: prediction * if case >= 3 || !effect { 1.0 } else { 0.5 },
+                    lap_time_s: 40.0,
+                    mean_wall_distance_mm: 20.0,
+                    collisions: 0,
+                    finished: true,
+                    performance: (lap > 0).then_some(perf),
+                    performance_sd: (lap > 0).then_some(0.1),
+                    solo_finished: (lap > 0).then_some(5),
+                    next_lap_action_error: None,
+                });
+            }
+        }
+    }
+    StudyResults {
+        laps,
+        ..StudyResults::default()
+    }
+}
+
+fn verdict<'a>(f: &'a [Finding], start: &str) -> &'a Finding {
+    f.iter()
+        .find(|x| x.claim.starts_with(start))
+        .unwrap_or_else(|| panic!("no finding starting {start:?}"))
+}
+
+const CLAIMS: [&str; 6] = [
+    "Case 1: interventions fall",
+    "Cases 2 & 4 (sensor noise) need more interventions",
+    "Cases 2 & 4 perform worse",
+    "Within a session",
+    "Eq. 3 knows more than the number of examples",
+    "Median prediction per lap",
+];
+
+#[test]
+fn each_finding_holds_when_its_effect_is_built_in() {
+    let f = findings(&study(true));
+    for c in CLAIMS {
+        let v = verdict(&f, c);
+        assert!(v.holds, "{}: {}", v.claim, v.evidence);
+    }
+}
+
+#[test]
+fn each_finding_fails_without_its_effect() {
+    let f = findings(&study(false));
+    for c in CLAIMS {
+        let v = verdict(&f, c);
+        assert!(!v.holds, "{}: {}", v.claim, v.evidence);
+    }
+}
