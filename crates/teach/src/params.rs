@@ -64,9 +64,14 @@ pub struct TeacherParams {
     /// **Preferred clearance**, body edge to wall, mm (novice 22, expert 16): inside the
     /// 50 mm sensor range with room for the tolerance on top.
     pub target_mm: Span,
-    /// **Tolerance**: clearance error a person accepts before taking over, mm (novice 14,
-    /// expert 7).
+    /// **Tolerance**: clearance error a person accepts before taking over, mm (novice 16,
+    /// expert 11): what they watch for is the robot about to touch the wall or about to
+    /// lose it, not a few millimetres of wobble they could barely see on the screen.
     pub tolerance_mm: Span,
+    /// **Letting go**: they release the stick once the error is under this fraction of their
+    /// tolerance and the robot runs roughly parallel (0.7: a little inside, so they do not
+    /// grab again at once).
+    pub release_fraction: f64,
     /// **Inconsistency**: standard deviation of the slow drift of the aimed clearance, mm
     /// (novice 6, expert 2).
     pub drift_mm: Span,
@@ -100,20 +105,26 @@ pub struct TeacherParams {
     pub lost_mm: f64,
     /// **Sight**: how far they judge distances on the screen, mm (300).
     pub sight_mm: f64,
-    /// **Trust build-up**: seconds of good driving by the robot to go from no trust to full
-    /// trust (30 s, about a lap: "the user and the robot simultaneously adapted", §IV-C).
+    /// **Trust build-up**: seconds of the robot driving itself to go from no trust to full
+    /// trust (20 s, under a lap: "the user and the robot simultaneously adapted", §IV-C).
     pub trust_build_s: f64,
-    /// **Trust loss**: trust lost at every takeover (0.25).
+    /// **Trust loss**: trust lost at every takeover (0.1: one slip dents trust, it does not
+    /// erase it).
     pub trust_loss: f64,
-    /// **Trust widening**: how much full trust widens the tolerance (0.5 = 50 %).
+    /// **Trust widening**: how much full trust widens the tolerance (0.3 = 30 %, so that the
+    /// band's far edge stays inside the sensor range).
     pub trust_widening: f64,
     /// **Stuck**: seconds with the robot barely moving before they take over (0.3).
     pub stuck_s: f64,
     /// Movement per tick under which the robot counts as barely moving, mm (0.5).
     pub stuck_mm: f64,
     /// **Wandering danger**: clearance ahead under which a wanderer takes over, mm (novice
-    /// 45, expert 32), and narrowed by trust by up to 30 %.
+    /// 45, expert 32).
     pub wander_danger_mm: Span,
+    /// How much full trust narrows that danger distance (0.3 = 30 %).
+    pub wander_trust_narrowing: f64,
+    /// Turn deflection a wanderer steers away from a wall with, before over-steering (0.8).
+    pub wander_turn: f64,
     /// Clearance ahead under which a wanderer steers away, mm (70).
     pub wander_avoid_mm: f64,
     /// Clearance ahead over which a wanderer lets go, mm (90).
@@ -141,7 +152,8 @@ impl Default for TeacherParams {
             tremor_memory: 0.7,
             oversteer: span(1.6, 1.0),
             target_mm: span(22.0, 16.0),
-            tolerance_mm: span(14.0, 7.0),
+            tolerance_mm: span(16.0, 11.0),
+            release_fraction: 0.7,
             drift_mm: span(6.0, 2.0),
             drift_memory: 0.98,
             min_forward: 0.25,
@@ -154,12 +166,14 @@ impl Default for TeacherParams {
             front_min_mm: 30.0,
             lost_mm: 55.0,
             sight_mm: 300.0,
-            trust_build_s: 30.0,
-            trust_loss: 0.25,
-            trust_widening: 0.5,
+            trust_build_s: 20.0,
+            trust_loss: 0.1,
+            trust_widening: 0.3,
             stuck_s: 0.3,
             stuck_mm: 0.5,
             wander_danger_mm: span(45.0, 32.0),
+            wander_trust_narrowing: 0.3,
+            wander_turn: 0.8,
             wander_avoid_mm: 70.0,
             wander_clear_mm: 90.0,
             wander_cruise: span(0.45, 0.8),

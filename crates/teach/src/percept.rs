@@ -39,6 +39,8 @@ pub(crate) struct Percept {
     pub front: f64,
     /// The wall those glances ahead meet first, if any.
     pub ahead: Option<WallRef>,
+    /// Whether that wall is part of the boundary.
+    pub ahead_is_boundary: bool,
     /// Clearance at +40° (front left), mm.
     pub front_left: f64,
     /// Clearance at −40° (front right), mm.
@@ -112,6 +114,7 @@ pub(crate) fn perceive(view: &View<'_>, sight: f64) -> Percept {
     let right = nearest(all, view.pose, sight, true);
     let right_boundary = nearest(view.arena.boundary_walls(), view.pose, sight, true);
     let (front, ahead) = ahead(all, view.pose, sight);
+    let (front_boundary, _) = self::ahead(view.arena.boundary_walls(), view.pose, sight);
     Percept {
         right,
         right_is_boundary: match (right, right_boundary) {
@@ -121,6 +124,7 @@ pub(crate) fn perceive(view: &View<'_>, sight: f64) -> Percept {
         boundary: nearest(view.arena.boundary_walls(), view.pose, f64::INFINITY, false),
         front,
         ahead,
+        ahead_is_boundary: front_boundary <= front + 1e-9,
         front_left: a(40.0),
         front_right: a(-40.0),
         collided: view.collided,

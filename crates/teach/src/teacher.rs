@@ -16,7 +16,7 @@
 //!
 //! How they correct: they take over when the clearance error — as they predict it — is out of
 //! their tolerance, the robot is about to hit or has hit a wall, is stuck or lost; they let
-//! go as soon as it is back inside half the tolerance and roughly parallel, after a short
+//! go as soon as it is back inside their tolerance (with a margin) and roughly parallel, after a short
 //! minimum stroke. Trust grows while the robot drives itself and drops at every takeover;
 //! trust widens the tolerance. In the teleoperation lap ([`View::teleop`]) the robot has no
 //! behaviour of its own, so they drive the whole lap; the same judgement marks their
@@ -159,19 +159,24 @@ impl SyntheticTeacher {
             .right
             .filter(|r| p.right_is_boundary && r.clearance <= k.lost_mm);
         let lost = following.is_none();
-        // Lost: steer along the nearest boundary point as if it were the wall on the right.
         let look = (speed * k.look_ahead_s).max(k.front_min_mm) + target;
-        // A wall coming up ahead (an inside corner, or the obstacle) is the one to turn along.
-        let wall: Option<WallRef> = p
-            .ahead
-            .filter(|_| p.front < look)
-            .or(following)
-            .or(p.boundary);
-        let Some(w) = wall else {
+        // Lost: steer along the nearest boundary point as if it were the wall on the right.
+        let Some(tracked) = following.or(p.boundary) else {
             return (true, Joystick::new(k.min_forward, 0.0), false);
         };
+        // A boundary wall coming up ahead (an inside corner) is the one to turn along, and so
+        // is the obstacle when about to hit it; how well the robot does is still judged on
+        // the wall it follows.
+        let w = p
+            .ahead
+            .filter(|_| {
+                (p.ahead_is_boundary && p.front < look) || p.front < k.front_min_mm
+            })
+            .unwrap_or(tracked);
+        let predicted = |r: &WallRef| r.clearance + speed * r.angle.sin() * ahead - target;
         let angle = w.angle + omega * ahead;
-        let err = w.clearance + speed * w.angle.sin() * ahead - target;
+        let err = predicted(&w);
+        let judged = predicted(&tracked);
         let approach = k.approach_deg.to_radians();
         let want = -approach * (err / k.approach_mm).clamp(-1.0, 1.0);
         // Round an outside corner at the clearance: the turn rate that keeps the radius.
@@ -188,13 +193,13 @@ impl SyntheticTeacher {
             s.cruise
         };
         let forward = (cruise - s.turn_slowdown * turn.abs()).max(k.min_forward);
-        let unhappy = err.abs() > tolerance
+        let unhappy = judged.abs() > tolerance
             || p.front < k.front_min_mm
             || p.collided
             || lost
             || f64::from(self.slow_ticks) * dt > k.stuck_s;
-        let settled = err.abs() < 0.5 * tolerance
-            && w.angle.abs() < s.parallel_rad
+        let settled = judged.abs() < k.release_fraction * s.tolerance_mm
+            && tracked.angle.abs() < s.parallel_rad
             && p.front >= look
             && !lost
             && !p.collided;
@@ -207,7 +212,7 @@ impl SyntheticTeacher {
         self.whim = (m * self.whim + k.whim_sd * rng.sample::<f64, _>(StandardNormal))
             .clamp(-k.whim_max, k.whim_max);
         let near = p.front.min(p.front_left).min(p.front_right);
-        let danger = s.wander_danger_mm * (1.0 - 0.3 * self.trust);
+        let danger = s.wander_danger_mm * (1.0 - k.wander_trust_narrowing * self.trust);
         let (forward, turn) = if near < k.wander_avoid_mm {
             let away = if p.front_left < p.front_right {
                 -1.0
@@ -217,7 +222,7 @@ impl SyntheticTeacher {
             let closeness = (near / k.wander_avoid_mm).clamp(0.0, 1.0);
             (
                 k.min_forward + (s.wander_cruise - k.min_forward) * closeness,
-                away * (0.8 * s.gain).min(1.0),
+                away * (k.wander_turn * s.gain).min(1.0),
             )
         } else {
             (s.wander_cruise, self.whim)
