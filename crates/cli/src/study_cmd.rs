@@ -42,9 +42,9 @@ pub struct StudyArgs {
     /// Reference controller file from `coherence evolve` (default: the project's).
     #[arg(long)]
     pub reference: Option<PathBuf>,
-    /// The learner's association X̂→Ŷ: vote (the plurality of all examples), recent-vote
-    /// (votes halve every 200 examples) or recent-mean (the mean of the node's last 25).
-    #[arg(long, default_value = "vote", value_parser = ["vote", "recent-vote", "recent-mean"])]
+    /// The learner's association X̂→Ŷ: recent-mean (the mean action of the node's last 25
+    /// examples), recent-vote (votes halve every 200 examples) or vote (the plurality of all).
+    #[arg(long, default_value = "recent-mean", value_parser = ["recent-mean", "recent-vote", "vote"])]
     pub association: String,
 }
 
@@ -94,8 +94,8 @@ pub fn run(args: StudyArgs) -> Result<()> {
     config.shard = args.shard;
     config.learner.association = match args.association.as_str() {
         "recent-vote" => coherence_learn::Association::RecentVote { half_life: 200.0 },
-        "recent-mean" => coherence_learn::Association::RecentMean { window: 25 },
-        _ => coherence_learn::Association::Vote,
+        "vote" => coherence_learn::Association::Vote,
+        _ => coherence_learn::Association::default(),
     };
     let jobs = (0..config.subjects)
         .filter(|i| config.shard.is_none_or(|(k, n)| i % n == k))

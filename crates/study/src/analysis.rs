@@ -407,7 +407,11 @@ pub fn findings(results: &StudyResults) -> Vec<Finding> {
         claim: "Cases 2 & 4 (sensor noise) need more interventions than cases 1 & 3".into(),
         holds: more_iv.is_some_and(|p| p.positive()),
         evidence: format!("per subject, mean interventions per interactive lap of cases 2 & 4 − of cases 1 & 3: {}", paired_text(more_iv, 2)),
-        reading: "With the critical sensors replaced by noise, the teacher has to step in more often (if the sign test rejects) — or not.".into(),
+        reading: if more_iv.is_some_and(|p| p.positive()) {
+            "With the critical sensors replaced by noise, the same teacher has to step in more often.".into()
+        } else {
+            "Sensor noise does not make the same teacher step in measurably more often.".into()
+        },
     });
     let span = last.saturating_sub(2).max(1)..=last;
     let worse = Paired::of(&case_diffs(results, &[2, 4], &[1, 3], span.clone(), &perf));
@@ -445,7 +449,11 @@ pub fn findings(results: &StudyResults) -> Vec<Finding> {
         claim: format!("A perturbed map's MQE keeps rising over laps 2–{last} more than the unperturbed one's"),
         holds: rises.iter().all(|(_, p)| ok(p)),
         evidence: rises.iter().map(|(n, p)| format!("{n}: {}", paired_text(*p, 4))).collect::<Vec<_>>().join("; ") + " (per subject, mean eq. 3 per lap)",
-        reading: "Noise in what a map sees keeps its quantization error growing: the robot can tell its teaching is incoherent.".into(),
+        reading: if rises.iter().all(|(_, p)| ok(p)) {
+            "Noise in what a map sees keeps its quantization error growing: the robot can tell its teaching is incoherent.".into()
+        } else {
+            "Noise does not keep every perturbed map's error growing more than the clean one's.".into()
+        },
     });
 
     let (rho, partial) = within_session_rho(results);
@@ -483,7 +491,7 @@ pub fn findings(results: &StudyResults) -> Vec<Finding> {
         claim: "Median prediction per lap (Fig. 9) mirrors median performance per lap (Fig. 6)".into(),
         holds: curves.iter().all(|(_, r)| r.is_some_and(|r| r >= CURVE_RHO)),
         evidence: curves.iter().map(|(c, r)| format!("case {c}: ρ = {}", r.map_or("n/a".into(), |r| format!("{r:+.2}")))).collect::<Vec<_>>().join("; ") + &format!(" (holds if ρ ≥ {CURVE_RHO} in every case)"),
-        reading: "Whether the shape of the average eq. 3 curve follows the shape of the average performance curve.".into(),
+        reading: "Whether the average eq. 3 curve rises and falls with the average performance curve, case by case (a trend shared by both over laps is enough for this; the within-session test above is the stricter one).".into(),
     });
 
     let strategies = crate::stopping::compare(results, BOOT_SEED);
@@ -502,11 +510,28 @@ pub fn findings(results: &StudyResults) -> Vec<Finding> {
                 .filter_map(|b| by(b).map(|b| beats(s, b)))
                 .collect();
             let informative = results.iter().skip(2).all(|(b, _)| *b);
+            let names = ["fixed lap 2", "fixed lap 3", "random", "shuffled"];
+            let pick = |want: bool| -> Vec<&str> {
+                names
+                    .iter()
+                    .zip(&results)
+                    .filter(|(_, (b, _))| *b == want)
+                    .map(|(n, _)| *n)
+                    .collect()
+            };
+            let (won, lost) = (pick(true), pick(false));
+            let list = |v: &[&str]| if v.is_empty() { "none".to_string() } else { v.join(", ") };
             out.push(Finding {
                 claim: format!("The {who} does better than stopping at random or on shuffled laps"),
                 holds: informative,
-                evidence: results.iter().map(|(_, t)| t.clone()).collect::<Vec<_>>().join("; "),
-                reading: if informative { format!("The {who} uses information in eq. 3: it beats stops that ignore it.") } else { format!("The {who} does no better than a stop that ignores eq. 3: what it saves, a random stop saves too.") },
+                evidence: results.iter().map(|(_, t)| t.clone()).collect::<Vec<_>>().join("; ")
+                    + " (better: saves more with no significantly larger loss, or loses less with no significantly smaller saving)",
+                reading: format!(
+                    "The {who} beats: {}; it does not beat: {}.{}",
+                    list(&won),
+                    list(&lost),
+                    if informative { " It uses information in eq. 3 that a stop ignoring it lacks." } else { " Where it does not beat a stop that ignores eq. 3, eq. 3 is not what makes it save." }
+                ),
             });
         }
     }
