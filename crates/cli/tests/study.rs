@@ -80,9 +80,10 @@ fn quick_study_writes_every_output_with_the_expected_shape() {
     let findings: serde_json::Value =
         serde_json::from_slice(&std::fs::read(q.join("findings.json")).unwrap_or_default())
             .expect("findings.json parses");
-    assert_eq!(findings.as_array().map(Vec::len), Some(6));
+    assert_eq!(findings.as_array().map(Vec::len), Some(11));
     for f in findings.as_array().into_iter().flatten() {
         assert!(f["holds"].is_boolean() && f["evidence"].as_str().is_some_and(|e| !e.is_empty()));
+        assert!(f["reading"].as_str().is_some_and(|e| !e.is_empty()));
     }
 
     for fig in ["fig4", "fig5", "fig6", "fig7", "fig8", "fig9", "fig10"] {
@@ -92,6 +93,7 @@ fn quick_study_writes_every_output_with_the_expected_shape() {
     }
     let report = std::fs::read_to_string(q.join("report.md")).unwrap_or_default();
     assert!(report.contains("## Findings of the paper") && report.contains("![fig7](fig7.png)"));
+    assert!(report.contains("## Stopping rule against baselines") && report.contains("| oracle |"));
     assert!(report.contains("holds") && report.contains("wall-clock time"));
     let info: serde_json::Value =
         serde_json::from_slice(&std::fs::read(q.join("study.json")).unwrap_or_default())

@@ -4,6 +4,7 @@ mod analyze;
 mod arena;
 mod bench;
 mod common;
+mod deploy;
 mod reliability;
 mod study;
 mod teach;

@@ -14,9 +14,23 @@
 //! - [`Association::Vote`]: the paper's reading — the action node most often co-occurring
 //!   with the sensor node over all examples, where early habits outvote later corrections.
 //!
-//! Measured with `coherence study --behavior wall-following` (seed 1, 30 subjects, case 1,
-//! medians over subjects; see the README's study section for the table): the recent mean
-//! is the default because the taught robot drives better with it.
+//! - [`Association::RecentVote`]: the vote with each example's weight halving every
+//!   `half_life` examples.
+//!
+//! Chosen by measurement: `coherence study --behavior wall-following --association A` (seed
+//! 1, 30 subjects, the same teachers; case 1, medians over subjects). "Next-lap error" is the
+//! held-out test: the learner after lap k against the teacher's own actions in lap k + 1,
+//! mean absolute difference per wheel in Khepera units (over laps 1–9).
+//!
+//! | association | next-lap error | eq. 4 after lap 10 | eq. 4 laps 8–10 vs 1–2 | examples lap 10 / lap 1 | teacher holds the stick in lap 10 |
+//! |---|---|---|---|---|---|
+//! | `RecentMean { window: 25 }` (default) | **3.79** | 2.16 | 7 % better | 0.64 | 40 % |
+//! | `RecentVote { half_life: 200 }` | 4.98 | 2.14 | 6 % better | 0.88 | 46 % |
+//! | `Vote` (the paper's reading) | 4.71 | 2.15 | 5 % better | 0.84 | 49 % |
+//!
+//! Eq. 4 does not separate them (2.14–2.16, within the spread over starts); the held-out
+//! error does, by a quarter, and with the recent mean the teacher steps back most. So the
+//! recent mean is the default and the others are options.
 
 use std::collections::BTreeSet;
 

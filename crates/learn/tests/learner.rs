@@ -140,3 +140,93 @@ fn inconsistent_teaching_shows_as_a_wide_region() {
     assert!(r.last().map_or(1.0, |x| x.spread) < 1.0);
     assert_eq!(r.iter().map(|x| x.examples).sum::<usize>(), 80);
 }
+
+/// The radius and learning-rate floors leave the maps free to adapt late: after 1500
+/// examples of familiar situations (a lap's worth several times over), a situation first met
+/// then gets a node of its own and its action within one lap's worth of corrections (60).
+#[test]
+fn a_situation_first_met_late_is_learned_from_a_few_corrections() {
+    use coherence_learn::Association;
+    let near_right = [0.0, 0.0, 0.0, 200.0, 500.0, 800.0, 0.0, 0.0];
+    let wall_ahead = [0.0, 300.0, 900.0, 900.0, 300.0, 0.0, 0.0, 0.0];
+    let turn_left = Action {
+        left: -5.0,
+        right: 15.0,
+    };
+    for association in [Association::default(), Association::Vote] {
+        let mut config = LearnerConfig::default();
+        config.association = association;
+        let mut l = Learner::new(&config).expect("default config is valid");
+        for k in 0..1500u32 {
+            let mut s = near_right;
+            s[5] += f64::from(k % 7) * 10.0;
+            let e = Example {
+                sensors: s,
+                action: Action {
+                    left: 16.0,
+                    right: 13.0,
+                },
+            };
+            l.learn(&e).expect("finite example");
+        }
+        for _ in 0..60 {
+            l.learn(&Example {
+                sensors: wall_ahead,
+                action: turn_left,
+            })
+            .expect("finite example");
+        }
+        let a = l.act(&wall_ahead);
+        assert!(
+            (a.left - turn_left.left).abs() < 3.0 && (a.right - turn_left.right).abs() < 3.0,
+            "{association:?}: late situation gets {a:?}"
+        );
+        let b = l.act(&near_right);
+        assert!(
+            b.left > b.right,
+            "{association:?}: the old habit survives: {b:?}"
+        );
+    }
+}
+
+/// Later corrections overturn an earlier habit with the default association, not with the
+/// plain vote: the reason the default was chosen.
+#[test]
+fn recent_corrections_overturn_an_earlier_habit() {
+    use coherence_learn::Association;
+    let s = [0.0, 0.0, 0.0, 200.0, 500.0, 800.0, 0.0, 0.0];
+    let (habit, fix) = (
+        Action {
+            left: 18.0,
+            right: 18.0,
+        },
+        Action {
+            left: 8.0,
+            right: 18.0,
+        },
+    );
+    let acts = |association| {
+        let mut config = LearnerConfig::default();
+        config.association = association;
+        let mut l = Learner::new(&config).expect("default config is valid");
+        for _ in 0..200 {
+            l.learn(&Example {
+                sensors: s,
+                action: habit,
+            })
+            .expect("finite example");
+        }
+        for _ in 0..40 {
+            l.learn(&Example {
+                sensors: s,
+                action: fix,
+            })
+            .expect("finite example");
+        }
+        l.act(&s)
+    };
+    let recent = acts(Association::default());
+    assert!(recent.left < 12.0, "the correction should win: {recent:?}");
+    let vote = acts(Association::Vote);
+    assert!(vote.left > 14.0, "the vote keeps the habit: {vote:?}");
+}

@@ -520,7 +520,13 @@ pub fn findings(results: &StudyResults) -> Vec<Finding> {
                     .collect()
             };
             let (won, lost) = (pick(true), pick(false));
-            let list = |v: &[&str]| if v.is_empty() { "none".to_string() } else { v.join(", ") };
+            let list = |v: &[&str]| {
+                if v.is_empty() {
+                    "none".to_string()
+                } else {
+                    v.join(", ")
+                }
+            };
             out.push(Finding {
                 claim: format!("The {who} does better than stopping at random or on shuffled laps"),
                 holds: informative,

@@ -169,9 +169,7 @@ impl SyntheticTeacher {
         // the wall it follows.
         let w = p
             .ahead
-            .filter(|_| {
-                (p.ahead_is_boundary && p.front < look) || p.front < k.front_min_mm
-            })
+            .filter(|_| (p.ahead_is_boundary && p.front < look) || p.front < k.front_min_mm)
             .unwrap_or(tracked);
         let predicted = |r: &WallRef| r.clearance + speed * r.angle.sin() * ahead - target;
         let angle = w.angle + omega * ahead;
