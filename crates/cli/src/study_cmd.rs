@@ -46,6 +46,10 @@ pub struct StudyArgs {
     /// examples), recent-vote (votes halve every 200 examples) or vote (the plurality of all).
     #[arg(long, default_value = "recent-mean", value_parser = ["recent-mean", "recent-vote", "vote"])]
     pub association: String,
+    /// Also run wall following over a grid of settings (teachers, tolerance, association, map
+    /// sizes, schedules) and add a robustness table to report.md.
+    #[arg(long)]
+    pub sweep: bool,
 }
 
 fn parse_shard(text: &str) -> std::result::Result<(usize, usize), String> {
@@ -114,6 +118,11 @@ pub fn run(args: StudyArgs) -> Result<()> {
     let t = Instant::now();
     let results = coherence_study::run(&config, &|| bar.inc(1))?;
     bar.finish_and_clear();
+    let robustness = if args.sweep && config.shard.is_none() {
+        Some(sweep(&config)?)
+    } else {
+        None
+    };
     let info = tables::StudyInfo::of(&config, t.elapsed().as_secs_f64());
     write_outputs(
         out.path(),
@@ -121,19 +130,40 @@ pub fn run(args: StudyArgs) -> Result<()> {
         &results,
         &config.arena,
         config.shard.is_none(),
+        robustness.as_deref(),
     )?;
     out.commit("study")?;
     println!("wrote {} in {:.1} s", args.out.display(), info.seconds);
     Ok(())
 }
 
-/// Writes the raw tables, and (for a whole study) Table II, figures and the report.
+/// Runs the robustness grid around `config` with a progress bar; its markdown table.
+fn sweep(config: &StudyConfig) -> Result<String> {
+    let grid = coherence_study::sweep::default_grid(config);
+    let bar = ProgressBar::new(coherence_study::sweep::sessions(&grid) as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "sweep [{bar:30}] {pos}/{len} sessions, {elapsed} elapsed, ~{eta} left {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    let rows = coherence_study::sweep::run_grid(&grid, &|| bar.inc(1), &|name| {
+        bar.set_message(format!("(done: {name})"))
+    })?;
+    bar.finish_and_clear();
+    Ok(coherence_study::sweep::markdown(&rows))
+}
+
+/// Writes the raw tables, and (for a whole study) Table II, figures and the report, with the
+/// robustness table if a sweep ran.
 fn write_outputs(
     dir: &Path,
     info: &tables::StudyInfo,
     results: &StudyResults,
     arena: &Arena,
     complete: bool,
+    robustness: Option<&str>,
 ) -> Result<()> {
     write_atomic(&dir.join("study.json"), |w| {
         serde_json::to_writer_pretty(w, info)
@@ -165,7 +195,9 @@ fn write_outputs(
     }
     let names: Vec<String> = figs.iter().map(|(n, _)| n.clone()).collect();
     write_atomic(&dir.join("report.md"), |w| {
-        w.write_all(report::report(info, &table, &findings, &strategies, &names).as_bytes())
+        w.write_all(
+            report::report(info, &table, &findings, &strategies, robustness, &names).as_bytes(),
+        )
     })?;
     Ok(())
 }
@@ -252,7 +284,7 @@ pub fn merge(args: MergeArgs) -> Result<()> {
     let (info, results) = tables::merge(parts)?;
     let arena = Arena::by_name_or_path(&info.arena)?;
     let out = OutputDir::create(&args.out)?;
-    write_outputs(out.path(), &info, &results, &arena, true)?;
+    write_outputs(out.path(), &info, &results, &arena, true, None)?;
     out.commit("merge")?;
     println!(
         "merged {} shards into {}",

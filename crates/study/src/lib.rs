@@ -6,7 +6,8 @@
 //! - [`protocol`]: subjects, sessions in parallel, per-lap performance ([`run`],
 //!   [`StudyConfig`], [`StudyResults`]), with sharding.
 //! - [`analysis`]: Table II and the paper's findings, each with its statistic, spread and a
-//!   test across subjects; [`stopping`]: the stopping rule against baselines.
+//!   test across subjects; [`stopping`]: the stopping rule against baselines; [`sweep`]:
+//!   which findings hold over a grid of settings.
 //! - [`figures`]: figs. 4–10; [`report`]: `report.md`; [`tables`]: the raw CSV tables and
 //!   the merge of shards.
 //!
@@ -35,6 +36,7 @@ pub mod reference;
 pub mod report;
 pub mod stats;
 pub mod stopping;
+pub mod sweep;
 pub mod tables;
 
 pub use error::StudyError;

@@ -14,7 +14,7 @@
 
 use coherence_learn::{Learner, LearnerConfig, NoiseCase, NoiseParams};
 use coherence_sim::{Arena, SimParams};
-use coherence_teach::{run_session_with, Behavior, SessionConfig, SyntheticTeacher};
+use coherence_teach::{run_session_with, Behavior, SessionConfig, SyntheticTeacher, TeacherParams};
 use rand::rngs::SmallRng;
 use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
@@ -50,6 +50,8 @@ pub struct StudyConfig {
     pub shard: Option<(usize, usize)>,
     /// The learner of every session.
     pub learner: LearnerConfig,
+    /// The traits of every synthetic teacher.
+    pub teacher: TeacherParams,
 }
 
 impl StudyConfig {
@@ -71,6 +73,7 @@ impl StudyConfig {
                 .unwrap_or_else(|| unreachable!("built-in arenas pass their checks")),
             shard: None,
             learner: LearnerConfig::default(),
+            teacher: TeacherParams::default(),
         }
     }
     /// A small study that finishes in seconds: 3 subjects, 4 laps, 2 evaluation starts.
@@ -288,7 +291,7 @@ fn run_job(
     sc.learner = config.learner.clone();
     let sim = SimParams::default();
     let noise = NoiseParams::default();
-    let mut teacher = SyntheticTeacher::new(job.behavior, expertise);
+    let mut teacher = SyntheticTeacher::with_params(job.behavior, expertise, config.teacher);
     let mut perf: Vec<Option<(f64, f64, u32)>> = vec![None; config.laps as usize + 1];
     let mut last_learner: Option<Learner> = None;
     let mut learners: Vec<Option<Learner>> = vec![None; config.laps as usize + 1];

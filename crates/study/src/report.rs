@@ -66,6 +66,7 @@ pub fn report(
     table: &[Table2Row],
     findings: &[Finding],
     strategies: &[StrategyOutcome],
+    robustness: Option<&str>,
     figures: &[String],
 ) -> String {
     let mut out = String::new();
@@ -118,6 +119,14 @@ pub fn report(
         "Median [IQR] over sessions. Savings count every lap a strategy must see: the paper's rule decides at lap j only after lap j + 1. `oracle` stops at the best measured lap (unknowable while teaching); `settled coherence` is ours: the first lap j ≥ 2 whose prediction is under half of lap 1's.\n"
     );
     out.push_str(&stopping_markdown(strategies));
+    if let Some(table) = robustness {
+        let _ = writeln!(out, "\n## Robustness over settings\n");
+        let _ = writeln!(
+            out,
+            "Wall following only, the same subjects and seed; each column changes one thing from the base (`coherence study --sweep`). ✓: the finding holds by the same test as above.\n"
+        );
+        out.push_str(table);
+    }
     let _ = writeln!(
         out,
         "\n## Table II — effect of applying the stopping rule\n"
