@@ -154,8 +154,10 @@ fn a_situation_first_met_late_is_learned_from_a_few_corrections() {
         right: 15.0,
     };
     for association in [Association::default(), Association::Vote] {
-        let mut config = LearnerConfig::default();
-        config.association = association;
+        let config = LearnerConfig {
+            association,
+            ..LearnerConfig::default()
+        };
         let mut l = Learner::new(&config).expect("default config is valid");
         for k in 0..1500u32 {
             let mut s = near_right;
@@ -206,8 +208,10 @@ fn recent_corrections_overturn_an_earlier_habit() {
         },
     );
     let acts = |association| {
-        let mut config = LearnerConfig::default();
-        config.association = association;
+        let config = LearnerConfig {
+            association,
+            ..LearnerConfig::default()
+        };
         let mut l = Learner::new(&config).expect("default config is valid");
         for _ in 0..200 {
             l.learn(&Example {
