@@ -1,10 +1,11 @@
 //! `deploy/slurm/study.sbatch` and `deploy/k8s/study-job.yaml`: every array index (Slurm) and
 //! completion index (Kubernetes) run locally as the files run them, and the merge of their
-//! shards equals an unsharded run.
+//! shards equals an unsharded run; a shard alone writes raw tables only, and a merge with a
+//! shard missing says which.
 
 use std::path::{Path, PathBuf};
 
-use crate::common::{run_ok, scratch};
+use crate::common::{run_in, run_ok, scratch};
 
 fn repo_file(rel: &str) -> String {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
@@ -101,4 +102,15 @@ fn every_array_index_runs_and_the_merge_equals_an_unsharded_run() {
             );
         }
     }
+    assert!(
+        !dir.join("slurm-shard-0/report.md").exists(),
+        "a shard writes raw tables only"
+    );
+    let missing = run_in(&dir, &["merge", "slurm-shard-0", "--out", "bad"]);
+    assert!(!missing.status.success());
+    let err = String::from_utf8_lossy(&missing.stderr);
+    assert!(
+        err.contains(&format!("shard 1/{slurm} is missing")),
+        "{err}"
+    );
 }

@@ -102,46 +102,6 @@ fn quick_study_writes_every_output_with_the_expected_shape() {
 }
 
 #[test]
-fn shards_merge_into_the_same_tables_as_one_run() {
-    let dir = scratch("study-shards");
-    let base = [
-        "study",
-        "--quick",
-        "--behavior",
-        "wall-following",
-        "--laps",
-        "2",
-        "--subjects",
-        "3",
-        "--seed",
-        "4",
-    ];
-    let run = |extra: &[&str]| {
-        let mut a: Vec<&str> = base.to_vec();
-        a.extend_from_slice(extra);
-        run_ok(&dir, &a);
-    };
-    run(&["--out", "whole"]);
-    run(&["--shard", "0/2", "--out", "s0"]);
-    run(&["--shard", "1/2", "--out", "s1"]);
-    assert!(
-        !dir.join("s0/report.md").exists(),
-        "a shard writes raw tables only"
-    );
-    run_ok(&dir, &["merge", "s0", "s1", "--out", "merged"]);
-    for f in ["sessions.csv", "mqe.csv", "table2.csv", "findings.json"] {
-        assert_eq!(
-            std::fs::read(dir.join("whole").join(f)).unwrap_or_default(),
-            std::fs::read(dir.join("merged").join(f)).unwrap_or_default(),
-            "{f} differs between the whole run and the merge"
-        );
-    }
-    let missing = run_in(&dir, &["merge", "s0", "--out", "bad"]);
-    assert!(!missing.status.success());
-    assert!(String::from_utf8_lossy(&missing.stderr).contains("shard 1/2 is missing"));
-}
-
-#[test]
 fn bad_study_flags_are_rejected() {
     let dir = scratch("study-flags");
     for args in [
