@@ -42,6 +42,14 @@ pub struct StudyArgs {
     /// Reference controller file from `coherence evolve` (default: the project's).
     #[arg(long)]
     pub reference: Option<PathBuf>,
+    /// The learner's association X̂→Ŷ: recent-mean (the mean action of the node's last 25
+    /// examples), recent-vote (votes halve every 200 examples) or vote (the plurality of all).
+    #[arg(long, default_value = "recent-mean", value_parser = ["recent-mean", "recent-vote", "vote"])]
+    pub association: String,
+    /// Also run wall following over a grid of settings (teachers, tolerance, association, map
+    /// sizes, schedules) and add a robustness table to report.md.
+    #[arg(long)]
+    pub sweep: bool,
 }
 
 fn parse_shard(text: &str) -> std::result::Result<(usize, usize), String> {
@@ -88,6 +96,11 @@ pub fn run(args: StudyArgs) -> Result<()> {
         config.laps = l;
     }
     config.shard = args.shard;
+    config.learner.association = match args.association.as_str() {
+        "recent-vote" => coherence_learn::Association::RecentVote { half_life: 200.0 },
+        "vote" => coherence_learn::Association::Vote,
+        _ => coherence_learn::Association::default(),
+    };
     let jobs = (0..config.subjects)
         .filter(|i| config.shard.is_none_or(|(k, n)| i % n == k))
         .count()
@@ -105,6 +118,11 @@ pub fn run(args: StudyArgs) -> Result<()> {
     let t = Instant::now();
     let results = coherence_study::run(&config, &|| bar.inc(1))?;
     bar.finish_and_clear();
+    let robustness = if args.sweep && config.shard.is_none() {
+        Some(sweep(&config)?)
+    } else {
+        None
+    };
     let info = tables::StudyInfo::of(&config, t.elapsed().as_secs_f64());
     write_outputs(
         out.path(),
@@ -112,19 +130,40 @@ pub fn run(args: StudyArgs) -> Result<()> {
         &results,
         &config.arena,
         config.shard.is_none(),
+        robustness.as_deref(),
     )?;
     out.commit("study")?;
     println!("wrote {} in {:.1} s", args.out.display(), info.seconds);
     Ok(())
 }
 
-/// Writes the raw tables, and (for a whole study) Table II, figures and the report.
+/// Runs the robustness grid around `config` with a progress bar; its markdown table.
+fn sweep(config: &StudyConfig) -> Result<String> {
+    let grid = coherence_study::sweep::default_grid(config);
+    let bar = ProgressBar::new(coherence_study::sweep::sessions(&grid) as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "sweep [{bar:30}] {pos}/{len} sessions, {elapsed} elapsed, ~{eta} left {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    let rows = coherence_study::sweep::run_grid(&grid, &|| bar.inc(1), &|name| {
+        bar.set_message(format!("(done: {name})"))
+    })?;
+    bar.finish_and_clear();
+    Ok(coherence_study::sweep::markdown(&rows))
+}
+
+/// Writes the raw tables, and (for a whole study) Table II, figures and the report, with the
+/// robustness table if a sweep ran.
 fn write_outputs(
     dir: &Path,
     info: &tables::StudyInfo,
     results: &StudyResults,
     arena: &Arena,
     complete: bool,
+    robustness: Option<&str>,
 ) -> Result<()> {
     write_atomic(&dir.join("study.json"), |w| {
         serde_json::to_writer_pretty(w, info)
@@ -139,7 +178,8 @@ fn write_outputs(
     }
     let outcomes = analysis::stop_outcomes(results);
     let table = analysis::table2(&outcomes);
-    let findings = analysis::findings(results, &table);
+    let findings = analysis::findings(results);
+    let strategies = coherence_study::stopping::compare(results, info.seed);
     write_atomic(&dir.join("table2.csv"), |w| write_table2_csv(&table, w))?;
     write_atomic(&dir.join("table2.md"), |w| {
         w.write_all(report::table2_markdown(&table).as_bytes())
@@ -155,7 +195,9 @@ fn write_outputs(
     }
     let names: Vec<String> = figs.iter().map(|(n, _)| n.clone()).collect();
     write_atomic(&dir.join("report.md"), |w| {
-        w.write_all(report::report(info, &table, &findings, &names).as_bytes())
+        w.write_all(
+            report::report(info, &table, &findings, &strategies, robustness, &names).as_bytes(),
+        )
     })?;
     Ok(())
 }
@@ -242,7 +284,7 @@ pub fn merge(args: MergeArgs) -> Result<()> {
     let (info, results) = tables::merge(parts)?;
     let arena = Arena::by_name_or_path(&info.arena)?;
     let out = OutputDir::create(&args.out)?;
-    write_outputs(out.path(), &info, &results, &arena, true)?;
+    write_outputs(out.path(), &info, &results, &arena, true, None)?;
     out.commit("merge")?;
     println!(
         "merged {} shards into {}",

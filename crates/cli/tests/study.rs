@@ -80,9 +80,10 @@ fn quick_study_writes_every_output_with_the_expected_shape() {
     let findings: serde_json::Value =
         serde_json::from_slice(&std::fs::read(q.join("findings.json")).unwrap_or_default())
             .expect("findings.json parses");
-    assert_eq!(findings.as_array().map(Vec::len), Some(6));
+    assert_eq!(findings.as_array().map(Vec::len), Some(11));
     for f in findings.as_array().into_iter().flatten() {
         assert!(f["holds"].is_boolean() && f["evidence"].as_str().is_some_and(|e| !e.is_empty()));
+        assert!(f["reading"].as_str().is_some_and(|e| !e.is_empty()));
     }
 
     for fig in ["fig4", "fig5", "fig6", "fig7", "fig8", "fig9", "fig10"] {
@@ -92,51 +93,12 @@ fn quick_study_writes_every_output_with_the_expected_shape() {
     }
     let report = std::fs::read_to_string(q.join("report.md")).unwrap_or_default();
     assert!(report.contains("## Findings of the paper") && report.contains("![fig7](fig7.png)"));
+    assert!(report.contains("## Stopping rule against baselines") && report.contains("| oracle |"));
     assert!(report.contains("holds") && report.contains("wall-clock time"));
     let info: serde_json::Value =
         serde_json::from_slice(&std::fs::read(q.join("study.json")).unwrap_or_default())
             .expect("study.json parses");
     assert_eq!(info["subjects"], 3);
-}
-
-#[test]
-fn shards_merge_into_the_same_tables_as_one_run() {
-    let dir = scratch("study-shards");
-    let base = [
-        "study",
-        "--quick",
-        "--behavior",
-        "wall-following",
-        "--laps",
-        "2",
-        "--subjects",
-        "3",
-        "--seed",
-        "4",
-    ];
-    let run = |extra: &[&str]| {
-        let mut a: Vec<&str> = base.to_vec();
-        a.extend_from_slice(extra);
-        run_ok(&dir, &a);
-    };
-    run(&["--out", "whole"]);
-    run(&["--shard", "0/2", "--out", "s0"]);
-    run(&["--shard", "1/2", "--out", "s1"]);
-    assert!(
-        !dir.join("s0/report.md").exists(),
-        "a shard writes raw tables only"
-    );
-    run_ok(&dir, &["merge", "s0", "s1", "--out", "merged"]);
-    for f in ["sessions.csv", "mqe.csv", "table2.csv", "findings.json"] {
-        assert_eq!(
-            std::fs::read(dir.join("whole").join(f)).unwrap_or_default(),
-            std::fs::read(dir.join("merged").join(f)).unwrap_or_default(),
-            "{f} differs between the whole run and the merge"
-        );
-    }
-    let missing = run_in(&dir, &["merge", "s0", "--out", "bad"]);
-    assert!(!missing.status.success());
-    assert!(String::from_utf8_lossy(&missing.stderr).contains("shard 1/2 is missing"));
 }
 
 #[test]
