@@ -67,7 +67,7 @@ fn parse_shard(text: &str) -> std::result::Result<(usize, usize), String> {
 
 fn load_reference(path: Option<&Path>) -> Result<Reference> {
     match path {
-        None => Reference::builtin().context("the built-in reference controller does not parse"),
+        None => Reference::builtin().context("the built-in reference controller is invalid"),
         Some(p) => {
             let text = std::fs::read_to_string(p)
                 .with_context(|| format!("{}: cannot read reference file", p.display()))?;

@@ -14,6 +14,14 @@ pub enum StudyError {
         /// What is wrong (with the row where known).
         message: String,
     },
+    /// A reference controller file that does not hold together.
+    #[error("reference {field}: expected {expected}")]
+    Reference {
+        /// The field (or `file` when it does not parse).
+        field: String,
+        /// What it must be.
+        expected: String,
+    },
     /// Shards that do not belong together.
     #[error("cannot merge: {0}")]
     Merge(String),

@@ -20,6 +20,7 @@ use rand_distr::StandardNormal;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::error::StudyError;
 use crate::performance::{evaluate, EvalSettings, Evaluation};
 
 /// Bias and 8 weights for each wheel; speeds in Khepera units, readings scaled by 1/1023.
@@ -88,13 +89,56 @@ pub struct Reference {
 pub const DEFAULT_REFERENCE: &str = include_str!("../reference/wall-following.json");
 
 impl Reference {
-    /// Parses a reference file's text.
-    pub fn from_json(text: &str) -> Result<Self, serde_json::Error> {
-        serde_json::from_str(text)
+    /// Parses and checks a reference file's text: the weights of eq. 4 must be what the
+    /// measured distance and time make them, and every number finite.
+    pub fn from_json(text: &str) -> Result<Self, StudyError> {
+        let r: Self = serde_json::from_str(text).map_err(|e| StudyError::Reference {
+            field: "file".into(),
+            expected: format!("a reference controller as `coherence evolve` writes it ({e})"),
+        })?;
+        r.validate()?;
+        Ok(r)
     }
+
     /// The built-in reference.
-    pub fn builtin() -> Result<Self, serde_json::Error> {
+    pub fn builtin() -> Result<Self, StudyError> {
         Self::from_json(DEFAULT_REFERENCE)
+    }
+
+    fn validate(&self) -> Result<(), StudyError> {
+        let bad = |field: &str, expected: String| {
+            Err(StudyError::Reference {
+                field: field.into(),
+                expected,
+            })
+        };
+        for (field, v) in [("d_ref_mm", self.d_ref_mm), ("t_ref_s", self.t_ref_s)] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(field, format!("a finite number > 0, not {v}"));
+            }
+        }
+        // α is derived, so a file whose α disagrees with its d or t was edited by hand; the
+        // tolerance only absorbs the rounding of the JSON numbers.
+        for (field, alpha, of) in [
+            ("alpha1", self.alpha1, self.d_ref_mm),
+            ("alpha2", self.alpha2, self.t_ref_s),
+        ] {
+            let want = 1.0 / of;
+            if !alpha.is_finite() || (alpha - want).abs() > 1e-9 * want {
+                return bad(field, format!("1/{of} = {want}, not {alpha}"));
+            }
+        }
+        let weights = self.controller.left.iter().chain(&self.controller.right);
+        if let Some(w) = weights.copied().find(|w| !w.is_finite()) {
+            return bad("controller", format!("finite weights, not {w}"));
+        }
+        if self.laps_finished > self.laps_started {
+            return bad(
+                "laps_finished",
+                format!("at most laps_started = {}", self.laps_started),
+            );
+        }
+        Ok(())
     }
 }
 
@@ -226,5 +270,40 @@ pub fn measure(controller: LinearController, config: &EvolveConfig) -> Reference
         laps_finished: e.runs.iter().filter(|r| r.finished).count(),
         laps_started: e.runs.len(),
         controller,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn edited(key: &str, value: serde_json::Value) -> String {
+        let mut v: serde_json::Value = serde_json::from_str(DEFAULT_REFERENCE).unwrap_or_default();
+        v[key] = value;
+        v.to_string()
+    }
+
+    #[test]
+    fn the_builtin_reference_holds_together() {
+        assert!(Reference::builtin().is_ok());
+    }
+
+    #[test]
+    fn a_hand_edited_alpha_or_a_bad_distance_is_named() {
+        let e = Reference::from_json(&edited("alpha1", 7.0.into())).map(|_| ());
+        assert!(
+            matches!(&e, Err(StudyError::Reference { field, .. }) if field == "alpha1"),
+            "{e:?}"
+        );
+        let e = Reference::from_json(&edited("t_ref_s", (-3.0).into())).map(|_| ());
+        assert!(
+            matches!(&e, Err(StudyError::Reference { field, .. }) if field == "t_ref_s"),
+            "{e:?}"
+        );
+        let e = Reference::from_json("{}").map(|_| ());
+        assert!(
+            matches!(&e, Err(StudyError::Reference { field, .. }) if field == "file"),
+            "{e:?}"
+        );
     }
 }
