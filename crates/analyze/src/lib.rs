@@ -14,22 +14,24 @@
 //!   [`figures`]: `mqe` and `episodes`.
 //! - [`export`]: a session (or any frames) as a LeRobot v3.0 data set.
 //!
-//! # Speed (`coherence bench analyze`: 8 sensor + 2 action columns, episodes of 500 rows)
+//! # Speed (`coherence bench analyze`: the whole command on a LeRobot v3.0 data set)
 //!
-//! On a 2-core AMD EPYC virtual machine, the two maps on one thread each:
+//! The bench writes a synthetic data set (8 state + 2 action elements, episodes of 500
+//! frames, 7 operators named in the tasks) and times `analyze` on it: reading the Parquet
+//! data, both maps, the scores, the 4 extra stability maps and every output file. Measured on
+//! a 2-core virtual machine shared with other builds (load average 5–7 during the runs, so
+//! absolute times are about 1.7 times those of a quiet machine; compare runs side by side):
 //!
-//! | rows | MQE | seconds | peak memory |
-//! |---|---|---|---|
-//! | 100 000 | exact after every row | 7.8 s | 61 MiB |
-//! | 1 000 000 | exact after each episode's first row, every 1 000 rows and at each episode end (`--mqe-every 1000`) | 63 s | 357 MiB |
+//! | frames | MQE | seconds | read / maps+scores / write | peak memory |
+//! |---|---|---|---|---|
+//! | 100 000 | exact after every row | 15.7 | 0.06 / 15.6 / 0.08 | 104 MiB |
+//! | 1 000 000 | `--mqe-every 1000` | 143 | 0.7 / 142 / 0.02 | 649 MiB |
 //!
-//! In the same session the version before member-local storage in the SOM tracker took
-//! 10.8 s and 133 s on the same inputs (the latter with half the checkpoints: it had none at
-//! episode starts). `coherence analyze` on a 1M-row LeRobot-style Parquet file of other
-//! synthetic data (list columns, 2000 episodes, 7 operators) took 84 s and 391 MiB, reading
-//! and all outputs included; `perf` put 95 % of that in the tracker. This machine's speed
-//! drifted by about 20 % over that session (the 100k run took 6.5 s to 7.8 s, the old
-//! version 9.4 s to 12.2 s), so compare runs made side by side.
+//! Reading and writing add under 1 %: the exact MQE tracker is the cost. Side by side with
+//! the version before (in-memory core only, no reading, stability or outputs) at 100 000
+//! rows: 13.5 s and 61 MiB, against 15.7 s and 104 MiB for the whole command. The data set
+//! is held in memory (row-major f64 plus the trackers' copies), so 10 M frames need several
+//! GiB; streaming them in under 1 GiB is not done.
 //!
 //! ```
 //! use coherence_analyze::{analyze, AnalyzeConfig, Table};
