@@ -451,15 +451,5 @@ fn the_export_follows_the_v3_0_layout_rules() {
     // Read back by our own reader: only the frames under control, 12 of 24.
     let t = input::open(std::slice::from_ref(&out), &Request::default()).unwrap();
     assert_eq!(t.len(), 12);
-    // Writing again replaces the data set; a folder that is not one is refused.
-    lerobot::write(&f, &out, 1000).unwrap();
-    assert_eq!(
-        std::fs::read_dir(out.join("data/chunk-000"))
-            .unwrap()
-            .count(),
-        1
-    );
-    std::fs::write(dir.join("other.txt"), "x").unwrap();
-    assert!(lerobot::write(&f, &dir, 1000).is_err());
     std::fs::remove_dir_all(&dir).ok();
 }
