@@ -98,6 +98,10 @@ fn teach_export_and_analyze_count_the_same_examples_and_the_export_scores_as_the
         );
     }
 
+    // Exporting again replaces the earlier export whole.
+    run_ok(&dir, &["export", "sess", "--out", "lr"]);
+    assert!(dir.join("lr/meta/info.json").exists());
+
     // With the teleoperation lap, all three agree again.
     let out = run_ok(
         &dir,
