@@ -226,7 +226,8 @@ fn wandering_figure(results: &StudyResults, arena: &Arena) -> Figure {
         paths: vec![Path {
             label: String::new(),
             points: path_of(results, wa, 1, "learned"),
-            color: 2,
+            // Case 1's colour, as in Fig. 8 and the charts.
+            color: 0,
             marks: Vec::new(),
         }],
         ..Scene::default()
