@@ -3,6 +3,8 @@
 //!
 //! - [`run_session`] runs the paper's protocol ([`SessionConfig`]): one teleoperation lap,
 //!   then interactive laps; every tick under teacher control is an example learned at once.
+//!   Its loop is [`SessionRun`], stepped one tick at a time; a person's stick in the browser
+//!   UI feeds the same [`SessionRun::step`].
 //! - [`SyntheticTeacher`] drives like a person from the overhead view, for
 //!   [`Behavior::WallFollowing`] or [`Behavior::Wandering`]; its human factors follow from
 //!   its expertise ([`Style`], [`preset`]); every trait's constant lives in
@@ -38,6 +40,7 @@ pub use error::TeachError;
 pub use joystick::{Joystick, DEAD_ZONE, FULL_SPEED};
 pub use params::{Span, Style, TeacherParams};
 pub use session::{
-    run_session, run_session_with, solo_run, LapRecord, Session, SessionConfig, SoloRun, TickRecord,
+    run_session, run_session_with, solo_run, LapRecord, Session, SessionConfig, SessionRun,
+    SoloRun, Step, TickRecord,
 };
 pub use teacher::{preset, SyntheticTeacher, Teacher, View};

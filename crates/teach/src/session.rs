@@ -17,10 +17,11 @@ use coherence_learn::{
 use coherence_sim::{Arena, LapCounter, Pose, Robot, SimParams, WheelCommand};
 use rand::rngs::SmallRng;
 use rand::SeedableRng;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::behavior::{Behavior, WANDER_PERIOD_TICKS};
 use crate::error::TeachError;
+use crate::joystick::Joystick;
 use crate::teacher::{Teacher, View};
 
 /// Everything a session needs.
@@ -96,7 +97,7 @@ pub struct TickRecord {
 }
 
 /// Summary of one period.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LapRecord {
     /// Period.
     pub lap: u32,
@@ -162,6 +163,7 @@ fn executable(a: Action, sim: &SimParams) -> Action {
 }
 
 /// Tracks the current period and when it ends.
+#[derive(Debug, Clone)]
 struct Periods {
     behavior: Behavior,
     laps: LapCounter,
@@ -195,6 +197,250 @@ impl Periods {
     }
 }
 
+/// The control loop of a session, one tick at a time: the same loop for every teacher.
+///
+/// A synthetic teacher feeds it through [`run_session_with`]; a person's stick (the browser
+/// UI) calls [`SessionRun::step`] directly. Each tick: sense, take the teacher's stick (a
+/// centred or absent stick leaves the robot to itself — still in the teleoperation lap, its
+/// learned behaviour afterwards), learn the tick if the teacher held the stick, move.
+#[derive(Debug, Clone)]
+pub struct SessionRun {
+    config: SessionConfig,
+    noise: Noise,
+    learner: Learner,
+    monitor: Monitor,
+    robot: Robot,
+    periods: Periods,
+    ticks: Vec<TickRecord>,
+    laps: Vec<LapRecord>,
+    lap: u32,
+    lap_start: usize,
+    collided: bool,
+    travelled: f64,
+    tick: u64,
+    sim_rng: SmallRng,
+    teacher_rng: SmallRng,
+    noise_rng: SmallRng,
+}
+
+/// What one tick of [`SessionRun::step`] did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Step {
+    /// The tick.
+    pub tick: TickRecord,
+    /// MQE of both maps after the tick's example `(sensor, action)`, when it was learned.
+    pub mqe: Option<(f64, f64)>,
+    /// The period that ended with this tick (its eq. 3 predictions are those of the
+    /// examples so far; the final ones are in [`Session::laps`]).
+    pub lap_ended: Option<LapRecord>,
+}
+
+impl SessionRun {
+    /// A session at its first tick, from zero knowledge.
+    pub fn new(config: &SessionConfig) -> Result<Self, TeachError> {
+        let arena = &config.arena;
+        let start = *arena
+            .starts()
+            .get(config.start)
+            .ok_or(TeachError::NoStart {
+                index: config.start,
+                count: arena.starts().len(),
+            })?;
+        let [sim_rng, teacher_rng, noise_rng] = rngs(config.seed);
+        Ok(Self {
+            noise: Noise::new(config.case, config.noise.clone()),
+            learner: Learner::new(&config.learner)?,
+            monitor: Monitor::new(),
+            robot: Robot::new(start, arena),
+            periods: Periods {
+                behavior: config.behavior,
+                laps: LapCounter::new(arena.center(), start.position()),
+                lap_ticks: 0,
+                limit_ticks: (config.lap_time_limit_s / config.sim.dt_s).ceil() as u64,
+                ended_winding: 0.0,
+            },
+            ticks: Vec::new(),
+            laps: Vec::new(),
+            lap: 0,
+            lap_start: 0,
+            collided: false,
+            travelled: 0.0,
+            tick: 0,
+            sim_rng,
+            teacher_rng,
+            noise_rng,
+            config: config.clone(),
+        })
+    }
+
+    /// Whether every period of the protocol has been run.
+    pub fn done(&self) -> bool {
+        self.lap > self.config.laps
+    }
+
+    /// The current period: 0 teleoperation, 1.. interactive.
+    pub fn lap(&self) -> u32 {
+        self.lap
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SessionConfig {
+        &self.config
+    }
+
+    /// The learner as it stands.
+    pub fn learner(&self) -> &Learner {
+        &self.learner
+    }
+
+    /// MQE after every example so far.
+    pub fn monitor(&self) -> &Monitor {
+        &self.monitor
+    }
+
+    /// The robot's pose now.
+    pub fn pose(&self) -> Pose {
+        self.robot.pose()
+    }
+
+    /// Every tick so far.
+    pub fn ticks(&self) -> &[TickRecord] {
+        &self.ticks
+    }
+
+    /// The periods that have ended.
+    pub fn laps(&self) -> &[LapRecord] {
+        &self.laps
+    }
+
+    /// Asks a synthetic `teacher` for this tick's stick, from the overhead view.
+    pub fn decide(&mut self, teacher: &mut dyn Teacher) -> Option<Joystick> {
+        let view = View {
+            arena: &self.config.arena,
+            pose: self.robot.pose(),
+            collided: self.collided,
+            travelled_mm: self.travelled,
+            teleop: self.lap == 0,
+        };
+        teacher.decide(&view, &mut self.teacher_rng)
+    }
+
+    /// Runs one tick with the teacher's `stick` (`None` or centred: the teacher lets go); a
+    /// person's stick, where every tick held is a correction.
+    pub fn step(&mut self, stick: Option<Joystick>) -> Result<Step, TeachError> {
+        self.step_marked(stick, None)
+    }
+
+    /// [`SessionRun::step`] for a teacher who says whether the held stick is a correction
+    /// ([`Teacher::correcting`]; `None`: it is).
+    pub fn step_marked(
+        &mut self,
+        stick: Option<Joystick>,
+        correcting: Option<bool>,
+    ) -> Result<Step, TeachError> {
+        let (arena, sim) = (&self.config.arena, &self.config.sim);
+        let mut seen = [0.0; 8];
+        self.robot.sense(arena, sim, &mut self.sim_rng, &mut seen);
+        self.noise.corrupt_sensors(&mut seen, &mut self.noise_rng);
+        let stick = stick.filter(|s| s.engaged());
+        let under_control = stick.is_some();
+        let correcting = under_control && correcting.unwrap_or(true);
+        let action = match stick {
+            Some(s) => executable(
+                self.noise
+                    .corrupt_action(s.to_action(), &mut self.noise_rng),
+                sim,
+            ),
+            None if self.lap == 0 => Action::default(),
+            None => executable(self.learner.act(&seen), sim),
+        };
+        let mut mqe = None;
+        if under_control && (self.lap > 0 || self.config.feed_teleop) {
+            let step = self.learner.learn(&Example {
+                sensors: seen,
+                action,
+            })?;
+            self.monitor
+                .record(self.lap, step.mqe_sensor, step.mqe_action);
+            mqe = Some((step.mqe_sensor, step.mqe_action));
+        }
+        let pose = self.robot.pose();
+        let clearance_mm = self.robot.wall_clearance(arena);
+        let report = self.robot.step(arena, sim, to_wheels(action));
+        self.collided = report.collided;
+        self.travelled = report.travelled_mm;
+        let tick = TickRecord {
+            tick: self.tick,
+            lap: self.lap,
+            pose,
+            sensors: seen,
+            action,
+            under_control,
+            correcting,
+            collided: self.collided,
+            clearance_mm,
+        };
+        self.ticks.push(tick);
+        self.tick += 1;
+        let lap_ended = self
+            .periods
+            .tick(self.robot.pose().position(), arena.center())
+            .map(|finished| self.close_period(finished));
+        Ok(Step {
+            tick,
+            mqe,
+            lap_ended,
+        })
+    }
+
+    /// Ends the current period now, unfinished: a person cuts the teleoperation lap short (or
+    /// skips it) to start interactive learning, or a session stops mid-lap. An interactive
+    /// period without a tick yet is left alone; so is a session that is done.
+    pub fn end_period(&mut self) -> Option<LapRecord> {
+        if self.done() || (self.lap > 0 && self.ticks.len() == self.lap_start) {
+            return None;
+        }
+        let pos = self.robot.pose().position();
+        self.periods.laps = LapCounter::new(self.config.arena.center(), pos);
+        Some(self.close_period(false))
+    }
+
+    fn close_period(&mut self, finished: bool) -> LapRecord {
+        let mut rec = summarize(
+            self.lap,
+            &self.ticks[self.lap_start..],
+            finished,
+            self.config.sim.dt_s,
+        );
+        if let Some(p) = self.monitor.predictions(self.lap, self.lap).first() {
+            rec.prediction_sensor = p.sensor;
+            rec.prediction_action = p.action;
+        }
+        self.laps.push(rec);
+        self.lap += 1;
+        self.lap_start = self.ticks.len();
+        self.periods.lap_ticks = 0;
+        rec
+    }
+
+    /// The session as it stands, with eq. 3 for every period that has ended.
+    pub fn finish(self) -> Session {
+        let mut laps = self.laps;
+        let last = laps.last().map_or(0, |l| l.lap);
+        for (rec, pred) in laps.iter_mut().zip(self.monitor.predictions(0, last)) {
+            rec.prediction_sensor = pred.sensor;
+            rec.prediction_action = pred.action;
+        }
+        Session {
+            config: self.config,
+            ticks: self.ticks,
+            monitor: self.monitor,
+            laps,
+            learner: self.learner,
+        }
+    }
+}
+
 /// Runs a whole session with `teacher`; `progress(period, tick)` is called every tick.
 pub fn run_session(
     config: &SessionConfig,
@@ -214,98 +460,57 @@ pub fn run_session_with(
     progress: &mut dyn FnMut(u32, u64),
     lap_done: &mut dyn FnMut(u32, &Learner),
 ) -> Result<Session, TeachError> {
-    let arena = &config.arena;
-    let start = *arena
-        .starts()
-        .get(config.start)
-        .ok_or(TeachError::NoStart {
-            index: config.start,
-            count: arena.starts().len(),
-        })?;
-    let [mut sim_rng, mut teacher_rng, mut noise_rng] = rngs(config.seed);
-    let noise = Noise::new(config.case, config.noise.clone());
-    let mut learner = Learner::new(&config.learner)?;
-    let mut monitor = Monitor::new();
-    let mut robot = Robot::new(start, arena);
-    let mut periods = Periods {
-        behavior: config.behavior,
-        laps: LapCounter::new(arena.center(), start.position()),
-        lap_ticks: 0,
-        limit_ticks: (config.lap_time_limit_s / config.sim.dt_s).ceil() as u64,
-        ended_winding: 0.0,
-    };
-    let mut ticks = Vec::new();
-    let mut laps = Vec::new();
-    let mut lap = 0u32;
-    let mut lap_start = 0usize;
-    let (mut collided, mut travelled) = (false, 0.0);
-    let mut readings = [0.0; 8];
-    let mut tick = 0u64;
-    while lap <= config.laps {
-        robot.sense(arena, &config.sim, &mut sim_rng, &mut readings);
-        let mut seen = readings;
-        noise.corrupt_sensors(&mut seen, &mut noise_rng);
-        let view = View {
-            arena,
-            pose: robot.pose(),
-            collided,
-            travelled_mm: travelled,
-            teleop: lap == 0,
-        };
-        let stick = teacher
-            .decide(&view, &mut teacher_rng)
-            .filter(|s| s.engaged());
-        let under_control = stick.is_some();
-        let correcting = under_control && teacher.correcting().unwrap_or(true);
-        let action = match stick {
-            Some(s) => executable(
-                noise.corrupt_action(s.to_action(), &mut noise_rng),
-                &config.sim,
-            ),
-            None if lap == 0 => Action::default(),
-            None => executable(learner.act(&seen), &config.sim),
-        };
-        if under_control && (lap > 0 || config.feed_teleop) {
-            let step = learner.learn(&Example {
-                sensors: seen,
-                action,
-            })?;
-            monitor.record(lap, step.mqe_sensor, step.mqe_action);
-        }
-        let pose = robot.pose();
-        let clearance_mm = robot.wall_clearance(arena);
-        let report = robot.step(arena, &config.sim, to_wheels(action));
-        collided = report.collided;
-        travelled = report.travelled_mm;
-        ticks.push(TickRecord {
-            tick,
-            lap,
-            pose,
-            sensors: seen,
-            action,
-            under_control,
-            correcting,
-            collided,
-            clearance_mm,
-        });
-        progress(lap, tick);
-        tick += 1;
-        if let Some(finished) = periods.tick(robot.pose().position(), arena.center()) {
-            laps.push(summarize(
-                lap,
-                &ticks[lap_start..],
-                finished,
-                config.sim.dt_s,
-            ));
-            lap_done(lap, &learner);
-            lap += 1;
-            lap_start = ticks.len();
-            periods.lap_ticks = 0;
+    let mut run = SessionRun::new(config)?;
+    while !run.done() {
+        let stick = run.decide(teacher);
+        let step = run.step_marked(stick, teacher.correcting())?;
+        progress(step.tick.lap, step.tick.tick);
+        if let Some(rec) = step.lap_ended {
+            lap_done(rec.lap, run.learner());
         }
     }
-    for (rec, pred) in laps.iter_mut().zip(monitor.predictions(0, config.laps)) {
-        rec.prediction_sensor = pred.sensor;
-        rec.prediction_action = pred.action;
+    Ok(run.finish())
+}
+
+/// Re-runs the examples of recorded `ticks` through a fresh learner, in order, as the session
+/// learned them: the MQE series, eq. 3 and the period summaries, rebuilt from the ticks
+/// alone. `finished` lists the recorded periods and whether each completed its lap; a
+/// period without a record (cut off) counts as unfinished.
+pub fn replay(
+    config: &SessionConfig,
+    ticks: Vec<TickRecord>,
+    finished: &[LapRecord],
+) -> Result<Session, TeachError> {
+    let mut learner = Learner::new(&config.learner)?;
+    let mut monitor = Monitor::new();
+    for t in ticks
+        .iter()
+        .filter(|t| t.under_control && (t.lap > 0 || config.feed_teleop))
+    {
+        let step = learner.learn(&Example {
+            sensors: t.sensors,
+            action: t.action,
+        })?;
+        monitor.record(t.lap, step.mqe_sensor, step.mqe_action);
+    }
+    // Every period that has ticks or a record (a skipped teleoperation lap has no ticks).
+    let mut periods: Vec<u32> = ticks
+        .iter()
+        .map(|t| t.lap)
+        .chain(finished.iter().map(|l| l.lap))
+        .collect();
+    periods.sort_unstable();
+    periods.dedup();
+    let mut laps = Vec::new();
+    for lap in periods {
+        let period: Vec<TickRecord> = ticks.iter().filter(|t| t.lap == lap).copied().collect();
+        let done = finished.iter().any(|l| l.lap == lap && l.finished);
+        let mut rec = summarize(lap, &period, done, config.sim.dt_s);
+        if let Some(p) = monitor.predictions(lap, lap).first() {
+            rec.prediction_sensor = p.sensor;
+            rec.prediction_action = p.action;
+        }
+        laps.push(rec);
     }
     Ok(Session {
         config: config.clone(),
