@@ -1,6 +1,6 @@
 //! Writing outputs: folders and files that appear whole or not at all.
 
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, Once};
 
@@ -20,27 +20,7 @@ pub fn write_atomic<E>(
 where
     E: std::error::Error + Send + Sync + 'static,
 {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.{}.partial", std::process::id()));
-    let file =
-        std::fs::File::create(&tmp).with_context(|| format!("{}: cannot create", tmp.display()))?;
-    let mut w = BufWriter::new(file);
-    let result = fill(&mut w)
-        .with_context(|| format!("writing {}", path.display()))
-        .and_then(|()| {
-            w.flush()
-                .with_context(|| format!("writing {}", path.display()))
-        });
-    drop(w);
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e);
-    }
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("{}: cannot move into place", path.display()))
+    Ok(coherence_teach::record::write_atomic(path, fill)?)
 }
 
 /// The output folders being written now, so that an interrupt can remove them.

@@ -4,6 +4,7 @@ mod analyze_cmd;
 mod arena_cmd;
 mod bench_cmd;
 mod io;
+mod serve_cmd;
 mod study_cmd;
 mod teach_cmd;
 
@@ -37,6 +38,10 @@ enum Command {
     Analyze(analyze_cmd::AnalyzeArgs),
     /// Write a recorded session as a LeRobot-style Parquet data set.
     Export(analyze_cmd::ExportArgs),
+    /// The browser teaching UI: a person teaches the robot and sees its coherence live.
+    Serve(serve_cmd::ServeArgs),
+    /// Re-run a recorded session's examples (session.mcap) through the learner: lap table.
+    Replay(serve_cmd::ReplayArgs),
     /// Benchmarks that print JSON.
     #[command(subcommand)]
     Bench(bench_cmd::BenchCommand),
@@ -87,6 +92,8 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Study(a)) => study_cmd::run(a),
         Some(Command::Analyze(a)) => analyze_cmd::run(a),
         Some(Command::Export(a)) => analyze_cmd::export(a),
+        Some(Command::Serve(a)) => serve_cmd::run(a),
+        Some(Command::Replay(a)) => serve_cmd::replay_cmd(a),
         Some(Command::Merge(a)) => study_cmd::merge(a),
         Some(Command::Evolve(a)) => study_cmd::evolve(a),
         None => study_cmd::run(study_cmd::StudyArgs {

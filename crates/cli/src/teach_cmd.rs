@@ -114,6 +114,7 @@ pub fn run(args: TeachArgs) -> Result<()> {
         serde_json::to_writer_pretty(w, &about)
     })?;
     out.commit("teach")?;
+    print!("{}", record::lap_table(&session.laps));
     let last = session.laps.last().map(|l| l.interventions).unwrap_or(0);
     println!(
         "wrote {}: {} examples, {} interventions in lap 1, {} in lap {}",
@@ -129,11 +130,7 @@ pub fn run(args: TeachArgs) -> Result<()> {
 /// Writes a session's CSV records and its path figure into `dir`.
 pub fn write_session(session: &Session, dir: &Path) -> Result<()> {
     ensure_dir(dir)?;
-    write_atomic(&dir.join("examples.csv"), |w| {
-        record::write_examples(session, w)
-    })?;
-    write_atomic(&dir.join("mqe.csv"), |w| record::write_mqe(session, w))?;
-    write_atomic(&dir.join("laps.csv"), |w| record::write_laps(session, w))?;
+    record::write_csv_files(session, dir)?;
     coherence_plot::save(&path_figure(session), &dir.join("path.png"))?;
     Ok(())
 }

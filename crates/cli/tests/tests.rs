@@ -3,8 +3,10 @@
 mod analyze;
 mod arena;
 mod bench;
+mod cdp;
 mod common;
 mod deploy;
 mod reliability;
+mod serve;
 mod study;
 mod teach;

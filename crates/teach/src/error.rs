@@ -24,4 +24,26 @@ pub enum TeachError {
         /// Why.
         source: csv::Error,
     },
+    /// Writing or reading an MCAP recording failed.
+    #[error("{what}: {source}")]
+    Mcap {
+        /// What was being done.
+        what: &'static str,
+        /// Why.
+        source: mcap::McapError,
+    },
+    /// A recording's content is not what a session records.
+    #[error("recording: {message}")]
+    Recording {
+        /// What is wrong, and where.
+        message: String,
+    },
+    /// Writing a file failed.
+    #[error("{path}: {message}")]
+    File {
+        /// The file.
+        path: String,
+        /// What went wrong.
+        message: String,
+    },
 }

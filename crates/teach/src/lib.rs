@@ -10,7 +10,8 @@
 //!   its expertise ([`Style`], [`preset`]); every trait's constant lives in
 //!   [`TeacherParams`].
 //! - [`solo_run`] lets a learned behaviour drive alone, for evaluation.
-//! - [`record`] writes `examples.csv`, `mqe.csv` and `laps.csv`.
+//! - [`record`] writes `examples.csv`, `mqe.csv` and `laps.csv`; [`mcap_record`] records a
+//!   session as MCAP while it runs and reads it back; [`replay`] relearns a recording.
 //!
 //! ```
 //! use coherence_learn::NoiseCase;
@@ -29,6 +30,7 @@
 mod behavior;
 mod error;
 mod joystick;
+pub mod mcap_record;
 mod params;
 mod percept;
 pub mod record;
@@ -40,7 +42,7 @@ pub use error::TeachError;
 pub use joystick::{Joystick, DEAD_ZONE, FULL_SPEED};
 pub use params::{Span, Style, TeacherParams};
 pub use session::{
-    run_session, run_session_with, solo_run, LapRecord, Session, SessionConfig, SessionRun,
+    replay, run_session, run_session_with, solo_run, LapRecord, Session, SessionConfig, SessionRun,
     SoloRun, Step, TickRecord,
 };
 pub use teacher::{preset, SyntheticTeacher, Teacher, View};

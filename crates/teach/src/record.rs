@@ -7,10 +7,11 @@
 //! - `mqe.csv`: `p, lap, mqe_sensor, mqe_action` after every example.
 //! - `laps.csv`: one row per period (0 = teleoperation).
 
-use std::io::Write;
+use std::io::{BufWriter, Write};
+use std::path::Path;
 
 use crate::error::TeachError;
-use crate::session::Session;
+use crate::session::{LapRecord, Session};
 
 fn err(what: &'static str) -> impl Fn(csv::Error) -> TeachError {
     move |source| TeachError::Write { what, source }
@@ -82,4 +83,65 @@ pub fn write_laps<W: Write>(session: &Session, out: W) -> Result<(), TeachError>
         w.serialize(l).map_err(&e)?;
     }
     w.flush().map_err(|x| e(x.into()))
+}
+
+/// The per-period table `coherence teach` and `coherence replay` print: one row per period
+/// (0 = teleoperation) with interventions, examples, eq. 3 for both maps, time, wall
+/// distance, collisions and whether the lap was completed.
+pub fn lap_table(laps: &[LapRecord]) -> String {
+    let mut out = String::from(
+        "lap  interventions  examples  eq3_sensor  eq3_action  time_s  wall_mm  collisions  finished\n",
+    );
+    for l in laps {
+        out.push_str(&format!(
+            "{:>3}  {:>13}  {:>8}  {:>10.5}  {:>10.5}  {:>6.1}  {:>7.1}  {:>10}  {}\n",
+            l.lap,
+            l.interventions,
+            l.examples,
+            l.prediction_sensor,
+            l.prediction_action,
+            l.lap_time_s,
+            l.mean_wall_distance_mm,
+            l.collisions,
+            if l.finished { "yes" } else { "no" },
+        ));
+    }
+    out
+}
+
+/// Writes `path` through `fill` into a temporary file beside it, renamed into place only when
+/// `fill` succeeds: an interrupted or failed run leaves no half-written file.
+pub fn write_atomic<E: std::fmt::Display>(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> Result<(), E>,
+) -> Result<(), TeachError> {
+    let fail = |message: String| TeachError::File {
+        path: path.display().to_string(),
+        message,
+    };
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.{}.partial", std::process::id()));
+    let file = std::fs::File::create(&tmp)
+        .map_err(|e| fail(format!("cannot create {}: {e}", tmp.display())))?;
+    let mut w = BufWriter::new(file);
+    let result = fill(&mut w)
+        .map_err(|e| fail(e.to_string()))
+        .and_then(|()| w.flush().map_err(|e| fail(e.to_string())));
+    drop(w);
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e);
+    }
+    std::fs::rename(&tmp, path).map_err(|e| fail(format!("cannot move into place: {e}")))
+}
+
+/// Writes `examples.csv`, `mqe.csv` and `laps.csv` of `session` into the folder `dir`, each
+/// file whole or not at all.
+pub fn write_csv_files(session: &Session, dir: &Path) -> Result<(), TeachError> {
+    write_atomic(&dir.join("examples.csv"), |w| write_examples(session, w))?;
+    write_atomic(&dir.join("mqe.csv"), |w| write_mqe(session, w))?;
+    write_atomic(&dir.join("laps.csv"), |w| write_laps(session, w))
 }

@@ -1,0 +1,99 @@
+//! `coherence serve`: the browser teaching UI; `coherence replay`: a recorded session's
+//! examples re-run through the learner.
+
+use std::net::IpAddr;
+use std::path::PathBuf;
+use std::time::Duration;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use coherence_server::ServerConfig;
+use coherence_sim::Arena;
+use coherence_teach::mcap_record::{config_from_info, read_recording};
+use coherence_teach::{record, replay};
+
+/// Flags of `coherence serve`.
+#[derive(Args)]
+pub struct ServeArgs {
+    /// Port (0 picks a free one).
+    #[arg(long, default_value_t = 8080)]
+    pub port: u16,
+    /// Address to listen on. Anything but a loopback address exposes the server to the
+    /// network: it has no authentication.
+    #[arg(long, default_value = "127.0.0.1")]
+    pub bind: IpAddr,
+    /// Default arena: built-in name or TOML file (the built-in ones stay on offer).
+    #[arg(long, default_value = "paper")]
+    pub arena: String,
+    /// Folder where each session is recorded (one sub-folder per session).
+    #[arg(long, default_value = "recordings")]
+    pub record_dir: PathBuf,
+    /// Sessions at once.
+    #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub max_sessions: u32,
+    /// A session with no input for this many seconds ends.
+    #[arg(long, default_value_t = 600, value_parser = clap::value_parser!(u64).range(1..=86_400))]
+    pub idle_timeout: u64,
+}
+
+pub fn run(args: ServeArgs) -> Result<()> {
+    let arena = Arena::by_name_or_path(&args.arena)?;
+    std::fs::create_dir_all(&args.record_dir)
+        .with_context(|| format!("{}: cannot create folder", args.record_dir.display()))?;
+    let mut config =
+        ServerConfig::new(args.port, args.record_dir.clone()).with_default_arena(arena);
+    config.addr.set_ip(args.bind);
+    config.max_sessions = args.max_sessions as usize;
+    config.idle_timeout = Duration::from_secs(args.idle_timeout);
+    if config.is_exposed() {
+        eprintln!(
+            "warning: listening on {}, reachable from other machines; the server has no \
+             authentication (see SECURITY.md)",
+            args.bind
+        );
+    }
+    let record_dir = args.record_dir.display().to_string();
+    coherence_server::run(config, |addr| {
+        println!("coherence serve: open http://{addr}/ in a browser (recording into {record_dir}; Ctrl-C stops)");
+    })
+    .context("coherence serve")?;
+    println!("coherence serve: stopped, every recording finished");
+    Ok(())
+}
+
+/// Flags of `coherence replay`.
+#[derive(Args)]
+pub struct ReplayArgs {
+    /// A `session.mcap` written by `coherence serve`.
+    pub file: PathBuf,
+}
+
+pub fn replay_cmd(args: ReplayArgs) -> Result<()> {
+    let bytes = std::fs::read(&args.file)
+        .with_context(|| format!("{}: cannot read", args.file.display()))?;
+    let rec = read_recording(&bytes).with_context(|| format!("{}", args.file.display()))?;
+    let config = config_from_info(&rec.info).with_context(|| format!("{}", args.file.display()))?;
+    let session = replay(&config, rec.ticks, &rec.laps)?;
+    print!("{}", record::lap_table(&session.laps));
+    let recorded = &rec.mqe;
+    let relearned = session.monitor.points();
+    let max_diff = recorded
+        .iter()
+        .zip(relearned)
+        .map(|(a, b)| {
+            (a.mqe_sensor - b.mqe_sensor)
+                .abs()
+                .max((a.mqe_action - b.mqe_action).abs())
+        })
+        .fold(0.0, f64::max);
+    println!(
+        "{}: {} ticks, {} examples relearned; MQE as recorded: {} ({} points recorded, largest difference {max_diff:.3e}){}",
+        args.file.display(),
+        session.ticks.len(),
+        session.learner.len(),
+        if recorded.len() == relearned.len() && max_diff == 0.0 { "yes" } else { "no" },
+        recorded.len(),
+        if rec.complete { "" } else { "; the file has no summary: it was cut off, read up to its last whole chunk" },
+    );
+    Ok(())
+}

@@ -1,0 +1,314 @@
+//! `coherence serve` end to end: the real binary on a free loopback port, the page in
+//! headless Chromium driven over the DevTools protocol by keyboard, scripted gamepad and
+//! on-screen stick; then the recording read back (our reader, the `mcap` crate's summary,
+//! the official Python reader when `COHERENCE_MCAP_PYTHON` names a Python that has it),
+//! `coherence replay` and `coherence analyze` on it, and SIGTERM finishing cleanly.
+//!
+//! With `COHERENCE_SCREENSHOTS=DIR` it also saves the page while teaching, at desktop and
+//! phone width (`scripts/screenshots.sh`).
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+
+use crate::cdp::Browser;
+use crate::common::{run_ok, scratch};
+
+struct Served {
+    child: Child,
+    url: String,
+}
+
+impl Drop for Served {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn serve(dir: &Path, record: &Path) -> Served {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_coherence"))
+        .args(["serve", "--port", "0", "--record-dir"])
+        .arg(record)
+        .current_dir(dir)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .expect("coherence serve starts");
+    let stdout = child.stdout.take().expect("piped stdout");
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+            let _ = tx.send(line);
+        }
+    });
+    let line = rx
+        .recv_timeout(Duration::from_secs(30))
+        .expect("serve prints its URL");
+    let url = line
+        .split_whitespace()
+        .find(|w| w.starts_with("http://127.0.0.1:"))
+        .unwrap_or_else(|| panic!("no loopback URL in {line:?}"))
+        .to_string();
+    // The rest of stdout (the shutdown line) is read after SIGTERM.
+    std::thread::spawn(move || rx.into_iter().for_each(|l| println!("serve: {l}")));
+    Served { child, url }
+}
+
+async fn hold_key(b: &mut Browser, keys: &[(&str, u32)], ms: u64) {
+    for &(code, kc) in keys {
+        b.key(code, kc, true).await;
+    }
+    tokio::time::sleep(Duration::from_millis(ms)).await;
+    for &(code, kc) in keys {
+        b.key(code, kc, false).await;
+    }
+}
+
+async fn num(b: &mut Browser, expr: &str) -> f64 {
+    b.eval(expr).await.as_f64().unwrap_or(f64::NAN)
+}
+
+fn the_session(record: &Path) -> PathBuf {
+    let dirs: Vec<PathBuf> = std::fs::read_dir(record)
+        .expect("record dir")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .collect();
+    assert_eq!(dirs.len(), 1, "one session folder: {dirs:?}");
+    dirs[0].clone()
+}
+
+#[test]
+fn a_person_teaches_in_the_browser_and_the_session_is_recorded() {
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .expect("runtime");
+    runtime.block_on(teach_in_the_browser());
+}
+
+async fn teach_in_the_browser() {
+    let dir = scratch("serve");
+    let record = dir.join("recordings");
+    let served = serve(&dir, &record);
+    let mut b = Browser::open(&served.url, 1280, 900).await;
+    assert!(
+        b.wait_until("window.coherence && window.coherence.mode === 'ready'", 20)
+            .await,
+        "the page connects and gets its session"
+    );
+
+    // Interactive learning from the button, then drive with held keys: forward and right.
+    b.click("b-interactive").await;
+    assert!(b.wait_until("window.coherence.mode === 'running'", 5).await);
+    hold_key(&mut b, &[("ArrowUp", 38), ("ArrowRight", 39)], 2500).await;
+    hold_key(&mut b, &[("KeyW", 87)], 1000).await;
+    let by_keys = num(&mut b, "window.coherence.teacherTicks").await;
+    assert!(
+        by_keys >= 20.0,
+        "held keys drove for ≥ 2 s of ticks: {by_keys}"
+    );
+    // Released: control goes back to the robot.
+    assert!(
+        b.wait_until(
+            "document.getElementById('control').textContent === 'the robot drives'",
+            5
+        )
+        .await,
+        "releasing the keys hands control back"
+    );
+    let robot_before = num(
+        &mut b,
+        "window.coherence.ticks - window.coherence.teacherTicks",
+    )
+    .await;
+    tokio::time::sleep(Duration::from_millis(800)).await;
+    let robot_after = num(
+        &mut b,
+        "window.coherence.ticks - window.coherence.teacherTicks",
+    )
+    .await;
+    assert!(
+        robot_after > robot_before + 3.0,
+        "the robot drives itself after release"
+    );
+
+    // A gamepad (scripted: headless Chromium has none), pushed forward and left.
+    b.eval(
+        "navigator.getGamepads = () => [{ id: 'scripted', index: 0, connected: true, \
+         mapping: 'standard', timestamp: performance.now(), axes: [-0.4, -0.9, 0, 0], buttons: [] }]; true",
+    )
+    .await;
+    tokio::time::sleep(Duration::from_millis(1500)).await;
+    b.eval("navigator.getGamepads = () => []; true").await;
+    let by_pad = num(&mut b, "window.coherence.teacherTicks").await - by_keys;
+    assert!(by_pad >= 8.0, "the gamepad drove: {by_pad} ticks");
+
+    // The on-screen stick, dragged up and right with the mouse, then let go.
+    let (x, y) = b.centre("stick").await;
+    b.mouse("mousePressed", x, y).await;
+    b.mouse("mouseMoved", x + 20.0, y - 45.0).await;
+    tokio::time::sleep(Duration::from_millis(1500)).await;
+    if let Some(shots) = std::env::var_os("COHERENCE_SCREENSHOTS") {
+        screenshots(&mut b, Path::new(&shots)).await;
+    }
+    b.mouse("mouseReleased", x + 20.0, y - 45.0).await;
+    let sources = b
+        .eval("[...window.coherence.sources].sort().join(',')")
+        .await;
+    assert_eq!(sources, "gamepad,keyboard,stick", "all three inputs drove");
+    let by_stick = num(&mut b, "window.coherence.teacherTicks").await - by_keys - by_pad;
+    assert!(
+        by_stick >= 8.0,
+        "the on-screen stick drove: {by_stick} ticks"
+    );
+
+    // Examples were learned and the MQE chart has their points.
+    tokio::time::sleep(Duration::from_millis(400)).await;
+    let examples = num(&mut b, "window.coherence.examples").await;
+    let points = num(
+        &mut b,
+        "Number(document.getElementById('mqe').dataset.points)",
+    )
+    .await;
+    assert!(examples >= 40.0, "examples learned: {examples}");
+    assert_eq!(points, examples, "one MQE point per example on the chart");
+    assert_eq!(b.eval("window.coherence.errors.length").await, 0);
+
+    // Let it drive alone: a solo lap with its path and eq. 4.
+    b.click("b-solo").await;
+    assert!(b.wait_until("window.coherence.solo !== null", 20).await);
+    let perf = b.eval("window.coherence.solo.performance").await;
+    assert!(
+        perf.as_f64().is_some_and(|p| p > 0.0),
+        "eq. 4 shown: {perf}"
+    );
+
+    // Closing the tab ends the session and finishes its recording.
+    b.close_tab().await;
+    let session = {
+        let mut found = None;
+        for _ in 0..100 {
+            if record.exists() && std::fs::read_dir(&record).map(|r| r.count()).unwrap_or(0) > 0 {
+                let s = the_session(&record);
+                if s.join("session.json").exists() {
+                    found = Some(s);
+                    break;
+                }
+            }
+            tokio::time::sleep(Duration::from_millis(100)).await;
+        }
+        found.expect("the closed tab's recording is finished")
+    };
+    drop(b);
+    check_recording(&dir, &session, examples as usize);
+
+    // SIGTERM: a graceful stop.
+    let mut served = served;
+    let status = Command::new("kill")
+        .args(["-TERM", &served.child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(status.success());
+    let mut code = None;
+    for _ in 0..100 {
+        if let Some(s) = served.child.try_wait().expect("wait") {
+            code = Some(s);
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    assert!(code.expect("serve stops on SIGTERM").success());
+}
+
+fn check_recording(dir: &Path, session: &Path, examples: usize) {
+    for f in [
+        "examples.csv",
+        "mqe.csv",
+        "laps.csv",
+        "session.json",
+        "session.mcap",
+    ] {
+        assert!(session.join(f).exists(), "{f} in {}", session.display());
+    }
+    let mqe_rows = std::fs::read_to_string(session.join("mqe.csv"))
+        .expect("mqe.csv")
+        .lines()
+        .count()
+        - 1;
+    assert_eq!(mqe_rows, examples, "mqe.csv has one row per example");
+    let mcap_path = session.join("session.mcap");
+    let bytes = std::fs::read(&mcap_path).expect("session.mcap");
+    // The mcap crate's own summary: channels, schemas and counts.
+    let summary = mcap::Summary::read(&bytes)
+        .expect("summary readable")
+        .expect("a summary section");
+    let mut topics: Vec<(String, String, String)> = summary
+        .channels
+        .values()
+        .map(|c| {
+            let schema = c.schema.as_ref().expect("every channel has a schema");
+            (
+                c.topic.clone(),
+                c.message_encoding.clone(),
+                schema.encoding.clone(),
+            )
+        })
+        .collect();
+    topics.sort();
+    let want: Vec<(String, String, String)> =
+        ["/control", "/ir", "/laps", "/mqe", "/pose", "/stick"]
+            .iter()
+            .map(|t| (t.to_string(), "json".into(), "jsonschema".into()))
+            .collect();
+    assert_eq!(topics, want);
+    let stats = summary.stats.as_ref().expect("statistics");
+    assert!(stats.message_count > 0 && !summary.chunk_indexes.is_empty());
+    let rec = coherence_teach::mcap_record::read_recording(&bytes).expect("recording");
+    assert_eq!(rec.mqe.len(), examples);
+    if let Some(python) = std::env::var_os("COHERENCE_MCAP_PYTHON") {
+        let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts/check_mcap.py");
+        let out = Command::new(python)
+            .arg(&script)
+            .arg(&mcap_path)
+            .output()
+            .expect("python runs");
+        assert!(
+            out.status.success(),
+            "official Python MCAP reader: {}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        println!("{}", String::from_utf8_lossy(&out.stdout));
+    } else {
+        println!(
+            "COHERENCE_MCAP_PYTHON not set: the official Python reader check is left to .ci/run"
+        );
+    }
+    let replayed = run_ok(dir, &["replay", mcap_path.to_str().expect("utf-8 path")]);
+    let text = String::from_utf8_lossy(&replayed.stdout);
+    assert!(text.starts_with("lap  interventions  examples"), "{text}");
+    assert!(text.contains("MQE as recorded: yes"), "{text}");
+    run_ok(
+        dir,
+        &[
+            "analyze",
+            session.to_str().expect("utf-8 path"),
+            "--out",
+            "analyzed",
+        ],
+    );
+    assert!(dir.join("analyzed/summary.json").exists());
+}
+
+async fn screenshots(b: &mut Browser, out: &Path) {
+    std::fs::create_dir_all(out).expect("screenshot folder");
+    let shot = b.screenshot().await;
+    std::fs::write(out.join("serve-desktop.png"), shot).expect("write screenshot");
+    b.resize(390, 844, true).await;
+    tokio::time::sleep(Duration::from_millis(600)).await;
+    let shot = b.screenshot().await;
+    std::fs::write(out.join("serve-phone.png"), shot).expect("write screenshot");
+    b.resize(1280, 900, false).await;
+}

@@ -1,0 +1,606 @@
+//! One live session: a thread of its own that steps the shared control loop
+//! ([`coherence_teach::SessionRun`]) at 10 Hz with the person's stick as the teacher input,
+//! records every tick, and reports to its tab over a `tokio::sync` channel.
+//!
+//! Modes: `ready` (nothing runs until the teacher presses a start button or moves the
+//! stick), `running`, `paused`, `done` (the protocol's laps are over: the recording is
+//! finished, a solo lap or a reset remain). The session ends when its input channel closes
+//! (tab closed, idle, server shutting down); the recording is finished then.
+
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::mpsc::{Receiver, RecvTimeoutError};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::{Instant, SystemTime, UNIX_EPOCH};
+
+use coherence_learn::{regions, stop_lap, NoiseCase};
+use coherence_sim::{Arena, BODY_RADIUS_MM, MOUNTS};
+use coherence_study::performance::{evaluate, EvalSettings};
+use coherence_study::Reference;
+use coherence_teach::{Behavior, Joystick, SessionConfig, SessionRun, Step};
+use tokio::sync::mpsc::error::TrySendError;
+use tokio::sync::{mpsc, Notify};
+
+use crate::config::ServerConfig;
+use crate::protocol::{
+    ClientMsg, Hello, LapMsg, RegionMsg, ServerMsg, Settings, SoloMsg, StartMode, StopAdvice,
+    TickMsg,
+};
+use crate::recording::Recording;
+use crate::words;
+
+/// Regions are recomputed after this many new examples (2 s of teaching at 10 Hz).
+const REGIONS_EVERY: usize = 20;
+/// Regions shown, widest spread first; a region needs this many examples to be judged.
+const REGIONS_SHOWN: usize = 3;
+const REGION_MIN_EXAMPLES: usize = 5;
+/// Longest teacher name kept in a folder name.
+const NAME_CHARS: usize = 40;
+
+/// What every session shares.
+pub struct Shared {
+    /// The settings.
+    pub config: ServerConfig,
+    /// eq. 4's weights.
+    pub reference: Option<Reference>,
+    /// Sessions running now.
+    pub live: AtomicUsize,
+    /// Sessions started since the server started (numbers them, seeds them).
+    pub started: AtomicU64,
+    /// Tick messages dropped because a tab did not read them fast enough.
+    pub dropped_ticks: AtomicU64,
+    /// Signalled whenever a session ends.
+    pub ended: Notify,
+}
+
+impl Shared {
+    /// Shared state for `config`.
+    pub fn new(config: ServerConfig) -> Self {
+        Self {
+            config,
+            reference: Reference::builtin().ok(),
+            live: AtomicUsize::new(0),
+            started: AtomicU64::new(0),
+            dropped_ticks: AtomicU64::new(0),
+            ended: Notify::new(),
+        }
+    }
+
+    /// Takes a session slot, or says why not.
+    pub fn admit(&self) -> Result<(), String> {
+        let max = self.config.max_sessions;
+        self.live
+            .fetch_update(Ordering::SeqCst, Ordering::SeqCst, |n| {
+                (n < max).then_some(n + 1)
+            })
+            .map(|_| ())
+            .map_err(|n| {
+                format!(
+                    "the server is full: {n} sessions are running (at most {max}); try again later"
+                )
+            })
+    }
+}
+
+/// The tab's side of a running session.
+pub struct Handle {
+    /// Client messages to the session; dropping it ends the session.
+    pub input: std::sync::mpsc::Sender<ClientMsg>,
+    /// What the session reports.
+    pub output: mpsc::Receiver<ServerMsg>,
+    /// The session's thread.
+    pub thread: JoinHandle<()>,
+}
+
+/// Starts a session in a slot taken with [`Shared::admit`]; the slot is given back when it
+/// ends.
+pub fn spawn(shared: Arc<Shared>) -> std::io::Result<Handle> {
+    let (input, rx) = std::sync::mpsc::channel();
+    let (tx, output) = mpsc::channel(256);
+    let id = shared.started.fetch_add(1, Ordering::SeqCst) + 1;
+    let thread_shared = Arc::clone(&shared);
+    let spawned = std::thread::Builder::new()
+        .name(format!("session-{id}"))
+        .spawn(move || {
+            let _slot = Slot(Arc::clone(&thread_shared));
+            let settings = default_settings(&thread_shared.config);
+            Live::new(thread_shared, id, settings, tx).run(rx);
+        });
+    match spawned {
+        Ok(thread) => Ok(Handle {
+            input,
+            output,
+            thread,
+        }),
+        Err(e) => {
+            shared.live.fetch_sub(1, Ordering::SeqCst);
+            Err(e)
+        }
+    }
+}
+
+/// Gives a session's slot back when its thread ends, even by a panic.
+struct Slot(Arc<Shared>);
+
+impl Drop for Slot {
+    fn drop(&mut self) {
+        self.0.live.fetch_sub(1, Ordering::SeqCst);
+        self.0.ended.notify_waiters();
+    }
+}
+
+fn default_settings(config: &ServerConfig) -> Settings {
+    Settings {
+        behavior: Behavior::WallFollowing.name().into(),
+        case: 1,
+        arena: config
+            .arenas
+            .first()
+            .map_or_else(|| "paper".into(), |a| a.name().to_string()),
+        teacher: "anonymous".into(),
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Mode {
+    Ready,
+    Running,
+    Paused,
+    Done,
+}
+
+impl Mode {
+    fn name(self) -> &'static str {
+        match self {
+            Mode::Ready => "ready",
+            Mode::Running => "running",
+            Mode::Paused => "paused",
+            Mode::Done => "done",
+        }
+    }
+}
+
+struct Live {
+    shared: Arc<Shared>,
+    id: u64,
+    number: u64,
+    settings: Settings,
+    run: SessionRun,
+    mode: Mode,
+    stick: Option<(Joystick, Instant)>,
+    recording: Option<Recording>,
+    folder: String,
+    /// Where each example was given, mm (for the regions overlay).
+    places: Vec<[f64; 2]>,
+    regions_at: usize,
+    out: mpsc::Sender<ServerMsg>,
+}
+
+fn slug(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .filter(|c| c.is_ascii_alphanumeric() || *c == '-' || *c == '_')
+        .take(NAME_CHARS)
+        .collect();
+    if s.is_empty() {
+        "anonymous".into()
+    } else {
+        s
+    }
+}
+
+impl Live {
+    fn new(shared: Arc<Shared>, id: u64, settings: Settings, out: mpsc::Sender<ServerMsg>) -> Self {
+        let config = session_config(&shared.config, &settings, id)
+            .unwrap_or_else(|_| SessionConfig::new(Behavior::WallFollowing, NoiseCase::Case1, id));
+        let run = fresh_run(&config);
+        let mut live = Self {
+            folder: String::new(),
+            shared,
+            id,
+            number: 0,
+            settings,
+            run,
+            mode: Mode::Ready,
+            stick: None,
+            recording: None,
+            places: Vec::new(),
+            regions_at: 0,
+            out,
+        };
+        live.begin(config);
+        live
+    }
+
+    /// Starts a new session numbered after the last, and says hello.
+    fn begin(&mut self, config: SessionConfig) {
+        self.number += 1;
+        let secs = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .map_or(0, |d| d.as_secs());
+        self.folder = format!(
+            "session-{secs}-{}-{}-{}",
+            self.id,
+            self.number,
+            slug(&self.settings.teacher)
+        );
+        self.run = fresh_run(&config);
+        self.mode = Mode::Ready;
+        self.stick = None;
+        self.places.clear();
+        self.regions_at = 0;
+        let arena = &config.arena;
+        let hello = Hello {
+            settings: self.settings.clone(),
+            arenas: self
+                .shared
+                .config
+                .arenas
+                .iter()
+                .map(|a| a.name().to_string())
+                .collect(),
+            walls: arena
+                .walls()
+                .iter()
+                .map(|w| [w.a.x, w.a.y, w.b.x, w.b.y])
+                .collect(),
+            center: [arena.center().x, arena.center().y],
+            start: {
+                let p = self.run.pose();
+                [p.x, p.y, p.heading]
+            },
+            laps: config.laps,
+            dt_s: config.sim.dt_s,
+            sensor_angles: MOUNTS.map(|m| m.direction_deg.to_radians()),
+            body_radius_mm: BODY_RADIUS_MM,
+            recording: self.folder.clone(),
+        };
+        self.send(ServerMsg::Hello(Box::new(hello)));
+        self.send_state();
+    }
+
+    fn run(&mut self, rx: Receiver<ClientMsg>) {
+        let tick = self.shared.config.tick;
+        let mut next = Instant::now() + tick;
+        loop {
+            loop {
+                let now = Instant::now();
+                if now >= next {
+                    break;
+                }
+                match rx.recv_timeout(next - now) {
+                    Ok(msg) => self.handle(msg),
+                    Err(RecvTimeoutError::Timeout) => break,
+                    Err(RecvTimeoutError::Disconnected) => {
+                        self.finish_recording();
+                        return;
+                    }
+                }
+            }
+            // A late tick is not made up for: the clock runs at most 10 Hz.
+            next = (next + tick).max(Instant::now());
+            if self.mode == Mode::Running {
+                self.step();
+            }
+        }
+    }
+
+    fn send(&self, msg: ServerMsg) {
+        match self.out.try_send(msg) {
+            Ok(()) | Err(TrySendError::Closed(_)) => {}
+            Err(TrySendError::Full(_)) => {
+                self.shared.dropped_ticks.fetch_add(1, Ordering::Relaxed);
+            }
+        }
+    }
+
+    fn send_state(&self) {
+        self.send(ServerMsg::State {
+            mode: self.mode.name(),
+            lap: self.run.lap(),
+        });
+    }
+
+    fn error(&self, message: String) {
+        self.send(ServerMsg::Error {
+            message,
+            fatal: false,
+        });
+    }
+
+    fn set_mode(&mut self, mode: Mode) {
+        if self.mode != mode {
+            self.mode = mode;
+            self.send_state();
+        }
+    }
+
+    fn handle(&mut self, msg: ClientMsg) {
+        match msg {
+            ClientMsg::Stick { forward, turn } => {
+                let stick = Joystick::new(forward, turn);
+                self.stick = Some((stick, Instant::now()));
+                if stick.engaged() && self.mode == Mode::Ready {
+                    self.set_mode(Mode::Running);
+                }
+            }
+            ClientMsg::Start { mode } => {
+                if self.mode == Mode::Done {
+                    return self.error("the protocol's laps are over: reset to teach again".into());
+                }
+                if mode == StartMode::Interactive && self.run.lap() == 0 {
+                    if let Some(rec) = self.run.end_period() {
+                        let tick = self.run.ticks().len() as u64;
+                        if let Some(r) = self.recording.as_mut() {
+                            if let Err(e) = r.lap(tick, &rec) {
+                                self.error(format!("recording: {e}"));
+                            }
+                        }
+                        self.lap_ended(rec);
+                    }
+                }
+                self.set_mode(Mode::Running);
+            }
+            ClientMsg::Pause => {
+                if self.mode == Mode::Running {
+                    self.set_mode(Mode::Paused);
+                }
+            }
+            ClientMsg::Resume => {
+                if self.mode == Mode::Paused {
+                    self.set_mode(Mode::Running);
+                }
+            }
+            ClientMsg::Reset(settings) => {
+                match session_config(&self.shared.config, &settings, self.id + self.number) {
+                    Ok(config) => {
+                        self.finish_recording();
+                        self.settings = settings;
+                        self.begin(config);
+                    }
+                    Err(e) => self.error(e),
+                }
+            }
+            ClientMsg::Solo => self.solo(),
+        }
+    }
+
+    fn held_stick(&self) -> Option<Joystick> {
+        self.stick
+            .filter(|(_, at)| at.elapsed() < self.shared.config.stick_timeout)
+            .map(|(s, _)| s)
+            .filter(Joystick::engaged)
+    }
+
+    fn step(&mut self) {
+        let stick = self.held_stick();
+        let step = match self.run.step(stick) {
+            Ok(s) => s,
+            Err(e) => {
+                self.error(format!("the session stopped: {e}"));
+                self.set_mode(Mode::Paused);
+                return;
+            }
+        };
+        self.record(&step, stick);
+        if step.mqe.is_some() {
+            self.places.push([step.tick.pose.x, step.tick.pose.y]);
+        }
+        let pose = self.run.pose();
+        self.send(ServerMsg::Tick(Box::new(TickMsg {
+            tick: step.tick.tick,
+            lap: step.tick.lap,
+            pose: [pose.x, pose.y, pose.heading],
+            sensors: step.tick.sensors,
+            action: [step.tick.action.left, step.tick.action.right],
+            teacher: step.tick.under_control,
+            mqe: step.mqe.map(|(s, a)| [s, a]),
+            examples: self.run.learner().len(),
+        })));
+        if let Some(rec) = step.lap_ended {
+            self.lap_ended(rec);
+        }
+        if self.run.learner().len() >= self.regions_at + REGIONS_EVERY {
+            self.send_regions();
+        }
+        if self.run.done() {
+            self.finish_recording();
+            self.set_mode(Mode::Done);
+        }
+    }
+
+    fn record(&mut self, step: &Step, stick: Option<Joystick>) {
+        if self.recording.is_none() {
+            let dir = self.shared.config.record_dir.join(&self.folder);
+            match Recording::open(dir, self.run.config(), &self.settings.teacher) {
+                Ok(r) => self.recording = Some(r),
+                Err(e) => {
+                    self.error(format!("cannot record this session: {e}"));
+                    return;
+                }
+            }
+        }
+        if let Some(r) = self.recording.as_mut() {
+            if let Err(e) = r.tick(step, stick) {
+                self.recording = None;
+                self.error(format!("recording stopped: {e}"));
+            }
+        }
+    }
+
+    fn lap_ended(&mut self, rec: coherence_teach::LapRecord) {
+        let ended = rec.lap;
+        let examples = self.run.learner().len();
+        let stop = self.stop_advice(ended);
+        self.send(ServerMsg::Lap(Box::new(LapMsg {
+            record: rec,
+            examples,
+            stop,
+        })));
+        self.send_regions();
+    }
+
+    /// The stopping rule over the interactive laps ended so far; it can fire at lap j only
+    /// once lap j + 1 has ended.
+    fn stop_advice(&self, last: u32) -> Option<StopAdvice> {
+        if last < 3 {
+            return None;
+        }
+        let predictions = self.run.monitor().predictions(1, last);
+        let j = stop_lap(&predictions)?;
+        if j >= last {
+            return None;
+        }
+        let laps = self.run.laps();
+        let examples_of = |range: std::ops::RangeInclusive<u32>| -> usize {
+            laps.iter()
+                .filter(|l| range.contains(&l.lap))
+                .map(|l| l.examples as usize)
+                .sum()
+        };
+        let at_stop = examples_of(1..=j);
+        let total = self.run.config().laps;
+        let rate = examples_of(1..=last) as f64 / f64::from(last);
+        let left = total.saturating_sub(j);
+        Some(StopAdvice {
+            lap: j,
+            examples_at_stop: at_stop,
+            laps_left: left,
+            examples_saved_estimate: (rate * f64::from(left)).round() as usize,
+        })
+    }
+
+    fn send_regions(&mut self) {
+        let learner = self.run.learner();
+        self.regions_at = learner.len();
+        let som = learner.sensor_map().som();
+        let shown = regions(learner)
+            .into_iter()
+            .filter(|r| r.examples >= REGION_MIN_EXAMPLES)
+            .take(REGIONS_SHOWN)
+            .map(|r| {
+                let step = (r.members.len() / 40).max(1);
+                RegionMsg {
+                    text: words::describe(&r, som.node(r.node)),
+                    spread: r.spread,
+                    examples: r.examples,
+                    points: r
+                        .members
+                        .iter()
+                        .step_by(step)
+                        .filter_map(|&k| self.places.get(k).copied())
+                        .collect(),
+                }
+            })
+            .collect();
+        self.send(ServerMsg::Regions { regions: shown });
+    }
+
+    fn solo(&mut self) {
+        if self.run.learner().is_empty() {
+            return self.error(
+                "nothing learned yet: teach in interactive learning before letting it drive alone"
+                    .into(),
+            );
+        }
+        let config = self.run.config();
+        let learner = self.run.learner();
+        let settings = EvalSettings {
+            starts: 1,
+            ..EvalSettings::default()
+        };
+        let eval = evaluate(
+            &|s| learner.act(s),
+            config.behavior,
+            &config.arena,
+            &config.sim,
+            config.case,
+            &config.noise,
+            &settings,
+        );
+        let performance = match (config.behavior, &self.shared.reference) {
+            (Behavior::WallFollowing, Some(r)) => eval.performances(r, &settings).first().copied(),
+            _ => None,
+        };
+        if let Some(run) = eval.runs.first() {
+            let msg = SoloMsg {
+                path: run.path.iter().map(|&(x, y)| [x, y]).collect(),
+                finished: run.finished,
+                time_s: run.time_s,
+                mean_wall_distance_mm: run.mean_wall_distance_mm,
+                collisions: run.collisions,
+                performance,
+            };
+            self.send(ServerMsg::Solo(Box::new(msg)));
+        }
+    }
+
+    fn finish_recording(&mut self) {
+        let Some(mut recording) = self.recording.take() else {
+            return;
+        };
+        let mut run = self.run.clone();
+        if let Some(rec) = run.end_period() {
+            let tick = run.ticks().len() as u64;
+            if let Err(e) = recording.lap(tick, &rec) {
+                self.error(format!("recording: {e}"));
+            }
+        }
+        if let Err(e) = recording.finish(&run.finish()) {
+            self.error(format!("finishing the recording: {e}"));
+        }
+    }
+}
+
+fn fresh_run(config: &SessionConfig) -> SessionRun {
+    // The server's arenas all have start poses and the default learner is valid; should that
+    // ever fail, the first built-in session stands in.
+    SessionRun::new(config).unwrap_or_else(|_| {
+        SessionRun::new(&SessionConfig::new(
+            Behavior::WallFollowing,
+            NoiseCase::Case1,
+            config.seed,
+        ))
+        .unwrap_or_else(|_| unreachable!("the default session is valid"))
+    })
+}
+
+/// The session configuration for `settings`, checked against what the server offers.
+pub fn session_config(
+    server: &ServerConfig,
+    settings: &Settings,
+    seed: u64,
+) -> Result<SessionConfig, String> {
+    let behavior = match settings.behavior.as_str() {
+        "wall-following" => Behavior::WallFollowing,
+        "wandering" => Behavior::Wandering,
+        other => {
+            return Err(format!(
+                "behavior '{other}': expected wall-following or wandering"
+            ))
+        }
+    };
+    let case = NoiseCase::from_number(settings.case)
+        .ok_or_else(|| format!("case {}: expected 1, 2, 3 or 4", settings.case))?;
+    let arena: &Arena = server
+        .arenas
+        .iter()
+        .find(|a| a.name() == settings.arena)
+        .ok_or_else(|| {
+            let names: Vec<&str> = server.arenas.iter().map(Arena::name).collect();
+            format!(
+                "arena '{}': expected one of {}",
+                settings.arena,
+                names.join(", ")
+            )
+        })?;
+    if arena.starts().is_empty() {
+        return Err(format!("arena '{}' has no start pose", arena.name()));
+    }
+    if settings.teacher.chars().count() > 200 {
+        return Err("teacher name: at most 200 characters".into());
+    }
+    let mut config = SessionConfig::new(behavior, case, seed);
+    config.arena = arena.clone();
+    Ok(config)
+}

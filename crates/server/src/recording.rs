@@ -1,0 +1,85 @@
+//! A live session's recording: a folder under the record dir with `session.mcap`, written
+//! as the session runs (a chunk a second), and at the end the same `examples.csv`, `mqe.csv`,
+//! `laps.csv` and `session.json` as `coherence teach`, so `coherence analyze` and
+//! `coherence export` read the folder unchanged.
+//!
+//! The folder is created at the session's first tick, so a tab that never drives leaves
+//! nothing behind. The CSV files appear only when the recording is finished; a folder with
+//! `session.mcap` alone is a session cut off by a crash, whose MCAP still reads back up to
+//! its last second.
+
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use coherence_teach::mcap_record::{session_info, McapRecorder};
+use coherence_teach::{record, Joystick, LapRecord, Session, SessionConfig, Step, TeachError};
+
+/// An open recording.
+pub struct Recording {
+    dir: PathBuf,
+    mcap: McapRecorder<BufWriter<File>>,
+    teacher: String,
+}
+
+fn file_err(path: &Path, e: std::io::Error) -> TeachError {
+    TeachError::File {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+impl Recording {
+    /// Creates `dir` and starts `session.mcap` in it.
+    pub fn open(dir: PathBuf, config: &SessionConfig, teacher: &str) -> Result<Self, TeachError> {
+        std::fs::create_dir_all(&dir).map_err(|e| file_err(&dir, e))?;
+        let path = dir.join("session.mcap");
+        let file = File::create(&path).map_err(|e| file_err(&path, e))?;
+        let start_ns = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos() as u64);
+        let mcap = McapRecorder::new(
+            BufWriter::new(file),
+            &session_info(config, teacher),
+            start_ns,
+            config.sim.dt_s,
+        )?;
+        Ok(Self {
+            dir,
+            mcap,
+            teacher: teacher.to_string(),
+        })
+    }
+
+    /// Records a tick.
+    pub fn tick(&mut self, step: &Step, stick: Option<Joystick>) -> Result<(), TeachError> {
+        self.mcap.tick(step, stick)
+    }
+
+    /// Records a period cut short.
+    pub fn lap(&mut self, tick: u64, lap: &LapRecord) -> Result<(), TeachError> {
+        self.mcap.lap(tick, lap)
+    }
+
+    /// Finishes the MCAP file and writes the CSV files and `session.json` of `session`.
+    pub fn finish(self, session: &Session) -> Result<PathBuf, TeachError> {
+        let mut inner = self.mcap.finish()?;
+        let path = self.dir.join("session.mcap");
+        std::io::Write::flush(&mut inner).map_err(|e| file_err(&path, e))?;
+        record::write_csv_files(session, &self.dir)?;
+        let about = serde_json::json!({
+            "source": "coherence serve",
+            "teacher": self.teacher,
+            "behavior": session.config.behavior.name(),
+            "case": session.config.case.number(),
+            "seed": session.config.seed,
+            "laps": session.config.laps,
+            "arena": session.config.arena.name(),
+        });
+        record::write_atomic(&self.dir.join("session.json"), |w| {
+            serde_json::to_writer_pretty(w, &about)
+        })?;
+        Ok(self.dir)
+    }
+}

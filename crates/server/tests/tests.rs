@@ -1,0 +1,5 @@
+//! Integration tests of the server: the page's files over `app()` directly, and sessions
+//! over real WebSockets on loopback.
+
+mod assets;
+mod sessions;
