@@ -2,7 +2,7 @@
 //! examples re-run through the learner.
 
 use std::net::IpAddr;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use anyhow::{Context, Result};
@@ -86,14 +86,29 @@ pub fn replay_cmd(args: ReplayArgs) -> Result<()> {
                 .max((a.mqe_action - b.mqe_action).abs())
         })
         .fold(0.0, f64::max);
+    // The recording's numbers read back exactly (serde_json's float_roundtrip), so the same
+    // examples in the same order give the same MQE to the last bit.
+    let same = recorded.len() == relearned.len() && max_diff == 0.0;
     println!(
-        "{}: {} ticks, {} examples relearned; MQE as recorded: {} ({} points recorded, largest difference {max_diff:.3e}){}",
+        "{}: {} ticks, {} examples relearned; MQE as recorded: {} ({} points recorded, largest difference {max_diff:.1e}){}",
         args.file.display(),
         session.ticks.len(),
         session.learner.len(),
-        if recorded.len() == relearned.len() && max_diff == 0.0 { "yes" } else { "no" },
+        if same { "yes" } else { "no" },
         recorded.len(),
         if rec.complete { "" } else { "; the file has no summary: it was cut off, read up to its last whole chunk" },
     );
     Ok(())
+}
+
+/// For `coherence analyze FILE.mcap`: writes the recording's ticks as the `examples.csv` of a
+/// session folder, `recording-examples.csv` in the output folder `out`, and returns its path.
+pub fn mcap_examples(file: &Path, out: &Path) -> Result<PathBuf> {
+    let bytes = std::fs::read(file).with_context(|| format!("{}: cannot read", file.display()))?;
+    let rec = read_recording(&bytes).with_context(|| format!("{}", file.display()))?;
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("{}: cannot create folder", out.display()))?;
+    let csv = out.join("recording-examples.csv");
+    record::write_atomic(&csv, |w| record::write_ticks(&rec.ticks, w))?;
+    Ok(csv)
 }

@@ -300,6 +300,27 @@ fn check_recording(dir: &Path, session: &Path, examples: usize) {
         ],
     );
     assert!(dir.join("analyzed/summary.json").exists());
+    // The MCAP file alone analyses the same as its folder.
+    run_ok(
+        dir,
+        &[
+            "analyze",
+            mcap_path.to_str().expect("utf-8 path"),
+            "--out",
+            "analyzed-mcap",
+        ],
+    );
+    // Identical but for the input's name and the time taken.
+    let summary = |d: &str| {
+        std::fs::read_to_string(dir.join(d).join("summary.json"))
+            .expect("summary.json")
+            .lines()
+            .filter(|l| !l.contains("\"input\"") && !l.contains("\"seconds\""))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert!(summary("analyzed").contains("mqe_sensor"));
+    assert_eq!(summary("analyzed"), summary("analyzed-mcap"));
 }
 
 async fn screenshots(b: &mut Browser, out: &Path) {

@@ -29,9 +29,9 @@ pub fn situation(prototype: &[f64]) -> String {
         seen.push("behind");
     }
     match seen.as_slice() {
-        [] => "in the open, no wall in sensor range".to_string(),
-        [one] => format!("with a wall {one}"),
-        [init @ .., last] => format!("with walls {} and {last}", init.join(", ")),
+        [] => "is in the open (no wall in sensor range)".to_string(),
+        [one] => format!("has a wall {one}"),
+        [init @ .., last] => format!("has walls {} and {last}", init.join(", ")),
     }
 }
 
@@ -56,7 +56,7 @@ pub fn motion(mean: &[f64]) -> &'static str {
 /// One sentence for `region` whose sensor prototype is `prototype`.
 pub fn describe(region: &Region, prototype: &[f64]) -> String {
     format!(
-        "When the robot is {}, your {} commands differ by about {:.0} of 20 speed units \
+        "When the robot {}, your {} commands differ by about {:.0} of 20 speed units \
          (on average {}). Try to do the same thing each time you see this situation.",
         situation(prototype),
         region.examples,
@@ -72,11 +72,11 @@ mod tests {
     #[test]
     fn names_the_sides_and_the_motion() {
         let mut p = [0.0; 8];
-        assert_eq!(situation(&p), "in the open, no wall in sensor range");
+        assert_eq!(situation(&p), "is in the open (no wall in sensor range)");
         p[4] = 0.6;
-        assert_eq!(situation(&p), "with a wall on the right");
+        assert_eq!(situation(&p), "has a wall on the right");
         p[2] = 0.9;
-        assert_eq!(situation(&p), "with walls ahead and on the right");
+        assert_eq!(situation(&p), "has walls ahead and on the right");
         assert_eq!(motion(&[10.0, 20.0]), "going forward while turning left");
         assert_eq!(motion(&[-10.0, 10.0]), "turning left on the spot");
         assert_eq!(motion(&[0.0, 0.0]), "nearly stopped");

@@ -11,8 +11,8 @@ const SEND_MS = 50;
 
 const view = new ArenaView($("arena"));
 const mqe = new MqeChart($("mqe"));
-const interventions = new LapBars($("interventions"), [["interventions", "#d9480f"]]);
-const eq3 = new LapBars($("eq3"), [["sensor", "#7048e8"], ["action", "#0c8599"]]);
+const interventions = new LapBars($("interventions"), [["interventions", "#d9480f"]], 1);
+const eq3 = new LapBars($("eq3"), [["sensor", "#7048e8"], ["action", "#0c8599"]], 1e-6);
 const input = new Input($("stick"), $("knob"));
 const sensorFills = [];
 for (let i = 0; i < 8; i++) {

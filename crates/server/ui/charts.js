@@ -46,15 +46,16 @@ export class MqeChart {
 }
 
 export class LapBars {
-  /// `series`: [[name, colour], …]; one bar per series and lap.
-  constructor(canvas, series) { this.canvas = canvas; this.series = series; this.reset(); }
+  /// `series`: [[name, colour], …]; one bar per series and lap; `least`: the smallest top
+  /// of the scale (1 for counts, so that a lap of zeros does not fill the chart).
+  constructor(canvas, series, least) { this.canvas = canvas; this.series = series; this.least = least; this.reset(); }
   reset() { this.laps = []; this.draw(); }
   set(lap, values) { this.laps[lap] = values; this.draw(); }
   draw() {
     const c = this.canvas, ctx = setup(c);
     const L = 30, R = 4, T = 14, B = 18, w = c.width - L - R, h = c.height - T - B;
     const laps = this.laps.map((v, i) => [i, v]).filter(([, v]) => v);
-    const ymax = Math.max(1e-9, ...laps.flatMap(([, v]) => v)) * 1.1;
+    const ymax = Math.max(this.least, ...laps.flatMap(([, v]) => v)) * 1.1;
     ctx.strokeStyle = GRID; ctx.fillStyle = INK;
     ctx.strokeRect(L, T, w, h);
     if (laps.length) ctx.fillText(ymax >= 10 ? ymax.toFixed(0) : ymax.toPrecision(2), 2, T + 8);

@@ -11,7 +11,7 @@ use std::io::{BufWriter, Write};
 use std::path::Path;
 
 use crate::error::TeachError;
-use crate::session::{LapRecord, Session};
+use crate::session::{LapRecord, Session, TickRecord};
 
 fn err(what: &'static str) -> impl Fn(csv::Error) -> TeachError {
     move |source| TeachError::Write { what, source }
@@ -39,10 +39,15 @@ pub const EXAMPLES_HEADER: [&str; 16] = [
 
 /// Writes `examples.csv`.
 pub fn write_examples<W: Write>(session: &Session, out: W) -> Result<(), TeachError> {
+    write_ticks(&session.ticks, out)
+}
+
+/// Writes `ticks` as `examples.csv` (e.g. those of a recording read back).
+pub fn write_ticks<W: Write>(ticks: &[TickRecord], out: W) -> Result<(), TeachError> {
     let e = err("examples.csv");
     let mut w = csv::Writer::from_writer(out);
     w.write_record(EXAMPLES_HEADER).map_err(&e)?;
-    for t in &session.ticks {
+    for t in ticks {
         let mut row = vec![
             t.tick.to_string(),
             t.lap.to_string(),
