@@ -5,5 +5,5 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 COHERENCE_SCREENSHOTS="$PWD/docs" cargo test -p coherence-cli --test tests -- \
-  serve::a_person_teaches_in_the_browser --exact --nocapture
+  serve::a_person_teaches_in_the_browser --nocapture
 ls -l docs/serve-desktop.png docs/serve-phone.png

@@ -28,6 +28,16 @@ pub enum BenchCommand {
         #[arg(long, default_value_t = 1)]
         seed: u64,
     },
+    /// Load test of `coherence serve`: WebSocket clients teaching at once; tick latency,
+    /// messages per second, failed sessions, server CPU and peak memory.
+    Serve {
+        /// Clients, each one session.
+        #[arg(long, default_value_t = 100)]
+        clients: usize,
+        /// How long they teach, s.
+        #[arg(long, default_value_t = 30.0)]
+        seconds: f64,
+    },
     /// The whole `coherence analyze` command (reading Parquet, both maps, scores, stability,
     /// every output file) on a synthetic LeRobot v3.0 data set it writes first (8 state + 2
     /// action elements, episodes of 500 frames, 7 operators named in the tasks): seconds and
@@ -47,6 +57,11 @@ pub enum BenchCommand {
 
 pub fn run(c: BenchCommand) -> Result<()> {
     match c {
+        BenchCommand::Serve { clients, seconds } => {
+            let json = crate::bench_serve::run(clients, seconds)?;
+            println!("{}", serde_json::to_string_pretty(&json)?);
+            Ok(())
+        }
         BenchCommand::Sim { steps, arena } => {
             let arena = Arena::by_name_or_path(&arena)?;
             let report = coherence_sim::bench::run(&arena, &SimParams::default(), steps, 64);
@@ -92,7 +107,7 @@ pub fn run(c: BenchCommand) -> Result<()> {
             let t = std::time::Instant::now();
             let summary = crate::analyze_cmd::execute(&args, false);
             let seconds = t.elapsed().as_secs_f64();
-            let peak = peak_rss_mib();
+            let peak = peak_rss_mib("self");
             let _ = std::fs::remove_dir_all(&dir);
             let summary = summary?;
             let json = serde_json::json!({
@@ -205,9 +220,9 @@ fn reset_peak_rss() -> bool {
     std::fs::write("/proc/self/clear_refs", "5").is_ok()
 }
 
-/// Peak resident memory of this process so far (Linux), MiB.
-fn peak_rss_mib() -> Option<f64> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+/// Peak resident memory so far of process `pid` (`self`: this one; Linux), MiB.
+pub fn peak_rss_mib(pid: &str) -> Option<f64> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
     let kb: f64 = status
         .lines()
         .find(|l| l.starts_with("VmHWM:"))?

@@ -3,6 +3,7 @@
 mod analyze_cmd;
 mod arena_cmd;
 mod bench_cmd;
+mod bench_serve;
 mod io;
 mod serve_cmd;
 mod study_cmd;

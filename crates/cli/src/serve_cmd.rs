@@ -1,6 +1,7 @@
 //! `coherence serve`: the browser teaching UI; `coherence replay`: a recorded session's
 //! examples re-run through the learner.
 
+use std::io::Write;
 use std::net::IpAddr;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -53,11 +54,19 @@ pub fn run(args: ServeArgs) -> Result<()> {
         );
     }
     let record_dir = args.record_dir.display().to_string();
+    // A closed stdout (the reader went away) must not stop the server: these lines are
+    // for a person, errors writing them are ignored.
     coherence_server::run(config, |addr| {
-        println!("coherence serve: open http://{addr}/ in a browser (recording into {record_dir}; Ctrl-C stops)");
+        let _ = writeln!(
+            std::io::stdout(),
+            "coherence serve: open http://{addr}/ in a browser (recording into {record_dir}; Ctrl-C stops)"
+        );
     })
     .context("coherence serve")?;
-    println!("coherence serve: stopped, every recording finished");
+    let _ = writeln!(
+        std::io::stdout(),
+        "coherence serve: stopped, every recording finished"
+    );
     Ok(())
 }
 

@@ -150,9 +150,6 @@ async fn teach_in_the_browser() {
     b.mouse("mousePressed", x, y).await;
     b.mouse("mouseMoved", x + 20.0, y - 45.0).await;
     tokio::time::sleep(Duration::from_millis(1500)).await;
-    if let Some(shots) = std::env::var_os("COHERENCE_SCREENSHOTS") {
-        screenshots(&mut b, Path::new(&shots)).await;
-    }
     b.mouse("mouseReleased", x + 20.0, y - 45.0).await;
     let sources = b
         .eval("[...window.coherence.sources].sort().join(',')")
@@ -323,8 +320,44 @@ fn check_recording(dir: &Path, session: &Path, examples: usize) {
     assert_eq!(summary("analyzed"), summary("analyzed-mcap"));
 }
 
+/// For the screenshots: a scripted person on the (scripted) gamepad who follows the wall on
+/// the right by eye from the sensor bars, taking over only when the robot strays (front
+/// blocked, wall lost, too close or too far) and letting go once it is back.
+const AUTOPILOT: &str = r#"
+(() => {
+  let holding = 0, axes = [0, 0];
+  window.__autopilot = setInterval(() => {
+    const t = window.coherence.lastTick;
+    if (!t) return;
+    const s = t.sensors, front = Math.max(s[2], s[3]), right = Math.max(s[4], s[5]);
+    const err = (right - 350) / 350;
+    const wrong = front > 250 || right < 40 || Math.abs(err) > 0.6;
+    if (wrong && holding === 0) holding = 12;
+    if (holding > 0) {
+      holding--;
+      let fwd = 0.9, turn = Math.max(-0.6, Math.min(0.6, 0.9 * err));
+      if (front > 250) { fwd = 0.15; turn = 0.9; }
+      else if (right < 40) { fwd = 0.7; turn = -0.45; }
+      axes = [-turn, -fwd];
+    } else axes = [0, 0];
+  }, 50);
+  navigator.getGamepads = () => [{ id: 'autopilot', index: 0, connected: true,
+    mapping: 'standard', timestamp: performance.now(), axes: axes.concat([0, 0]), buttons: [] }];
+  return true;
+})()
+"#;
+
 async fn screenshots(b: &mut Browser, out: &Path) {
     std::fs::create_dir_all(out).expect("screenshot folder");
+    // Teach long enough for laps, eq. 3 bars and (with luck) the stopping rule's banner.
+    b.eval(AUTOPILOT).await;
+    b.wait_until(
+        "window.coherence.stop !== null || (window.coherence.lastLap && window.coherence.lastLap.lap >= 5)",
+        420,
+    )
+    .await;
+    b.eval("clearInterval(window.__autopilot); navigator.getGamepads = () => []; true")
+        .await;
     let shot = b.screenshot().await;
     std::fs::write(out.join("serve-desktop.png"), shot).expect("write screenshot");
     b.resize(390, 844, true).await;

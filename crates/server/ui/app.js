@@ -25,7 +25,7 @@ for (let i = 0; i < 8; i++) {
 
 // What the end-to-end test and the screenshots read.
 const status = { mode: "connecting", ticks: 0, teacherTicks: 0, examples: 0, errors: [],
-  sources: new Set(), lastLap: null, stop: null, regions: 0, solo: null, closed: false };
+  sources: new Set(), lastTick: null, lastLap: null, stop: null, regions: 0, solo: null, closed: false };
 window.coherence = status;
 
 const ws = new WebSocket(`${location.protocol === "https:" ? "wss" : "ws"}://${location.host}/ws`);
@@ -64,6 +64,7 @@ function onHello(h) {
 function onTick(t) {
   view.tick(t, performance.now());
   status.ticks++;
+  status.lastTick = t;
   if (t.teacher) status.teacherTicks++;
   status.examples = t.examples;
   if (t.mqe) mqe.add(t.examples, t.mqe[0], t.mqe[1]);
