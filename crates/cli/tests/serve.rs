@@ -160,6 +160,9 @@ async fn teach_in_the_browser() {
         by_stick >= 8.0,
         "the on-screen stick drove: {by_stick} ticks"
     );
+    if let Some(shots) = std::env::var_os("COHERENCE_SCREENSHOTS") {
+        screenshots(&mut b, Path::new(&shots)).await;
+    }
 
     // Examples were learned and the MQE chart has their points.
     tokio::time::sleep(Duration::from_millis(400)).await;

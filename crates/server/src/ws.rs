@@ -46,22 +46,12 @@ pub async fn session<S, R, E>(
     S: Sink<Message> + Unpin,
     R: Stream<Item = Result<Message, E>> + Unpin,
 {
-    if let Err(message) = shared.admit() {
-        send(
-            &mut sink,
-            &ServerMsg::Error {
-                message,
-                fatal: true,
-            },
-        )
-        .await;
-        let _ = sink.send(Message::Close(None)).await;
-        return;
-    }
-    let handle = match live::spawn(Arc::clone(&shared)) {
+    let admitted = shared.admit().and_then(|()| {
+        live::spawn(Arc::clone(&shared)).map_err(|e| format!("cannot start a session: {e}"))
+    });
+    let handle = match admitted {
         Ok(h) => h,
-        Err(e) => {
-            let message = format!("cannot start a session: {e}");
+        Err(message) => {
             send(
                 &mut sink,
                 &ServerMsg::Error {
@@ -70,6 +60,7 @@ pub async fn session<S, R, E>(
                 },
             )
             .await;
+            let _ = sink.send(Message::Close(None)).await;
             return;
         }
     };
