@@ -349,6 +349,11 @@ fn parse<'a, T: Deserialize<'a>>(topic: &str, seq: u32, data: &'a [u8]) -> Resul
 
 /// Reads an MCAP recording written by [`McapRecorder`].
 pub fn read_recording(bytes: &[u8]) -> Result<Recording, TeachError> {
+    if !bytes.starts_with(mcap::MAGIC) {
+        return Err(TeachError::Recording {
+            message: "not an MCAP file (it does not start with the MCAP magic bytes)".into(),
+        });
+    }
     let complete = mcap::read::footer(bytes).is_ok();
     let stream = mcap::MessageStream::new(bytes).map_err(mcap_err("reading the recording"))?;
     let mut info = BTreeMap::new();

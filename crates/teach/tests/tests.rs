@@ -1,4 +1,5 @@
 //! Integration tests of teaching sessions, over several seeds.
 
 mod findings;
+mod mcap;
 mod records;
