@@ -110,14 +110,24 @@ pub fn replay_cmd(args: ReplayArgs) -> Result<()> {
     Ok(())
 }
 
-/// For `coherence analyze FILE.mcap`: writes the recording's ticks as the `examples.csv` of a
-/// session folder, `recording-examples.csv` in the output folder `out`, and returns its path.
-pub fn mcap_examples(file: &Path, out: &Path) -> Result<PathBuf> {
+/// For `coherence analyze FILE.mcap`: writes the recording's ticks as the `examples.csv` of
+/// a session folder, in a scratch folder of this process, and returns its path.
+pub fn mcap_examples(file: &Path) -> Result<PathBuf> {
     let bytes = std::fs::read(file).with_context(|| format!("{}: cannot read", file.display()))?;
     let rec = read_recording(&bytes).with_context(|| format!("{}", file.display()))?;
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("{}: cannot create folder", out.display()))?;
-    let csv = out.join("recording-examples.csv");
+    let dir = std::env::temp_dir().join(format!("coherence-recording-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)
+        .with_context(|| format!("{}: cannot create folder", dir.display()))?;
+    let csv = dir.join("examples.csv");
     record::write_atomic(&csv, |w| record::write_ticks(&rec.ticks, w))?;
     Ok(csv)
+}
+
+/// Removes what [`mcap_examples`] wrote for `input`, once it has been read.
+pub fn remove_mcap_examples(input: &Path, csv: &Path) {
+    if input.extension().is_some_and(|e| e == "mcap") {
+        if let Some(dir) = csv.parent() {
+            let _ = std::fs::remove_dir_all(dir);
+        }
+    }
 }

@@ -38,14 +38,23 @@ fn bench_mqe_reports_exact_agreement_and_a_ratio() {
 #[test]
 fn bench_serve_drives_clients_and_reports_ticks() {
     let dir = scratch("bench-serve");
-    let out = run_ok(&dir, &["bench", "serve", "--clients", "4", "--seconds", "2"]);
+    let out = run_ok(
+        &dir,
+        &["bench", "serve", "--clients", "4", "--seconds", "2"],
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
     assert_eq!(v["bench"], "serve");
     assert_eq!(v["clients"], 4);
     assert_eq!(v["dropped_or_failed_sessions"], 0, "{v}");
     // Four clients for about two seconds at 10 Hz each.
-    assert!(v["tick_interval_ms"]["count"].as_u64().unwrap_or(0) >= 4 * 10, "{v}");
-    assert!(v["tick_interval_ms"]["p50"].as_f64().unwrap_or(0.0) > 50.0, "{v}");
+    assert!(
+        v["tick_interval_ms"]["count"].as_u64().unwrap_or(0) >= 4 * 10,
+        "{v}"
+    );
+    assert!(
+        v["tick_interval_ms"]["p50"].as_f64().unwrap_or(0.0) > 50.0,
+        "{v}"
+    );
     let bad = run_in(&dir, &["bench", "serve", "--clients", "0"]);
     assert!(!bad.status.success());
 }
