@@ -206,20 +206,7 @@ async fn teach_in_the_browser() {
 
     // SIGTERM: a graceful stop.
     let mut served = served;
-    let status = Command::new("kill")
-        .args(["-TERM", &served.child.id().to_string()])
-        .status()
-        .expect("kill runs");
-    assert!(status.success());
-    let mut code = None;
-    for _ in 0..100 {
-        if let Some(s) = served.child.try_wait().expect("wait") {
-            code = Some(s);
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    assert!(code.expect("serve stops on SIGTERM").success());
+    assert!(stop_with(&mut served, "-TERM").success());
 }
 
 fn check_recording(dir: &Path, session: &Path, examples: usize) {
@@ -368,4 +355,73 @@ async fn screenshots(b: &mut Browser, out: &Path) {
     let shot = b.screenshot().await;
     std::fs::write(out.join("serve-phone.png"), shot).expect("write screenshot");
     b.resize(1280, 900, false).await;
+}
+
+fn stop_with(served: &mut Served, signal: &str) -> std::process::ExitStatus {
+    let status = Command::new("kill")
+        .args([signal, &served.child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(status.success());
+    for _ in 0..100 {
+        if let Some(s) = served.child.try_wait().expect("wait") {
+            return s;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    panic!("serve did not stop on {signal}");
+}
+
+#[test]
+fn sigint_mid_session_finishes_the_recording() {
+    use futures_util::{SinkExt, StreamExt};
+    use tokio_tungstenite::tungstenite::Message;
+    let dir = scratch("serve-sigint");
+    let record = dir.join("recordings");
+    let mut served = serve(&dir, &record);
+    let ws_url = served.url.replace("http://", "ws://") + "ws";
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .expect("runtime");
+    let mut ws = runtime.block_on(async {
+        let (mut ws, _) = tokio_tungstenite::connect_async(ws_url.as_str())
+            .await
+            .expect("socket");
+        let start = r#"{"type":"start","mode":"interactive"}"#;
+        ws.send(Message::Text(start.into())).await.expect("send");
+        let mut ticks = 0;
+        while ticks < 15 {
+            let stick = r#"{"type":"stick","forward":0.7,"turn":0.1}"#;
+            ws.send(Message::Text(stick.into())).await.expect("send");
+            if let Some(Ok(Message::Text(t))) = ws.next().await {
+                if t.as_str().starts_with(r#"{"type":"tick""#) {
+                    ticks += 1;
+                }
+            }
+        }
+        ws
+    });
+    // The session is still open when the server is interrupted.
+    assert!(stop_with(&mut served, "-INT").success());
+    let session = the_session(&record);
+    for f in ["examples.csv", "mqe.csv", "laps.csv", "session.json"] {
+        assert!(session.join(f).exists(), "{f} written at shutdown");
+    }
+    let bytes = std::fs::read(session.join("session.mcap")).expect("session.mcap");
+    let rec = coherence_teach::mcap_record::read_recording(&bytes).expect("recording");
+    assert!(rec.complete, "the MCAP summary was written");
+    assert!(rec.ticks.len() >= 15);
+    runtime.block_on(async {
+        let bye = loop {
+            match ws.next().await {
+                Some(Ok(Message::Text(t))) if t.as_str().contains(r#""type":"bye""#) => {
+                    break Some(t)
+                }
+                Some(Ok(_)) => continue,
+                _ => break None,
+            }
+        };
+        assert!(bye.is_some_and(|t| t.as_str().contains("shutting down")));
+    });
 }
