@@ -56,7 +56,7 @@ pub fn run(args: ServeArgs) -> Result<()> {
     let record_dir = args.record_dir.display().to_string();
     // A closed stdout (the reader went away) must not stop the server: these lines are
     // for a person, errors writing them are ignored.
-    coherence_server::run(config, |addr| {
+    let served = coherence_server::run(config, |addr| {
         let _ = writeln!(
             std::io::stdout(),
             "coherence serve: open http://{addr}/ in a browser (recording into {record_dir}; Ctrl-C stops)"
@@ -65,7 +65,10 @@ pub fn run(args: ServeArgs) -> Result<()> {
     .context("coherence serve")?;
     let _ = writeln!(
         std::io::stdout(),
-        "coherence serve: stopped, every recording finished"
+        "coherence serve: stopped, every recording finished ({} sessions; {} tick messages \
+         dropped for tabs that fell behind)",
+        served.sessions,
+        served.dropped_ticks
     );
     Ok(())
 }

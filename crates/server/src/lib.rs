@@ -17,7 +17,8 @@
 //! use coherence_server::{serve, ServerConfig};
 //! let config = ServerConfig::new(8080, "recordings".into());
 //! let listener = tokio::net::TcpListener::bind(config.addr).await?;
-//! serve(listener, config, async { let _ = tokio::signal::ctrl_c().await; }).await
+//! serve(listener, config, async { let _ = tokio::signal::ctrl_c().await; }).await?;
+//! # Ok(())
 //! # }
 //! ```
 #![deny(missing_docs)]
@@ -97,13 +98,22 @@ async fn upgrade(
         })
 }
 
+/// What a server did, told when it stops.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Served {
+    /// Sessions started.
+    pub sessions: u64,
+    /// Tick messages not sent because a tab did not read them fast enough.
+    pub dropped_ticks: u64,
+}
+
 /// Serves on `listener` until `shutdown` completes, then ends every session and waits (up to
 /// 10 s) for their recordings to be finished.
 pub async fn serve(
     listener: TcpListener,
     config: ServerConfig,
     shutdown: impl Future<Output = ()> + Send + 'static,
-) -> std::io::Result<()> {
+) -> std::io::Result<Served> {
     let shared = Arc::new(Shared::new(config));
     let (tx, rx) = watch::channel(false);
     let signal = async move {
@@ -119,7 +129,10 @@ pub async fn serve(
         tokio::pin!(ended);
         ended.as_mut().enable();
         if shared.live.load(Ordering::SeqCst) == 0 {
-            return Ok(());
+            return Ok(Served {
+                sessions: shared.started.load(Ordering::SeqCst),
+                dropped_ticks: shared.dropped_ticks.load(Ordering::SeqCst),
+            });
         }
         if tokio::time::timeout_at(deadline, ended).await.is_err() {
             return Err(std::io::Error::other(format!(
@@ -132,7 +145,10 @@ pub async fn serve(
 
 /// Runs the server on its own runtime until SIGINT or SIGTERM; `ready` is told the address
 /// once it listens.
-pub fn run(config: ServerConfig, ready: impl FnOnce(std::net::SocketAddr)) -> std::io::Result<()> {
+pub fn run(
+    config: ServerConfig,
+    ready: impl FnOnce(std::net::SocketAddr),
+) -> std::io::Result<Served> {
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()?;

@@ -147,3 +147,92 @@ pub async fn session<S, R, E>(
         }
     });
 }
+
+#[cfg(test)]
+mod tests {
+    use std::convert::Infallible;
+    use std::sync::Mutex;
+
+    use super::*;
+    use crate::config::ServerConfig;
+
+    /// Runs a session over plain channels: `inputs` in, every reply collected.
+    async fn replies(shared: Arc<Shared>, inputs: Vec<Message>) -> Vec<serde_json::Value> {
+        let out = Arc::new(Mutex::new(Vec::new()));
+        let sink_out = Arc::clone(&out);
+        let sink = Box::pin(futures_util::sink::unfold((), move |(), m: Message| {
+            let out = Arc::clone(&sink_out);
+            async move {
+                if let Message::Text(t) = m {
+                    if let Ok(v) = serde_json::from_str(t.as_str()) {
+                        out.lock().unwrap_or_else(|e| e.into_inner()).push(v);
+                    }
+                }
+                Ok::<_, Infallible>(())
+            }
+        }));
+        let stream = futures_util::stream::iter(inputs.into_iter().map(Ok::<_, Infallible>));
+        let (_tx, rx) = watch::channel(false);
+        session(sink, stream, shared, rx).await;
+        let v = out.lock().unwrap_or_else(|e| e.into_inner()).clone();
+        v
+    }
+
+    fn shared(max_sessions: usize) -> Arc<Shared> {
+        let mut c = ServerConfig::new(0, std::env::temp_dir().join("coherence-ws-unit"));
+        c.max_sessions = max_sessions;
+        Arc::new(Shared::new(c))
+    }
+
+    #[tokio::test]
+    async fn each_bad_message_gets_its_error() {
+        let inputs = vec![
+            Message::Text("{".into()),
+            Message::Text(r#"{"type":"jump"}"#.into()),
+            Message::Text(
+                r#"{"type":"reset","behavior":"flying","case":1,"arena":"paper","teacher":"x"}"#
+                    .into(),
+            ),
+            Message::Text(
+                r#"{"type":"reset","behavior":"wandering","case":9,"arena":"paper","teacher":"x"}"#
+                    .into(),
+            ),
+            Message::Text(
+                r#"{"type":"reset","behavior":"wandering","case":1,"arena":"../etc","teacher":"x"}"#
+                    .into(),
+            ),
+        ];
+        let shared = shared(4);
+        let got = replies(Arc::clone(&shared), inputs).await;
+        let errors: Vec<&str> = got
+            .iter()
+            .filter(|v| v["type"] == "error")
+            .filter_map(|v| v["message"].as_str())
+            .collect();
+        // Parse errors are answered by the socket at once; settings errors by the session
+        // thread, which may still be answering when the stream ends.
+        assert!(errors.len() >= 2, "{errors:?}");
+        assert!(errors[0].starts_with("malformed JSON"));
+        assert!(errors[1].starts_with("not a message"));
+        for e in &errors[2..] {
+            assert!(
+                e.contains("behavior 'flying'")
+                    || e.contains("case 9")
+                    || e.contains("arena '../etc'"),
+                "{e}"
+            );
+        }
+    }
+
+    #[tokio::test]
+    async fn a_full_server_refuses_with_a_fatal_error() {
+        let shared = shared(1);
+        shared.admit().expect("the one slot");
+        let got = replies(shared, vec![]).await;
+        assert_eq!(got.len(), 1);
+        assert_eq!(got[0]["fatal"], true);
+        assert!(got[0]["message"]
+            .as_str()
+            .is_some_and(|m| m.contains("the server is full")));
+    }
+}

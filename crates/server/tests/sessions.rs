@@ -17,7 +17,7 @@ type Socket =
 struct Server {
     url: String,
     stop: Option<oneshot::Sender<()>>,
-    done: tokio::task::JoinHandle<std::io::Result<()>>,
+    done: tokio::task::JoinHandle<std::io::Result<coherence_server::Served>>,
     dir: PathBuf,
 }
 
@@ -46,16 +46,21 @@ async fn start(name: &str, tune: impl FnOnce(&mut ServerConfig)) -> Server {
 }
 
 impl Server {
-    async fn stop(mut self) -> PathBuf {
+    async fn stop(self) -> PathBuf {
+        self.stop_counting().await.0
+    }
+
+    /// Stops the server; its folder and what it says it served.
+    async fn stop_counting(mut self) -> (PathBuf, coherence_server::Served) {
         if let Some(tx) = self.stop.take() {
             let _ = tx.send(());
         }
-        tokio::time::timeout(Duration::from_secs(15), self.done)
+        let served = tokio::time::timeout(Duration::from_secs(15), self.done)
             .await
             .expect("shutdown in time")
             .unwrap()
             .unwrap();
-        self.dir
+        (self.dir, served)
     }
 }
 
