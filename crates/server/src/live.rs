@@ -352,6 +352,8 @@ impl Live {
                 }
             }
             ClientMsg::Reset(settings) => {
+                // Seeds: the connection's number, then one more per reset, so a server's
+                // sessions are reproducible from the order they were opened and reset in.
                 match session_config(&self.shared.config, &settings, self.id + self.number) {
                     Ok(config) => {
                         self.finish_recording();
