@@ -16,8 +16,8 @@ use crate::io::{write_atomic, OutputDir};
 #[derive(Args)]
 pub struct AnalyzeArgs {
     /// What to score: a LeRobot data set folder (v3.0 or v2.1), a session folder written by
-    /// `coherence teach`, or CSV / Parquet files and folders of them, read in the order
-    /// given as one data set.
+    /// `coherence teach`, a `session.mcap` recorded by `coherence serve`, or CSV / Parquet
+    /// files and folders of them, read in the order given as one data set.
     #[arg(required = true)]
     pub inputs: Vec<PathBuf>,
     /// Sensor columns, comma-separated (a Parquet list column stands for all its elements).
@@ -117,7 +117,10 @@ pub fn execute(args: &AnalyzeArgs, progress: bool) -> Result<output::Summary> {
     let t = Instant::now();
     let (w, h) = crate::parse_map_size(&args.map)?;
     let out = OutputDir::create(&args.out)?;
-    let table = input::open(&args.inputs, &request(args))?;
+    // A `coherence serve` recording reads as the session folder it belongs to.
+    let inputs = crate::serve_cmd::mcap_inputs(&args.inputs)?;
+    let table = input::open(&inputs.paths, &request(args))?;
+    drop(inputs);
     let mut seconds = output::Timings {
         read: t.elapsed().as_secs_f64(),
         ..Default::default()

@@ -3,7 +3,7 @@
 
 use std::io::Write;
 use std::net::IpAddr;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Duration;
 
 use anyhow::{Context, Result};
@@ -113,24 +113,55 @@ pub fn replay_cmd(args: ReplayArgs) -> Result<()> {
     Ok(())
 }
 
-/// For `coherence analyze FILE.mcap`: writes the recording's ticks as the `examples.csv` of
-/// a session folder, in a scratch folder of this process, and returns its path.
-pub fn mcap_examples(file: &Path) -> Result<PathBuf> {
-    let bytes = std::fs::read(file).with_context(|| format!("{}: cannot read", file.display()))?;
-    let rec = read_recording(&bytes).with_context(|| format!("{}", file.display()))?;
-    let dir = std::env::temp_dir().join(format!("coherence-recording-{}", std::process::id()));
-    std::fs::create_dir_all(&dir)
-        .with_context(|| format!("{}: cannot create folder", dir.display()))?;
-    let csv = dir.join("examples.csv");
-    record::write_atomic(&csv, |w| record::write_ticks(&rec.ticks, w))?;
-    Ok(csv)
+/// The inputs of `coherence analyze` with each `session.mcap` replaced by a scratch session
+/// folder holding its ticks as `examples.csv` (and `session.json`); the folders go when this
+/// is dropped.
+pub struct McapInputs {
+    /// The inputs to read.
+    pub paths: Vec<PathBuf>,
+    scratch: Vec<PathBuf>,
 }
 
-/// Removes what [`mcap_examples`] wrote for `input`, once it has been read.
-pub fn remove_mcap_examples(input: &Path, csv: &Path) {
-    if input.extension().is_some_and(|e| e == "mcap") {
-        if let Some(dir) = csv.parent() {
+impl Drop for McapInputs {
+    fn drop(&mut self) {
+        for dir in &self.scratch {
             let _ = std::fs::remove_dir_all(dir);
         }
     }
+}
+
+/// For `coherence analyze FILE.mcap`: see [`McapInputs`].
+pub fn mcap_inputs(inputs: &[PathBuf]) -> Result<McapInputs> {
+    let mut out = McapInputs {
+        paths: Vec::with_capacity(inputs.len()),
+        scratch: Vec::new(),
+    };
+    for (i, file) in inputs.iter().enumerate() {
+        if !file.extension().is_some_and(|e| e == "mcap") {
+            out.paths.push(file.clone());
+            continue;
+        }
+        let bytes =
+            std::fs::read(file).with_context(|| format!("{}: cannot read", file.display()))?;
+        let rec = read_recording(&bytes).with_context(|| format!("{}", file.display()))?;
+        let config = config_from_info(&rec.info).with_context(|| format!("{}", file.display()))?;
+        let dir =
+            std::env::temp_dir().join(format!("coherence-recording-{}-{i}", std::process::id()));
+        std::fs::create_dir_all(&dir)
+            .with_context(|| format!("{}: cannot create folder", dir.display()))?;
+        out.scratch.push(dir.clone());
+        record::write_atomic(&dir.join("examples.csv"), |w| {
+            record::write_ticks(&rec.ticks, w)
+        })?;
+        let about = serde_json::json!({
+            "behavior": config.behavior.name(),
+            "case": config.case.number(),
+            "feed_teleop": config.feed_teleop,
+        });
+        record::write_atomic(&dir.join("session.json"), |w| {
+            serde_json::to_writer_pretty(w, &about)
+        })?;
+        out.paths.push(dir);
+    }
+    Ok(out)
 }

@@ -114,7 +114,6 @@ pub fn run(args: TeachArgs) -> Result<()> {
         serde_json::to_writer_pretty(w, &about)
     })?;
     out.commit("teach")?;
-    print!("{}", record::lap_table(&session.laps));
     let last = session.laps.last().map(|l| l.interventions).unwrap_or(0);
     println!(
         "wrote {}: {} examples, {} interventions in lap 1, {} in lap {}",
@@ -124,6 +123,7 @@ pub fn run(args: TeachArgs) -> Result<()> {
         last,
         args.laps
     );
+    print!("{}", record::lap_table(&session.laps));
     Ok(())
 }
 

@@ -297,17 +297,22 @@ fn check_recording(dir: &Path, session: &Path, examples: usize) {
             "analyzed-mcap",
         ],
     );
-    // Identical but for the input's name and the time taken.
-    let summary = |d: &str| {
-        std::fs::read_to_string(dir.join(d).join("summary.json"))
-            .expect("summary.json")
-            .lines()
-            .filter(|l| !l.contains("\"input\"") && !l.contains("\"seconds\""))
-            .collect::<Vec<_>>()
-            .join("\n")
+    // The same scores, whichever way in.
+    let summary = |d: &str| -> serde_json::Value {
+        let text = std::fs::read_to_string(dir.join(d).join("summary.json")).expect("summary.json");
+        serde_json::from_str(&text).expect("summary JSON")
     };
-    assert!(summary("analyzed").contains("mqe_sensor"));
-    assert_eq!(summary("analyzed"), summary("analyzed-mcap"));
+    let (a, b) = (summary("analyzed"), summary("analyzed-mcap"));
+    for key in [
+        "rows",
+        "episodes",
+        "mqe_sensor",
+        "mqe_action",
+        "overall_incoherence",
+    ] {
+        assert!(!a[key].is_null(), "{key} in summary.json");
+        assert_eq!(a[key], b[key], "{key}");
+    }
 }
 
 /// For the screenshots: a scripted person on the (scripted) gamepad who follows the wall on

@@ -75,6 +75,7 @@ impl Recording {
             "case": session.config.case.number(),
             "seed": session.config.seed,
             "laps": session.config.laps,
+            "feed_teleop": session.config.feed_teleop,
             "arena": session.config.arena.name(),
         });
         record::write_atomic(&self.dir.join("session.json"), |w| {

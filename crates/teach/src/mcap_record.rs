@@ -63,6 +63,9 @@ struct StickMsg {
 struct ControlMsg {
     tick: u64,
     under_control: bool,
+    /// Whether the held stick was a correction (what interventions count).
+    #[serde(default)]
+    correcting: Option<bool>,
 }
 
 fn number_schema(title: &str, fields: &[(&str, &str)]) -> String {
@@ -129,7 +132,11 @@ fn schemas() -> [(&'static str, String); 6] {
             "coherence.Control",
             number_schema(
                 "coherence.Control",
-                &[("tick", "integer"), ("under_control", "boolean")],
+                &[
+                    ("tick", "integer"),
+                    ("under_control", "boolean"),
+                    ("correcting", "boolean"),
+                ],
             ),
         ),
         (
@@ -282,6 +289,7 @@ impl<W: Write + Seek> McapRecorder<W> {
             &ControlMsg {
                 tick: t.tick,
                 under_control: t.under_control,
+                correcting: Some(t.correcting),
             },
         )?;
         if let Some((mqe_sensor, mqe_action)) = step.mqe {
@@ -338,7 +346,7 @@ struct Partial {
     pose: Option<PoseMsg>,
     ir: Option<[f64; 8]>,
     action: Option<Action>,
-    control: Option<bool>,
+    control: Option<(bool, bool)>,
 }
 
 fn parse<'a, T: Deserialize<'a>>(topic: &str, seq: u32, data: &'a [u8]) -> Result<T, TeachError> {
@@ -389,7 +397,8 @@ pub fn read_recording(bytes: &[u8]) -> Result<Recording, TeachError> {
             }
             "/control" => {
                 let p: ControlMsg = parse(topic, seq, data)?;
-                partial.entry(p.tick).or_default().control = Some(p.under_control);
+                let correcting = p.correcting.unwrap_or(p.under_control);
+                partial.entry(p.tick).or_default().control = Some((p.under_control, correcting));
             }
             "/mqe" => mqe.push(parse::<MqePoint>(topic, seq, data)?),
             "/laps" => laps.push(parse::<LapRecord>(topic, seq, data)?),
@@ -406,6 +415,7 @@ pub fn read_recording(bytes: &[u8]) -> Result<Recording, TeachError> {
             message: format!("tick {tick} has no {what} message"),
         };
         let pose = p.pose.ok_or_else(|| missing("/pose"))?;
+        let (under_control, correcting) = p.control.ok_or_else(|| missing("/control"))?;
         ticks.push(TickRecord {
             tick,
             lap: pose.lap,
@@ -416,7 +426,8 @@ pub fn read_recording(bytes: &[u8]) -> Result<Recording, TeachError> {
             },
             sensors: p.ir.ok_or_else(|| missing("/ir"))?,
             action: p.action.ok_or_else(|| missing("/stick"))?,
-            under_control: p.control.ok_or_else(|| missing("/control"))?,
+            under_control,
+            correcting,
             collided: pose.collided,
             clearance_mm: pose.clearance_mm,
         });
