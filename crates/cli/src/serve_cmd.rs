@@ -137,7 +137,7 @@ pub fn mcap_inputs(inputs: &[PathBuf]) -> Result<McapInputs> {
         scratch: Vec::new(),
     };
     for (i, file) in inputs.iter().enumerate() {
-        if !file.extension().is_some_and(|e| e == "mcap") {
+        if file.extension().is_none_or(|e| e != "mcap") {
             out.paths.push(file.clone());
             continue;
         }

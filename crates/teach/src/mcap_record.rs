@@ -411,6 +411,11 @@ pub fn read_recording(bytes: &[u8]) -> Result<Recording, TeachError> {
     }
     let mut ticks = Vec::with_capacity(partial.len());
     for (tick, p) in partial {
+        let whole = p.pose.is_some() && p.ir.is_some() && p.action.is_some() && p.control.is_some();
+        if !complete && !whole {
+            // A cut-off file may end inside a tick: what came before it stands.
+            break;
+        }
         let missing = |what: &str| TeachError::Recording {
             message: format!("tick {tick} has no {what} message"),
         };

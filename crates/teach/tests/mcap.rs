@@ -9,7 +9,7 @@ use coherence_teach::mcap_record::{
     config_from_info, read_recording, session_info, McapRecorder, FLUSH_TICKS,
 };
 use coherence_teach::{
-    preset, replay, run_session, Behavior, SessionConfig, SessionRun, SyntheticTeacher,
+    preset, replay, run_session, Behavior, SessionConfig, SessionRun, SyntheticTeacher, Teacher,
 };
 
 fn config() -> SessionConfig {
@@ -28,7 +28,7 @@ fn recorded() -> (Vec<u8>, coherence_teach::Session) {
     let mut rec = McapRecorder::new(Cursor::new(Vec::new()), &info, 0, config.sim.dt_s).unwrap();
     while !run.done() {
         let stick = run.decide(&mut teacher);
-        let step = run.step(stick).unwrap();
+        let step = run.step_marked(stick, teacher.correcting()).unwrap();
         rec.tick(&step, stick).unwrap();
     }
     let bytes = rec.finish().unwrap().into_inner();
@@ -65,7 +65,7 @@ fn a_cut_off_recording_reads_up_to_its_last_chunk() {
     assert!(!rec.complete);
     let n = rec.ticks.len();
     assert!(n > 0 && n < session.ticks.len());
-    // Whole chunks only: every tick read is whole and a prefix of the session's.
+    // Whole ticks only, and a prefix of the session's.
     assert_eq!(rec.ticks[..], session.ticks[..n]);
     assert!(session.ticks.len() - n < session.ticks.len() / 2 + FLUSH_TICKS as usize * 2);
 }
