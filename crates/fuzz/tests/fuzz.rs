@@ -1,4 +1,6 @@
 //! The fuzz targets, one module per input that comes from outside.
 
 mod arena;
+mod mcap;
 mod tables;
+mod websocket;
