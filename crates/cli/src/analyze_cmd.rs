@@ -116,11 +116,13 @@ pub fn run(args: AnalyzeArgs) -> Result<()> {
 pub fn execute(args: &AnalyzeArgs, progress: bool) -> Result<output::Summary> {
     let t = Instant::now();
     let (w, h) = crate::parse_map_size(&args.map)?;
-    let out = OutputDir::create(&args.out)?;
+    // The inputs are read before the output folder is claimed, so that a missing input is
+    // the error a user sees first.
     // A `coherence serve` recording reads as the session folder it belongs to.
     let inputs = crate::serve_cmd::mcap_inputs(&args.inputs)?;
     let table = input::open(&inputs.paths, &request(args))?;
     drop(inputs);
+    let out = OutputDir::create(&args.out)?;
     let mut seconds = output::Timings {
         read: t.elapsed().as_secs_f64(),
         ..Default::default()

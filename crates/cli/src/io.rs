@@ -167,10 +167,13 @@ fn install_interrupt_handler() {
     static INSTALLED: Once = Once::new();
     INSTALLED.call_once(|| {
         let handler = || {
-            for dir in lock_staging().iter() {
+            let staging = lock_staging();
+            for dir in staging.iter() {
                 let _ = std::fs::remove_dir_all(dir);
             }
-            eprintln!("interrupted: no output written");
+            if !staging.is_empty() {
+                eprintln!("interrupted: the partial output was removed");
+            }
             std::process::exit(130);
         };
         if let Err(e) = ctrlc::set_handler(handler) {

@@ -21,6 +21,16 @@ pub enum LearnError {
         /// The value.
         value: f64,
     },
+    /// The two maps together are too large for the association table.
+    #[error("a {sensor_nodes}-node sensor map and a {action_nodes}-node action map need more than {max} association cells")]
+    TooLarge {
+        /// Sensor map nodes.
+        sensor_nodes: usize,
+        /// Action map nodes.
+        action_nodes: usize,
+        /// The limit.
+        max: usize,
+    },
     /// A map's parameters are invalid.
     #[error("{map} map: {source}")]
     Map {

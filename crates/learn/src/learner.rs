@@ -164,6 +164,11 @@ fn scaled_sensors(s: &[f64; 8]) -> [f64; 8] {
     s.map(scale::sensor)
 }
 
+/// Most cells of the sensor × action count table (16 MiB of counts): each map alone may be as
+/// large as the SOM crate allows, but both at that size would ask for 17 GB, so a settings
+/// file (e.g. an MCAP recording's metadata) could make a replay abort in the allocator.
+pub const MAX_ASSOCIATION_CELLS: usize = 1 << 22;
+
 impl Learner {
     /// A learner with zero knowledge.
     pub fn new(config: &LearnerConfig) -> Result<Self, LearnError> {
@@ -177,6 +182,13 @@ impl Learner {
         let sensor = make(&config.sensor_map, 8, "sensor")?;
         let action = make(&config.action_map, 2, "action")?;
         let (us, ua) = (sensor.som().nodes(), action.som().nodes());
+        if us.saturating_mul(ua) > MAX_ASSOCIATION_CELLS {
+            return Err(LearnError::TooLarge {
+                sensor_nodes: us,
+                action_nodes: ua,
+                max: MAX_ASSOCIATION_CELLS,
+            });
+        }
         Ok(Self {
             sensor,
             action,

@@ -36,7 +36,9 @@ mod regions;
 pub mod scale;
 
 pub use error::LearnError;
-pub use learner::{Action, Association, Example, LearnStep, Learner, LearnerConfig};
+pub use learner::{
+    Action, Association, Example, LearnStep, Learner, LearnerConfig, MAX_ASSOCIATION_CELLS,
+};
 pub use monitor::{stop_lap, Monitor, MqePoint, Prediction};
 pub use noise::{Noise, NoiseCase, NoiseParams};
 pub use regions::{regions, regions_of, Region};

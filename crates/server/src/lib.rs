@@ -70,15 +70,32 @@ pub fn app(shared: Arc<Shared>, shutdown: watch::Receiver<bool>) -> Router {
 
 /// A page from another site must not open sessions in the teacher's browser: a socket whose
 /// `Origin` is not this server's own host is refused (clients that send none are tools).
-fn same_origin(headers: &HeaderMap) -> bool {
+/// On a loopback address the host must also be a loopback name, or a site that rebinds its
+/// own name to 127.0.0.1 (DNS rebinding) would pass as same-origin.
+fn same_origin(headers: &HeaderMap, loopback: bool) -> bool {
+    let host = headers.get(header::HOST).and_then(|h| h.to_str().ok());
+    if loopback && !host.is_some_and(is_loopback_host) {
+        return false;
+    }
     let Some(origin) = headers.get(header::ORIGIN).and_then(|o| o.to_str().ok()) else {
         return true;
     };
-    let host = headers.get(header::HOST).and_then(|h| h.to_str().ok());
     let origin_host = origin
         .strip_prefix("http://")
         .or_else(|| origin.strip_prefix("https://"));
     matches!((origin_host, host), (Some(o), Some(h)) if o == h)
+}
+
+/// Whether a `Host` header (`name[:port]`) names this machine.
+fn is_loopback_host(host: &str) -> bool {
+    let name = match host.strip_prefix('[') {
+        Some(v6) => v6.split(']').next().unwrap_or(""),
+        None => host.rsplit_once(':').map_or(host, |(n, _)| n),
+    };
+    name.eq_ignore_ascii_case("localhost")
+        || name
+            .parse::<std::net::IpAddr>()
+            .is_ok_and(|ip| ip.is_loopback())
 }
 
 async fn upgrade(
@@ -86,7 +103,7 @@ async fn upgrade(
     headers: HeaderMap,
     ws: WebSocketUpgrade,
 ) -> Response {
-    if !same_origin(&headers) {
+    if !same_origin(&headers, state.shared.config.addr.ip().is_loopback()) {
         return (StatusCode::FORBIDDEN, "cross-origin WebSocket refused\n").into_response();
     }
     let frame = state.shared.config.max_frame_bytes;

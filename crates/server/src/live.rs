@@ -191,8 +191,10 @@ fn slug(name: &str) -> String {
 
 impl Live {
     fn new(shared: Arc<Shared>, id: u64, settings: Settings, out: mpsc::Sender<ServerMsg>) -> Self {
-        let config = session_config(&shared.config, &settings, id)
-            .unwrap_or_else(|_| SessionConfig::new(Behavior::WallFollowing, NoiseCase::Case1, id));
+        let seed = session_seed(id, 0);
+        let config = session_config(&shared.config, &settings, seed).unwrap_or_else(|_| {
+            SessionConfig::new(Behavior::WallFollowing, NoiseCase::Case1, seed)
+        });
         let run = fresh_run(&config);
         let mut live = Self {
             folder: String::new(),
@@ -352,9 +354,11 @@ impl Live {
                 }
             }
             ClientMsg::Reset(settings) => {
-                // Seeds: the connection's number, then one more per reset, so a server's
-                // sessions are reproducible from the order they were opened and reset in.
-                match session_config(&self.shared.config, &settings, self.id + self.number) {
+                match session_config(
+                    &self.shared.config,
+                    &settings,
+                    session_seed(self.id, self.number),
+                ) {
                     Ok(config) => {
                         self.finish_recording();
                         self.settings = settings;
@@ -565,6 +569,13 @@ fn fresh_run(config: &SessionConfig) -> SessionRun {
         ))
         .unwrap_or_else(|_| unreachable!("the default session is valid"))
     })
+}
+
+/// The seed of a connection's `reset`-th session: distinct for every pair, so a server's
+/// sessions are reproducible from the order they were opened and reset in and no two share
+/// their noise.
+fn session_seed(connection: u64, reset: u64) -> u64 {
+    (connection << 32) | (reset & 0xFFFF_FFFF)
 }
 
 /// The session configuration for `settings`, checked against what the server offers.

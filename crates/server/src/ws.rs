@@ -19,12 +19,21 @@ use crate::protocol::{self, ServerMsg};
 /// At most one "too many messages" notice a second, whatever the flood.
 const NOTICE_EVERY: Duration = Duration::from_secs(1);
 
+/// How long one message may wait for a tab to take it. A tab that stops reading fills its
+/// socket's buffer and would block the handler, and with it the idle timer and the
+/// shutdown; the limit stays under the shutdown's 10 s wait so that every recording is still
+/// finished.
+const SEND_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(5);
+
 async fn send<S>(sink: &mut S, msg: &ServerMsg) -> bool
 where
     S: Sink<Message> + Unpin,
 {
     match serde_json::to_string(msg) {
-        Ok(text) => sink.send(Message::Text(text.into())).await.is_ok(),
+        Ok(text) => matches!(
+            tokio::time::timeout(SEND_TIMEOUT, sink.send(Message::Text(text.into()))).await,
+            Ok(Ok(()))
+        ),
         Err(_) => true,
     }
 }

@@ -278,3 +278,29 @@ async fn cross_origin_sockets_are_refused() {
     assert!(refused.is_err(), "a page of another site gets no session");
     server.stop().await;
 }
+
+#[tokio::test]
+async fn a_rebound_name_is_refused_on_loopback() {
+    // DNS rebinding: a site points its own name at 127.0.0.1, so its page's Origin and the
+    // Host header agree; on loopback only loopback names are served.
+    let server = start("rebinding", |_| {}).await;
+    let mut req = tokio_tungstenite::tungstenite::client::IntoClientRequest::into_client_request(
+        server.url.as_str(),
+    )
+    .unwrap();
+    let port = server
+        .url
+        .rsplit(':')
+        .next()
+        .unwrap_or("")
+        .split('/')
+        .next()
+        .unwrap_or("");
+    let host = format!("evil.example:{port}");
+    req.headers_mut().insert("host", host.parse().unwrap());
+    req.headers_mut()
+        .insert("origin", format!("http://{host}").parse().unwrap());
+    let refused = tokio_tungstenite::connect_async(req).await;
+    assert!(refused.is_err(), "a rebound name gets no session");
+    server.stop().await;
+}

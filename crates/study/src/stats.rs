@@ -96,13 +96,17 @@ pub fn sign_test(diffs: &[f64]) -> Option<f64> {
         return None;
     }
     let k = pos.min(n - pos);
-    // P(X ≤ k) for X ~ Binomial(n, 1/2), by the recurrence C(n, i+1) = C(n, i)·(n−i)/(i+1).
-    let mut term = 0.5f64.powi(n as i32);
-    let mut tail = 0.0;
+    // P(X ≤ k) for X ~ Binomial(n, 1/2), in logs: 0.5^n underflows to 0 past n = 1074, which
+    // would make every split "significant". ln C(n, i+1) = ln C(n, i) + ln((n−i)/(i+1)).
+    let ln_half_n = n as f64 * 0.5f64.ln();
+    let mut ln_c = 0.0;
+    let mut ln_terms = Vec::with_capacity(k + 1);
     for i in 0..=k {
-        tail += term;
-        term *= (n - i) as f64 / (i + 1) as f64;
+        ln_terms.push(ln_c + ln_half_n);
+        ln_c += ((n - i) as f64 / (i + 1) as f64).ln();
     }
+    let top = ln_terms.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let tail = top.exp() * ln_terms.iter().map(|t| (t - top).exp()).sum::<f64>();
     Some((2.0 * tail).min(1.0))
 }
 
@@ -128,6 +132,20 @@ pub fn bootstrap_median_ci(values: &[f64], reps: usize, seed: u64) -> Option<(f6
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sign_test_of_an_even_split_stays_insignificant_past_the_underflow() {
+        // 0.5^2000 underflows to 0; an even split must still give p = 1.
+        let diffs: Vec<f64> = (0..2000)
+            .map(|i| if i % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        let p = sign_test(&diffs).unwrap_or(0.0);
+        assert!(p > 0.9, "{p}");
+        let lopsided: Vec<f64> = (0..2000)
+            .map(|i| if i % 3 == 0 { -1.0 } else { 1.0 })
+            .collect();
+        assert!(sign_test(&lopsided).unwrap_or(1.0) < 1e-6);
+    }
 
     #[test]
     fn sign_test_matches_the_binomial() {
