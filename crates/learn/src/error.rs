@@ -31,6 +31,16 @@ pub enum LearnError {
         /// The limit.
         max: usize,
     },
+    /// A noise parameter that describes no noise.
+    #[error("noise {field} = {value}: expected {expected}")]
+    Noise {
+        /// Which parameter.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must be.
+        expected: &'static str,
+    },
     /// A map's parameters are invalid.
     #[error("{map} map: {source}")]
     Map {

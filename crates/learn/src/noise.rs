@@ -11,7 +11,7 @@ use rand::{Rng, RngExt};
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
-use crate::Action;
+use crate::{Action, LearnError};
 
 /// One of the four cases of Table I.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -78,24 +78,70 @@ impl Default for NoiseParams {
     }
 }
 
+impl NoiseParams {
+    /// Checks that the parameters describe the noise they name: sensors numbered 1–8, a
+    /// finite positive upper end, a finite mean and a finite variance ≥ 0.
+    pub fn validate(&self) -> Result<(), LearnError> {
+        let bad = |field, value: f64, expected| {
+            Err(LearnError::Noise {
+                field,
+                value,
+                expected,
+            })
+        };
+        if let Some(&s) = self.sensors.iter().find(|s| !(1..=8).contains(*s)) {
+            return bad("sensors", s as f64, "sensor numbers 1 to 8");
+        }
+        if !(self.sensor_high.is_finite() && self.sensor_high > 0.0) {
+            return bad("sensor_high", self.sensor_high, "a finite number > 0");
+        }
+        if !self.action_mean.is_finite() {
+            return bad("action_mean", self.action_mean, "a finite number");
+        }
+        if !(self.action_variance.is_finite() && self.action_variance >= 0.0) {
+            return bad(
+                "action_variance",
+                self.action_variance,
+                "a finite number ≥ 0",
+            );
+        }
+        Ok(())
+    }
+}
+
 /// Applies a case's noise with a seeded generator.
 #[derive(Debug, Clone)]
 pub struct Noise {
     case: NoiseCase,
     params: NoiseParams,
-    /// `None` when the parameters do not describe a distribution (e.g. a NaN mean).
-    normal: Option<Normal<f64>>,
+    normal: Normal<f64>,
 }
 
 impl Noise {
-    /// The noise of `case` with `params` (a negative variance is treated as 0).
-    pub fn new(case: NoiseCase, params: NoiseParams) -> Self {
-        let sd = params.action_variance.max(0.0).sqrt();
-        let normal = Normal::new(params.action_mean, sd).ok();
-        Self {
+    /// The noise of `case` with `params`, which must pass [`NoiseParams::validate`].
+    pub fn new(case: NoiseCase, params: NoiseParams) -> Result<Self, LearnError> {
+        params.validate()?;
+        let normal =
+            Normal::new(params.action_mean, params.action_variance.sqrt()).map_err(|_| {
+                LearnError::Noise {
+                    field: "action_variance",
+                    value: params.action_variance,
+                    expected: "a finite number ≥ 0",
+                }
+            })?;
+        Ok(Self {
             case,
             params,
             normal,
+        })
+    }
+
+    /// No noise (case 1).
+    pub fn none() -> Self {
+        Self {
+            case: NoiseCase::Case1,
+            params: NoiseParams::default(),
+            normal: Normal::new(0.0, 0.0).unwrap_or_else(|_| unreachable!("σ = 0 is valid")),
         }
     }
     /// The case.
@@ -114,12 +160,13 @@ impl Noise {
     }
     /// Adds actuator noise to a teacher's command when the case says so.
     pub fn corrupt_action<R: Rng + ?Sized>(&self, action: Action, rng: &mut R) -> Action {
-        match &self.normal {
-            Some(normal) if self.case.actuator_noise() => Action {
-                left: action.left + normal.sample(rng),
-                right: action.right + normal.sample(rng),
-            },
-            _ => action,
+        if self.case.actuator_noise() {
+            Action {
+                left: action.left + self.normal.sample(rng),
+                right: action.right + self.normal.sample(rng),
+            }
+        } else {
+            action
         }
     }
 }
@@ -128,6 +175,46 @@ impl Noise {
 mod tests {
     use super::*;
     use rand::{rngs::SmallRng, SeedableRng};
+
+    #[test]
+    fn parameters_that_describe_no_noise_are_refused_by_name() {
+        for (params, field) in [
+            (
+                NoiseParams {
+                    action_mean: f64::NAN,
+                    ..NoiseParams::default()
+                },
+                "action_mean",
+            ),
+            (
+                NoiseParams {
+                    action_variance: -1.0,
+                    ..NoiseParams::default()
+                },
+                "action_variance",
+            ),
+            (
+                NoiseParams {
+                    sensors: vec![9],
+                    ..NoiseParams::default()
+                },
+                "sensors",
+            ),
+            (
+                NoiseParams {
+                    sensor_high: f64::INFINITY,
+                    ..NoiseParams::default()
+                },
+                "sensor_high",
+            ),
+        ] {
+            let e = Noise::new(NoiseCase::Case4, params).map(|_| ());
+            assert!(
+                matches!(e, Err(LearnError::Noise { field: f, .. }) if f == field),
+                "{e:?}"
+            );
+        }
+    }
 
     #[test]
     fn case_numbers_round_trip() {
@@ -140,7 +227,7 @@ mod tests {
 
     #[test]
     fn case_2_replaces_only_sensors_4_to_6() {
-        let noise = Noise::new(NoiseCase::Case2, NoiseParams::default());
+        let noise = Noise::new(NoiseCase::Case2, NoiseParams::default()).unwrap();
         let mut rng = SmallRng::seed_from_u64(1);
         let mut r = [7.0; 8];
         noise.corrupt_sensors(&mut r, &mut rng);
@@ -167,7 +254,7 @@ mod tests {
 
     #[test]
     fn case_3_noise_has_mean_1_and_variance_5() {
-        let noise = Noise::new(NoiseCase::Case3, NoiseParams::default());
+        let noise = Noise::new(NoiseCase::Case3, NoiseParams::default()).unwrap();
         let mut rng = SmallRng::seed_from_u64(2);
         let n = 200_000;
         let xs: Vec<f64> = (0..n)

@@ -520,8 +520,7 @@ impl Live {
             config.behavior,
             &config.arena,
             &config.sim,
-            config.case,
-            &config.noise,
+            self.run.noise(),
             &settings,
         );
         let performance = match (config.behavior, &self.shared.reference) {

@@ -13,7 +13,7 @@
 //! from the one that went nowhere, and the cap keeps one start that went nowhere from
 //! swamping the mean over starts.
 
-use coherence_learn::{Action, NoiseCase, NoiseParams};
+use coherence_learn::{Action, Noise};
 use coherence_sim::{Arena, SimParams};
 use coherence_teach::{solo_run, Behavior, SoloRun};
 use serde::{Deserialize, Serialize};
@@ -103,8 +103,7 @@ pub fn evaluate(
     behavior: Behavior,
     arena: &Arena,
     sim: &SimParams,
-    case: NoiseCase,
-    noise: &NoiseParams,
+    noise: &Noise,
     settings: &EvalSettings,
 ) -> Evaluation {
     let runs = arena
@@ -119,7 +118,6 @@ pub fn evaluate(
                 arena,
                 sim,
                 start,
-                case,
                 noise,
                 settings.limit_s,
                 settings.seed.wrapping_add(i as u64),

@@ -11,7 +11,7 @@
 //! an unfinished lap is scored by its progress as in eq. 4 ([`EvalSettings::scored_time`]). Every candidate is scored on the same fixed starts and
 //! sensor-noise seeds, in parallel.
 
-use coherence_learn::{Action, NoiseCase, NoiseParams};
+use coherence_learn::{Action, Noise};
 use coherence_sim::{Arena, SimParams};
 use coherence_teach::Behavior;
 use rand::rngs::SmallRng;
@@ -183,8 +183,7 @@ fn score(c: &LinearController, config: &EvolveConfig) -> Evaluation {
         Behavior::WallFollowing,
         &config.arena,
         &config.sim,
-        NoiseCase::Case1,
-        &NoiseParams::default(),
+        &Noise::none(),
         &config.eval,
     )
 }

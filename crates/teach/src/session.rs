@@ -248,7 +248,7 @@ impl SessionRun {
             })?;
         let [sim_rng, teacher_rng, noise_rng] = rngs(config.seed);
         Ok(Self {
-            noise: Noise::new(config.case, config.noise.clone()),
+            noise: Noise::new(config.case, config.noise.clone())?,
             learner: Learner::new(&config.learner)?,
             monitor: Monitor::new(),
             robot: Robot::new(start, arena),
@@ -291,6 +291,11 @@ impl SessionRun {
     /// The learner as it stands.
     pub fn learner(&self) -> &Learner {
         &self.learner
+    }
+
+    /// The session's noise, as its learner sees it.
+    pub fn noise(&self) -> &Noise {
+        &self.noise
     }
 
     /// MQE after every example so far.
@@ -573,7 +578,7 @@ pub struct SoloRun {
 
 /// Runs `policy` (e.g. a learned behaviour, `|s| learner.act(s)`) alone from `start` for one
 /// lap (wall following, within `limit_s`) or one period (wandering). The policy sees the
-/// sensors through `case`'s sensor noise, as a learner did while learning.
+/// sensors through `noise`'s sensor noise, as a learner did while learning.
 #[allow(clippy::too_many_arguments)]
 pub fn solo_run(
     policy: &dyn Fn(&[f64; 8]) -> Action,
@@ -581,13 +586,11 @@ pub fn solo_run(
     arena: &Arena,
     sim: &SimParams,
     start: Pose,
-    case: NoiseCase,
-    noise: &NoiseParams,
+    noise: &Noise,
     limit_s: f64,
     seed: u64,
 ) -> SoloRun {
     let [mut sim_rng, _, mut noise_rng] = rngs(seed);
-    let noise = Noise::new(case, noise.clone());
     let mut robot = Robot::new(start, arena);
     let mut periods = Periods {
         behavior,

@@ -46,8 +46,7 @@ fn expert_case_1_teaches_less_over_time_and_the_robot_then_laps_alone() {
             &c.arena,
             &c.sim,
             c.arena.starts()[0],
-            c.case,
-            &c.noise,
+            &coherence_learn::Noise::new(c.case, c.noise.clone()).unwrap(),
             120.0,
             seed,
         );

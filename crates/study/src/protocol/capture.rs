@@ -1,7 +1,7 @@
 //! What the single-session figures (7, 8, 10) show of the figure subject: the MQE series,
 //! the teacher's teleoperation path and the learned robot's path alone after the last lap.
 
-use coherence_learn::{Learner, NoiseCase, NoiseParams};
+use coherence_learn::{Learner, Noise};
 use coherence_sim::SimParams;
 use coherence_teach::{Behavior, Session};
 
@@ -12,19 +12,18 @@ pub(super) fn figure_rows(
     config: &StudyConfig,
     subject: usize,
     behavior: Behavior,
-    case: NoiseCase,
+    noise: &Noise,
     session: &Session,
     last_learner: Option<&Learner>,
     out: &mut StudyResults,
 ) {
     let sim = SimParams::default();
-    let noise = NoiseParams::default();
     let name = behavior.name().to_string();
     for pt in session.monitor.points() {
         out.mqe.push(MqeRow {
             behavior: name.clone(),
             subject,
-            case: case.number(),
+            case: noise.case().number(),
             p: pt.p,
             lap: pt.lap,
             mqe_sensor: pt.mqe_sensor,
@@ -33,7 +32,7 @@ pub(super) fn figure_rows(
     }
     let row = |kind: &str, x: f64, y: f64| PathRow {
         behavior: name.clone(),
-        case: case.number(),
+        case: noise.case().number(),
         kind: kind.to_string(),
         x,
         y,
@@ -53,8 +52,7 @@ pub(super) fn figure_rows(
             &config.arena,
             &sim,
             start,
-            case,
-            &noise,
+            noise,
             config.eval.limit_s,
             config.eval.seed,
         );

@@ -1,8 +1,8 @@
 //! Running the study's sessions in parallel, each evaluated lap by lap with eq. 4.
 
-use coherence_learn::{Learner, NoiseCase, NoiseParams};
+use coherence_learn::{Learner, Noise, NoiseCase};
 use coherence_sim::SimParams;
-use coherence_teach::{run_session_with, Behavior, SessionConfig, SyntheticTeacher};
+use coherence_teach::{run_session_with, Behavior, SessionConfig, SyntheticTeacher, TeachError};
 use rayon::prelude::*;
 
 use super::capture;
@@ -82,7 +82,7 @@ fn run_job(
     sc.arena = config.arena.clone();
     sc.learner = config.learner.clone();
     let sim = SimParams::default();
-    let noise = NoiseParams::default();
+    let noise = Noise::new(sc.case, sc.noise.clone()).map_err(TeachError::from)?;
     let mut teacher = SyntheticTeacher::with_params(job.behavior, expertise, config.teacher);
     let mut perf: Vec<Option<(f64, f64, u32)>> = vec![None; config.laps as usize + 1];
     let mut last_learner: Option<Learner> = None;
@@ -101,7 +101,6 @@ fn run_job(
                 job.behavior,
                 &config.arena,
                 &sim,
-                job.case,
                 &noise,
                 &config.eval,
             );
@@ -152,7 +151,7 @@ fn run_job(
             config,
             job.subject,
             job.behavior,
-            job.case,
+            &noise,
             &session,
             last_learner.as_ref(),
             &mut out,
