@@ -11,6 +11,7 @@
 //!   stopping rule ([`stop_lap`]).
 //! - [`regions`]: per sensor node, the spread of the actions taught there.
 //! - [`Noise`]: the four cases of Table I ([`NoiseCase`], [`NoiseParams`]).
+//! - [`stats`]: rank statistics (Spearman) shared by the study and the analyzer.
 //!
 //! ```
 //! use coherence_learn::{Action, Example, Learner, LearnerConfig};
@@ -34,6 +35,7 @@ mod monitor;
 mod noise;
 mod regions;
 pub mod scale;
+pub mod stats;
 
 pub use error::LearnError;
 pub use learner::{
