@@ -269,6 +269,12 @@ fn check_recording(dir: &Path, session: &Path, examples: usize) {
         );
         println!("{}", String::from_utf8_lossy(&out.stdout));
     } else {
+        // A CI run must not pass without the independent reader's verdict.
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI is set but COHERENCE_MCAP_PYTHON is not: the official Python MCAP reader check \
+             would be skipped (.ci/run sets it)"
+        );
         println!(
             "COHERENCE_MCAP_PYTHON not set: the official Python reader check is left to .ci/run"
         );
