@@ -6,7 +6,8 @@
 //! tests instead. In CI each target runs a fixed number of cases from a fixed seed, so a
 //! failure reproduces; `scripts/fuzz.sh SECONDS` sets `COHERENCE_FUZZ_SECONDS` and each target
 //! then runs for that long from a seed taken from the clock, printing how many inputs it ran.
-//! Every crash found becomes a named regression test beside the target.
+//! Every crash found becomes a named regression test beside the target; `COHERENCE_FUZZ_SEED`
+//! (hex, as printed) replays a timed run.
 //!
 //! ```
 //! use proptest::prelude::*;
@@ -40,9 +41,14 @@ where
         .ok()
         .and_then(|s| s.parse::<f64>().ok())
         .filter(|s| s.is_finite() && *s > 0.0);
-    let seed = match budget {
-        Some(_) => clock_seed(),
-        None => 0x00C0_FFEE,
+    // COHERENCE_FUZZ_SEED replays a failure that a timed run reported.
+    let fixed = std::env::var("COHERENCE_FUZZ_SEED")
+        .ok()
+        .and_then(|s| u64::from_str_radix(s.trim_start_matches("0x"), 16).ok());
+    let seed = match (fixed, budget) {
+        (Some(s), _) => s,
+        (None, Some(_)) => clock_seed(),
+        (None, None) => 0x00C0_FFEE,
     };
     let batch = match budget {
         Some(_) => 10_000,

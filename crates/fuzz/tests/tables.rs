@@ -336,3 +336,30 @@ fn the_generators_make_readable_tables_too() {
         "readable: {csv_ok} CSV, {parquet_ok} Parquet of 300"
     );
 }
+
+/// Found by this target (a 45 s run): one byte set to 48 made the parquet crate's dictionary
+/// decoder hit an `expect` and panic. The reader now reports damaged Parquet data instead.
+#[test]
+fn regression_one_flipped_byte_made_the_parquet_decoder_panic() {
+    let case = ParquetCase {
+        rows: 3,
+        lists: vec![(8, false); 3],
+        actions: vec![0.0, -2.972190926973857, -12.948768560672942],
+        int_episode: false,
+        flips: vec![(11805057442923425852, 48)],
+        cut: None,
+    };
+    let path = scratch("regression.parquet");
+    let bytes = parquet_bytes(&case).expect("the file is written");
+    std::fs::write(&path, bytes).expect("scratch file");
+    let spec = ColumnSpec {
+        sensors: vec!["observation.state".into()],
+        actions: vec!["action".into()],
+        episode: Some("episode_index".into()),
+        ..ColumnSpec::default()
+    };
+    let read =
+        std::panic::catch_unwind(|| coherence_analyze::input::read(&path, &spec).map(|_| ()));
+    let _ = std::fs::remove_file(&path);
+    assert!(read.is_ok(), "the reader panicked");
+}

@@ -117,8 +117,14 @@ pub(crate) fn read_into(path: &Path, b: &mut Builder) -> Result<(), AnalyzeError
         .with_batch_size(8192)
         .build()
         .map_err(|e| io(e.to_string()))?;
+    let mut reader = reader;
     let mut row = 0usize;
-    for batch in reader {
+    loop {
+        // The parquet crate can panic on damaged data (fuzzing found an `expect` in its
+        // dictionary decoder after a few flipped bytes): that is a damaged file, not a crash.
+        let next = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| reader.next()))
+            .map_err(|_| io("damaged Parquet data: its pages could not be decoded".into()))?;
+        let Some(batch) = next else { break };
         let batch: RecordBatch = batch.map_err(|e| io(e.to_string()))?;
         for i in 0..batch.num_rows() {
             row += 1;
