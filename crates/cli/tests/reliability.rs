@@ -17,7 +17,21 @@ fn stderr_of(dir: &Path, args: &[&str]) -> (i32, String) {
     )
 }
 
-const SENSORS: &str = "s1,s2,s3,s4,s5,s6,s7,s8";
+/// `coherence analyze` on the demo data's file `d.csv`, then `extra`.
+fn analyze_demo<'a>(extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec![
+        "analyze",
+        "d.csv",
+        "--sensor-cols",
+        "s1,s2,s3,s4,s5,s6,s7,s8",
+        "--action-cols",
+        "left,right",
+        "--episode-col",
+        "episode",
+    ];
+    args.extend_from_slice(extra);
+    args
+}
 
 /// A small 8 + 2 column data set whose actions follow the sensors.
 fn write_demo_csv(path: &Path, rows: usize) {
@@ -68,21 +82,7 @@ fn a_negative_number_is_refused_by_its_range_not_as_an_unknown_flag() {
 fn map_sizes_whose_product_overflows_are_refused_without_a_panic() {
     let dir = scratch("rel-map");
     write_demo_csv(&dir.join("d.csv"), 50);
-    let (code, err) = stderr_of(
-        &dir,
-        &[
-            "analyze",
-            "d.csv",
-            "--sensor-cols",
-            SENSORS,
-            "--action-cols",
-            "left,right",
-            "--episode-col",
-            "episode",
-            "--map",
-            "4294967296x4294967296",
-        ],
-    );
+    let (code, err) = stderr_of(&dir, &analyze_demo(&["--map", "4294967296x4294967296"]));
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("at most 65536 nodes"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
@@ -193,18 +193,7 @@ fn an_interrupted_study_leaves_no_folder_and_a_rerun_succeeds() {
 
 #[test]
 fn an_interrupted_analysis_leaves_no_folder_and_a_rerun_succeeds() {
-    let args = [
-        "analyze",
-        "d.csv",
-        "--sensor-cols",
-        SENSORS,
-        "--action-cols",
-        "left,right",
-        "--episode-col",
-        "episode",
-        "--out",
-        "out",
-    ];
+    let args = analyze_demo(&["--out", "out"]);
     let prepare = |d: &Path| write_demo_csv(&d.join("d.csv"), 120_000);
     check_interrupted_run_leaves_nothing("rel-int-analyze", &args, prepare);
     let dir = scratch("rel-int-analyze-rerun");

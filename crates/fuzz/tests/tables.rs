@@ -287,15 +287,20 @@ fn parquet_bytes(case: &ParquetCase) -> Result<Vec<u8>, TestCaseError> {
     Ok(bytes)
 }
 
-#[test]
-fn parquet_input_never_panics_and_accepts_only_finite_tables() {
-    let path = scratch("case.parquet");
-    let spec = ColumnSpec {
+/// The columns of the generated Parquet files, as a LeRobot data set names them.
+fn parquet_spec() -> ColumnSpec {
+    ColumnSpec {
         sensors: vec!["observation.state".into()],
         actions: vec!["action".into()],
         episode: Some("episode_index".into()),
         ..ColumnSpec::default()
-    };
+    }
+}
+
+#[test]
+fn parquet_input_never_panics_and_accepts_only_finite_tables() {
+    let path = scratch("case.parquet");
+    let spec = parquet_spec();
     coherence_fuzz::explore("parquet", parquet_case(), |case| {
         let bytes = parquet_bytes(&case)?;
         std::fs::write(&path, &bytes).map_err(|e| TestCaseError::fail(e.to_string()))?;
@@ -318,12 +323,7 @@ fn the_generators_make_readable_tables_too() {
         })
         .count();
     let path = scratch("sample.parquet");
-    let spec = ColumnSpec {
-        sensors: vec!["observation.state".into()],
-        actions: vec!["action".into()],
-        episode: Some("episode_index".into()),
-        ..ColumnSpec::default()
-    };
+    let spec = parquet_spec();
     let parquet_ok = coherence_fuzz::sample(&parquet_case(), 300)
         .iter()
         .filter(|case| {
@@ -352,12 +352,7 @@ fn regression_one_flipped_byte_made_the_parquet_decoder_panic() {
     let path = scratch("regression.parquet");
     let bytes = parquet_bytes(&case).expect("the file is written");
     std::fs::write(&path, bytes).expect("scratch file");
-    let spec = ColumnSpec {
-        sensors: vec!["observation.state".into()],
-        actions: vec!["action".into()],
-        episode: Some("episode_index".into()),
-        ..ColumnSpec::default()
-    };
+    let spec = parquet_spec();
     let read =
         std::panic::catch_unwind(|| coherence_analyze::input::read(&path, &spec).map(|_| ()));
     let _ = std::fs::remove_file(&path);
