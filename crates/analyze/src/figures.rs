@@ -5,8 +5,8 @@ use coherence_plot::{Bar, Chart, Figure, Panel, Series};
 
 use crate::score::{Analysis, MqeRow};
 
-/// The figures: `mqe` (both maps' MQE over the stream, with episode boundaries) and
-/// `episodes` (incoherence per episode).
+/// The figures: `mqe` (both maps' MQE over the stream, with episode boundaries; not drawn
+/// without a series, as when streamed) and `episodes` (incoherence per episode).
 pub fn figures(a: &Analysis) -> Vec<(&'static str, Figure)> {
     let boundaries: Vec<f64> = a
         .mqe
@@ -81,5 +81,8 @@ pub fn figures(a: &Analysis) -> Vec<(&'static str, Figure)> {
     };
     let mut f2 = Figure::single(Panel::Chart(scores));
     f2.panel_size = (900, 420);
+    if a.mqe.len() < 2 {
+        return vec![("episodes", f2)];
+    }
     vec![("mqe", f1), ("episodes", f2)]
 }

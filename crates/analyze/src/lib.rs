@@ -63,4 +63,4 @@ pub mod score;
 pub use error::AnalyzeError;
 pub use error::Location;
 pub use input::{ColumnSpec, Request, Table};
-pub use score::{analyze, Analysis, AnalyzeConfig, Normalize};
+pub use score::{analyze, analyze_stream, Analysis, AnalyzeConfig, Normalize, StreamProgress};

@@ -56,8 +56,12 @@ fn write_scores<W: Write>(
         }
         row.extend([
             s.examples.to_string(),
-            s.prediction_sensor.to_string(),
-            s.prediction_action.to_string(),
+            s.prediction_sensor
+                .map(|v| v.to_string())
+                .unwrap_or_default(),
+            s.prediction_action
+                .map(|v| v.to_string())
+                .unwrap_or_default(),
             s.incoherence.to_string(),
             s.support.to_string(),
             evidence(s).to_string(),
@@ -80,7 +84,8 @@ fn evidence(s: &Score) -> &'static str {
 }
 
 /// Writes `episodes.csv`: `episode, [operator,] examples, prediction_sensor,
-/// prediction_action, incoherence, support, evidence, rank` (rank empty when unsupported).
+/// prediction_action, incoherence, support, evidence, rank` (rank empty when unsupported; the
+/// predictions empty when streamed, which has no MQE series).
 pub fn write_episodes<W: Write>(a: &Analysis, out: W) -> Result<(), AnalyzeError> {
     let with_operator = a.episodes.iter().any(|s| s.operator.is_some());
     write_scores(&a.episodes, with_operator, "episode", "episodes.csv", out)
@@ -224,13 +229,13 @@ pub fn summary(a: &Analysis, table: &Table, input: &str, seconds: Timings) -> Su
         input: input.to_string(),
         files: table.files.clone(),
         fps: table.fps,
-        rows: table.len(),
+        rows: a.rows,
         episodes: a.episodes.len(),
         operators: a.operators.len(),
         sensor_columns: table.sensor_names.clone(),
         action_columns: table.action_names.clone(),
-        mqe_sensor: a.sensor_map.mqe(),
-        mqe_action: a.action_map.mqe(),
+        mqe_sensor: a.mqe_sensor,
+        mqe_action: a.mqe_action,
         overall_incoherence: a.overall_incoherence,
         most_coherent_episodes: most,
         least_coherent_episodes: least,
@@ -260,8 +265,8 @@ mod tests {
                 name: format!("e{i}"),
                 operator: None,
                 examples: 10,
-                prediction_sensor: 0.0,
-                prediction_action: 0.0,
+                prediction_sensor: None,
+                prediction_action: None,
                 incoherence: x,
                 support: 1.0,
                 supported: true,

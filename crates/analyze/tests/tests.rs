@@ -5,3 +5,4 @@ mod data;
 mod known_noise;
 mod lerobot;
 mod robust;
+mod streaming;

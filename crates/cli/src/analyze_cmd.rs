@@ -5,8 +5,10 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
+use coherence_analyze::score::STREAM_PASSES;
 use coherence_analyze::{
-    analyze, export, input, output, Analysis, AnalyzeConfig, Normalize, Request, Table,
+    analyze, analyze_stream, export, input, output, Analysis, AnalyzeConfig, Normalize, Request,
+    StreamProgress, Table,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -54,6 +56,12 @@ pub struct AnalyzeArgs {
     /// `ranking_stability` (below 2: not measured).
     #[arg(long, default_value_t = 5)]
     pub stability_seeds: usize,
+    /// Stream the data set instead of holding it: four reads of the files, memory bounded
+    /// whatever their size, the same scores and rankings, but no MQE series (mqe.csv holds
+    /// the final MQE only) and no eq. 3 predictions. For data sets larger than memory, or
+    /// when only the scores are wanted; `--order-col` cannot be streamed.
+    #[arg(long)]
+    pub stream: bool,
     /// Output folder.
     #[arg(long, default_value = "analyze-out")]
     pub out: PathBuf,
@@ -120,47 +128,25 @@ pub fn execute(args: &AnalyzeArgs, progress: bool) -> Result<output::Summary> {
     // the error a user sees first.
     // A `coherence serve` recording reads as the session folder it belongs to.
     let inputs = crate::serve_cmd::mcap_inputs(&args.inputs)?;
-    let table = input::open(&inputs.paths, &request(args))?;
-    drop(inputs);
+    let config = analyze_config(args, w, h);
+    let held = if args.stream {
+        input::check_inputs(&inputs.paths)?;
+        None
+    } else {
+        Some(input::open(&inputs.paths, &request(args))?)
+    };
     let out = OutputDir::create(&args.out)?;
     let mut seconds = output::Timings {
         read: t.elapsed().as_secs_f64(),
         ..Default::default()
     };
-    let mut config = AnalyzeConfig::default();
-    config.sensor_map.width = w;
-    config.sensor_map.height = h;
-    config.normalize = match args.normalize {
-        NormalizeArg::Minmax => Normalize::Minmax,
-        NormalizeArg::Zscore => Normalize::Zscore,
-        NormalizeArg::None => Normalize::None,
-    };
-    config.mqe_every = args.mqe_every as usize;
-    config.stability_seeds = args.stability_seeds;
-    if progress && config.mqe_every == 1 && table.len() > LONG_EXACT_RUN {
-        // Each exact step re-measures the moved nodes' members, so cost per row grows with
-        // the rows already seen; say so before a run of many minutes, not after.
-        eprintln!(
-            "note: {} rows with the exact MQE after every row will take a while: the time \
-             grows faster than the row count (on 2 cores, 100k rows take about 8 s, 200k about \
-             23 s); --mqe-every 1000 keeps it exact at checkpoints, about a minute for 1M rows",
-            table.len()
-        );
-    }
-    let bar = if progress {
-        ProgressBar::new(table.len() as u64)
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template("analyze [{bar:30}] {pos}/{len} rows, {per_sec}, ~{eta} left")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-    );
     let t_analyze = Instant::now();
-    let analysis = analyze(&table, &config, &mut |done| bar.set_position(done as u64))?;
+    let (analysis, table) = match held {
+        Some(table) => (in_memory(&table, &config, progress)?, table),
+        None => stream(&inputs.paths, &request(args), &config, progress)?,
+    };
     seconds.analyze = t_analyze.elapsed().as_secs_f64();
-    bar.finish_and_clear();
+    drop(inputs);
     let input = args
         .inputs
         .iter()
@@ -179,6 +165,94 @@ pub fn execute(args: &AnalyzeArgs, progress: bool) -> Result<output::Summary> {
     Ok(summary)
 }
 
+fn analyze_config(args: &AnalyzeArgs, w: usize, h: usize) -> AnalyzeConfig {
+    let mut config = AnalyzeConfig::default();
+    config.sensor_map.width = w;
+    config.sensor_map.height = h;
+    config.normalize = match args.normalize {
+        NormalizeArg::Minmax => Normalize::Minmax,
+        NormalizeArg::Zscore => Normalize::Zscore,
+        NormalizeArg::None => Normalize::None,
+    };
+    config.mqe_every = args.mqe_every as usize;
+    config.stability_seeds = args.stability_seeds;
+    config
+}
+
+fn bar_style(template: &str) -> ProgressStyle {
+    ProgressStyle::with_template(template)
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> ")
+}
+
+/// The table held in memory, with the MQE series.
+fn in_memory(table: &Table, config: &AnalyzeConfig, progress: bool) -> Result<Analysis> {
+    if progress && config.mqe_every == 1 && table.len() > LONG_EXACT_RUN {
+        // Each exact step re-measures the moved nodes' members, so cost per row grows with
+        // the rows already seen; say so before a run of many minutes, not after.
+        eprintln!(
+            "note: {} rows with the exact MQE after every row will take a while: the time \
+             grows faster than the row count (on 2 cores, 100k rows take about 8 s, 200k about \
+             23 s); --mqe-every 1000 keeps it exact at checkpoints, and --stream gives the \
+             scores alone in seconds",
+            table.len()
+        );
+    }
+    let bar = if progress {
+        ProgressBar::new(table.len() as u64)
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(bar_style(
+        "analyze [{bar:30}] {pos}/{len} rows, {per_sec}, ~{eta} left",
+    ));
+    let analysis = analyze(table, config, &mut |done| bar.set_position(done as u64))?;
+    bar.finish_and_clear();
+    Ok(analysis)
+}
+
+/// The data set streamed from its files, one progress bar per pass.
+fn stream(
+    inputs: &[PathBuf],
+    request: &Request,
+    config: &AnalyzeConfig,
+    progress: bool,
+) -> Result<(Analysis, Table)> {
+    let bar = if progress {
+        ProgressBar::new_spinner()
+    } else {
+        ProgressBar::hidden()
+    };
+    let names = ["counting", "training", "scoring", "scoring"];
+    let mut shown = 0;
+    let done = analyze_stream(
+        &mut |sink| input::stream(inputs, request, sink),
+        config,
+        &mut |p: StreamProgress| {
+            if p.pass != shown {
+                shown = p.pass;
+                let step = names.get(p.pass - 1).copied().unwrap_or("");
+                let template = match p.of {
+                    Some(n) => {
+                        bar.set_length(n as u64);
+                        format!(
+                            "pass {}/{STREAM_PASSES} {step} [{{bar:30}}] {{pos}}/{{len}} rows, \
+                             {{per_sec}}",
+                            p.pass
+                        )
+                    }
+                    None => format!("pass 1/{STREAM_PASSES} {step}: {{pos}} rows, {{per_sec}}"),
+                };
+                bar.set_style(bar_style(&template));
+                bar.reset();
+            }
+            bar.set_position(p.rows as u64);
+        },
+    )?;
+    bar.finish_and_clear();
+    Ok(done)
+}
+
 /// Every output file but `summary.json`.
 fn write_all(dir: &Path, a: &Analysis, table: &Table) -> Result<()> {
     write_atomic(&dir.join("mqe.csv"), |w| output::write_mqe(a, w))?;
@@ -192,10 +266,10 @@ fn write_all(dir: &Path, a: &Analysis, table: &Table) -> Result<()> {
         output::write_regions(a, table, w)
     })?;
     write_atomic(&dir.join("sensor_map.json"), |w| {
-        w.write_all(a.sensor_map.som().to_json().as_bytes())
+        w.write_all(a.sensor_map.to_json().as_bytes())
     })?;
     write_atomic(&dir.join("action_map.json"), |w| {
-        w.write_all(a.action_map.som().to_json().as_bytes())
+        w.write_all(a.action_map.to_json().as_bytes())
     })?;
     for (name, fig) in coherence_analyze::figures::figures(a) {
         for ext in ["png", "svg"] {

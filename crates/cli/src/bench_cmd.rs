@@ -52,6 +52,9 @@ pub enum BenchCommand {
         /// Sensor-map seeds for the ranking's stability.
         #[arg(long, default_value_t = 5)]
         stability_seeds: usize,
+        /// `analyze --stream`: four reads of the files, nothing held.
+        #[arg(long)]
+        stream: bool,
     },
 }
 
@@ -74,6 +77,7 @@ pub fn run(c: BenchCommand) -> Result<()> {
             rows,
             mqe_every,
             stability_seeds,
+            stream,
         } => {
             anyhow::ensure!(
                 rows > 0 && mqe_every > 0,
@@ -101,6 +105,7 @@ pub fn run(c: BenchCommand) -> Result<()> {
                 mqe_every: mqe_every as u64,
                 include_teleop: false,
                 stability_seeds,
+                stream,
                 out: dir.join("out"),
                 json: false,
             };
@@ -114,7 +119,8 @@ pub fn run(c: BenchCommand) -> Result<()> {
                 "bench": "analyze",
                 "machine": machine(),
                 "rows": rows,
-                "mqe_every": mqe_every,
+                "mqe_every": (!stream).then_some(mqe_every),
+                "stream": stream,
                 "stability_seeds": stability_seeds,
                 "episodes": summary.episodes,
                 "operators": summary.operators,

@@ -98,6 +98,26 @@ fn teach_export_and_analyze_count_the_same_examples_and_the_export_scores_as_the
         );
     }
 
+    // Streamed: the same scores and ranks, bit for bit, with no MQE series or eq. 3.
+    let out = run_ok(&dir, &["analyze", "lr", "--stream", "--out", "s", "--json"]);
+    let streamed: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap_or_default();
+    assert_eq!(streamed["rows"], from_export["rows"]);
+    assert_eq!(
+        streamed["ranking_stability"],
+        from_export["ranking_stability"]
+    );
+    for c in [0, 1, 4, 5, 6, 7] {
+        assert_eq!(
+            column("s/episodes.csv", c),
+            column("b/episodes.csv", c),
+            "column {c}"
+        );
+    }
+    assert!(column("s/episodes.csv", 2).iter().all(String::is_empty));
+    let mqe_rows = std::fs::read_to_string(dir.join("s/mqe.csv")).unwrap_or_default();
+    assert_eq!(mqe_rows.lines().count(), 2, "{mqe_rows}");
+    assert!(is_png(&dir.join("s/episodes.png")) && !dir.join("s/mqe.png").exists());
+
     // Exporting again replaces the earlier export whole.
     run_ok(&dir, &["export", "sess", "--out", "lr"]);
     assert!(dir.join("lr/meta/info.json").exists());

@@ -123,29 +123,48 @@ impl Som {
     }
 
     /// The best-matching unit of `x` and its distance; ties go to the lowest node index.
+    ///
+    /// The square root is taken only for a node whose squared distance beats the best so far:
+    /// `sqrt` is monotonic, so a node that does not beat it squared cannot beat it after the
+    /// root, and the comparisons on roots — hence ties — are exactly those of comparing every
+    /// node's [`distance`].
     pub fn bmu(&self, x: &[f64]) -> (usize, f64) {
         let mut best = (0, f64::INFINITY);
+        let mut best_sq = f64::INFINITY;
         for (i, w) in self.weights.chunks_exact(self.dim).enumerate() {
-            let d = distance(w, x);
-            if d < best.1 {
-                best = (i, d);
+            let sq = squared_distance(w, x);
+            if sq < best_sq {
+                let d = sq.sqrt();
+                if d < best.1 {
+                    best = (i, d);
+                    best_sq = sq;
+                }
             }
         }
         best
     }
 
     /// The best and second-best units of `x` with their distances (the second is
-    /// `(usize::MAX, ∞)` on a one-node map).
+    /// `(usize::MAX, ∞)` on a one-node map); roots only where they can matter, as in
+    /// [`Som::bmu`].
     pub fn best_two(&self, x: &[f64]) -> ((usize, f64), (usize, f64)) {
         let mut best = (0, f64::INFINITY);
         let mut second = (usize::MAX, f64::INFINITY);
+        let (mut best_sq, mut second_sq) = (f64::INFINITY, f64::INFINITY);
         for (i, w) in self.weights.chunks_exact(self.dim).enumerate() {
-            let d = distance(w, x);
+            let sq = squared_distance(w, x);
+            if sq >= second_sq {
+                continue;
+            }
+            let d = sq.sqrt();
             if d < best.1 {
                 second = best;
+                second_sq = best_sq;
                 best = (i, d);
+                best_sq = sq;
             } else if d < second.1 {
                 second = (i, d);
+                second_sq = sq;
             }
         }
         (best, second)

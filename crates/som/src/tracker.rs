@@ -218,6 +218,10 @@ impl MqeTracker {
     pub fn som(&self) -> &Som {
         &self.som
     }
+    /// The map, without the examples.
+    pub fn into_som(self) -> Som {
+        self.som
+    }
     /// Examples seen.
     pub fn len(&self) -> usize {
         self.bmu.len()

@@ -18,7 +18,7 @@ use arrow_array::Array;
 use arrow_schema::DataType;
 use serde_json::Value;
 
-use super::table::{Builder, Table};
+use super::table::{Builder, Sink, Table};
 use super::{parquet, Request};
 use crate::error::AnalyzeError;
 
@@ -187,8 +187,8 @@ fn v2_episode_frames(dir: &Path) -> Result<u64, AnalyzeError> {
         .sum()
 }
 
-/// Reads the LeRobot data set in `dir`.
-pub fn read(dir: &Path, request: &Request) -> Result<Table, AnalyzeError> {
+/// Reads the LeRobot data set in `dir` (into `sink`, if given).
+pub fn read(dir: &Path, request: &Request, sink: Option<Sink<'_>>) -> Result<Table, AnalyzeError> {
     let info = read_info(dir)?;
     let info_path = dir.join("meta/info.json");
     if !(info.version.starts_with("v3") || info.version.starts_with("v2")) {
@@ -216,7 +216,7 @@ pub fn read(dir: &Path, request: &Request) -> Result<Table, AnalyzeError> {
         .features
         .contains_key(UNDER_CONTROL)
         .then(|| UNDER_CONTROL.to_string());
-    let mut b = Builder::new(&spec)?;
+    let mut b = Builder::new(&spec, sink)?;
     for (name, feature) in &info.features {
         if let Some(names) = element_names(feature) {
             b.feature_names.insert(name.clone(), names);

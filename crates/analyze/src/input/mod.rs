@@ -14,7 +14,7 @@ mod table;
 use std::path::{Path, PathBuf};
 
 use table::Builder;
-pub use table::{ColumnSpec, Table};
+pub use table::{Chunk, ColumnSpec, Sink, Table, CHUNK_ROWS};
 
 use crate::error::AnalyzeError;
 
@@ -104,17 +104,42 @@ fn table_files(dir: &Path) -> Result<Vec<PathBuf>, AnalyzeError> {
 /// number of CSV / Parquet files and folders of them (read in the order given, each folder's
 /// files by name).
 pub fn open(inputs: &[PathBuf], request: &Request) -> Result<Table, AnalyzeError> {
-    if let Some(p) = inputs.iter().find(|p| !p.exists()) {
-        return Err(AnalyzeError::Io {
+    read_inputs(inputs, request, None)
+}
+
+/// Reads `inputs` as [`open`] does but hands the rows to `sink` in chunks, in stream order,
+/// without keeping them; returns the table's names, fps and files with no rows. Each call
+/// reads the files again.
+pub fn stream(
+    inputs: &[PathBuf],
+    request: &Request,
+    sink: Sink<'_>,
+) -> Result<Table, AnalyzeError> {
+    read_inputs(inputs, request, Some(sink))
+}
+
+/// Fails on the first input that does not exist.
+pub fn check_inputs(inputs: &[PathBuf]) -> Result<(), AnalyzeError> {
+    match inputs.iter().find(|p| !p.exists()) {
+        Some(p) => Err(AnalyzeError::Io {
             file: p.display().to_string(),
             message: "no such file or folder".into(),
-        });
+        }),
+        None => Ok(()),
     }
+}
+
+fn read_inputs(
+    inputs: &[PathBuf],
+    request: &Request,
+    sink: Option<Sink<'_>>,
+) -> Result<Table, AnalyzeError> {
+    check_inputs(inputs)?;
     let whole = |p: &Path| p.is_dir() && (lerobot::is_dataset(p) || session::is_session(p));
     match inputs {
         [] => return Err(AnalyzeError::Usage("no input given".into())),
-        [one] if lerobot::is_dataset(one) => return lerobot::read(one, request),
-        [one] if session::is_session(one) => return session::read(one, request),
+        [one] if lerobot::is_dataset(one) => return lerobot::read(one, request, sink),
+        [one] if session::is_session(one) => return session::read(one, request, sink),
         _ => {}
     }
     if let Some(p) = inputs.iter().find(|p| whole(p)) {
@@ -159,12 +184,16 @@ pub fn open(inputs: &[PathBuf], request: &Request) -> Result<Table, AnalyzeError
             ..ColumnSpec::default()
         }
     };
-    read_files(&files, &spec)
+    read_files(&files, &spec, sink)
 }
 
-/// Reads `files` (by extension: `.parquet` / `.pq`, else CSV) into one table.
-pub fn read_files(files: &[PathBuf], spec: &ColumnSpec) -> Result<Table, AnalyzeError> {
-    let mut b = Builder::new(spec)?;
+/// Reads `files` (by extension: `.parquet` / `.pq`, else CSV) into one table, or into `sink`.
+pub fn read_files(
+    files: &[PathBuf],
+    spec: &ColumnSpec,
+    sink: Option<Sink<'_>>,
+) -> Result<Table, AnalyzeError> {
+    let mut b = Builder::new(spec, sink)?;
     for f in files {
         if is_parquet(f) {
             parquet::read_into(f, &mut b)?;
@@ -177,5 +206,5 @@ pub fn read_files(files: &[PathBuf], spec: &ColumnSpec) -> Result<Table, Analyze
 
 /// Reads one file by its extension.
 pub fn read(path: &Path, spec: &ColumnSpec) -> Result<Table, AnalyzeError> {
-    read_files(&[path.to_path_buf()], spec)
+    read_files(&[path.to_path_buf()], spec, None)
 }

@@ -11,7 +11,7 @@ use std::path::Path;
 
 use serde_json::Value;
 
-use super::table::{ColumnSpec, Table};
+use super::table::{ColumnSpec, Sink, Table};
 use super::Request;
 use crate::error::AnalyzeError;
 
@@ -98,8 +98,8 @@ pub fn teleop_included(dir: &Path, request: &Request) -> Result<bool, AnalyzeErr
     })
 }
 
-/// Reads the examples of the session in `dir`.
-pub fn read(dir: &Path, request: &Request) -> Result<Table, AnalyzeError> {
+/// Reads the examples of the session in `dir` (into `sink`, if given).
+pub fn read(dir: &Path, request: &Request, sink: Option<Sink<'_>>) -> Result<Table, AnalyzeError> {
     if !request.sensors.is_empty() || !request.actions.is_empty() {
         return Err(AnalyzeError::Usage(format!(
             "{}: a session folder has fixed columns; drop --sensor-cols and --action-cols",
@@ -107,5 +107,5 @@ pub fn read(dir: &Path, request: &Request) -> Result<Table, AnalyzeError> {
         )));
     }
     let teleop = teleop_included(dir, request)?;
-    super::read(&dir.join("examples.csv"), &spec(true, teleop))
+    super::read_files(&[dir.join("examples.csv")], &spec(true, teleop), sink)
 }

@@ -1,6 +1,8 @@
 //! The in-memory table of rows the maps learn from, and the one per-row path every reader
 //! feeds it through ([`Builder::push`]): CSV records and Parquet batches differ only in how
-//! a cell is turned into numbers or text ([`Cells`]).
+//! a cell is turned into numbers or text ([`Cells`]). Given a [`Sink`], the builder hands the
+//! rows on in [`Chunk`]s of [`CHUNK_ROWS`] instead of keeping them, so a data set larger than
+//! memory streams through.
 
 use std::collections::HashMap;
 
@@ -71,7 +73,72 @@ impl Table {
     pub fn action_dim(&self) -> usize {
         self.action_names.len()
     }
+    /// The names, fps and files, without the rows (what a streaming read returns).
+    pub fn meta(&self) -> Table {
+        Table {
+            sensor_names: self.sensor_names.clone(),
+            action_names: self.action_names.clone(),
+            episode_names: self.episode_names.clone(),
+            operator: self.operator.as_ref().map(|_| Vec::new()),
+            operator_names: self.operator_names.clone(),
+            fps: self.fps,
+            files: self.files.clone(),
+            ..Table::default()
+        }
+    }
 }
+
+/// Rows per [`Chunk`] when streaming: large enough that per-chunk work (spawning a thread per
+/// map) is negligible, small enough (a few MiB) to leave memory to the data set's statistics.
+pub const CHUNK_ROWS: usize = 65_536;
+
+/// Consecutive rows in stream order, as a [`Table`] holds them.
+#[derive(Debug, Clone, Copy)]
+pub struct Chunk<'a> {
+    /// Sensor dimension.
+    pub ds: usize,
+    /// Action dimension.
+    pub da: usize,
+    /// Row-major sensor values.
+    pub sensors: &'a [f64],
+    /// Row-major action values.
+    pub actions: &'a [f64],
+    /// Episode index of each row.
+    pub episode: &'a [u32],
+    /// Operator index of each row, if an operator column was given.
+    pub operator: Option<&'a [u32]>,
+    /// Data-row number of each row (from 1).
+    pub source_row: &'a [usize],
+}
+
+impl<'a> Chunk<'a> {
+    /// All the rows of `table`.
+    pub fn of(table: &'a Table) -> Self {
+        Self::with_dims(table, table.sensor_dim(), table.action_dim())
+    }
+    fn with_dims(table: &'a Table, ds: usize, da: usize) -> Self {
+        Self {
+            ds,
+            da,
+            sensors: &table.sensors,
+            actions: &table.actions,
+            episode: &table.episode,
+            operator: table.operator.as_deref(),
+            source_row: &table.source_row,
+        }
+    }
+    /// Rows.
+    pub fn len(&self) -> usize {
+        self.episode.len()
+    }
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.episode.is_empty()
+    }
+}
+
+/// Where a streaming read delivers its rows.
+pub type Sink<'a> = &'a mut dyn FnMut(Chunk<'_>) -> Result<(), AnalyzeError>;
 
 /// Interns identifiers in order of first appearance.
 #[derive(Default)]
@@ -112,8 +179,9 @@ pub(crate) struct Resolved {
     names: Vec<String>,
 }
 
-/// Accumulates rows from any number of files, then orders them.
-pub(crate) struct Builder {
+/// Accumulates rows from any number of files, then orders them; or, with a sink, passes them
+/// on a chunk at a time.
+pub(crate) struct Builder<'a> {
     file: String,
     spec: ColumnSpec,
     table: Table,
@@ -128,14 +196,25 @@ pub(crate) struct Builder {
     pub(crate) feature_names: HashMap<String, Vec<String>>,
     /// Rows seen in all files, kept or not.
     pub(crate) rows_seen: usize,
+    /// Rows kept, in all chunks.
+    kept: usize,
+    sink: Option<Sink<'a>>,
     scratch: Vec<f64>,
 }
 
-impl Builder {
-    pub(crate) fn new(spec: &ColumnSpec) -> Result<Self, AnalyzeError> {
+impl<'a> Builder<'a> {
+    /// A builder that keeps the rows (`sink` = none) or streams them into `sink`.
+    pub(crate) fn new(spec: &ColumnSpec, sink: Option<Sink<'a>>) -> Result<Self, AnalyzeError> {
         if spec.sensors.is_empty() || spec.actions.is_empty() {
             return Err(AnalyzeError::Usage(
                 "give at least one sensor column and one action column".into(),
+            ));
+        }
+        if sink.is_some() && spec.order.is_some() {
+            return Err(AnalyzeError::Usage(
+                "--order-col sorts the whole data set, which streaming cannot hold: sort the \
+                 files by it, or analyse without --stream"
+                    .into(),
             ));
         }
         let columns = spec.sensors.len() + spec.actions.len();
@@ -153,8 +232,35 @@ impl Builder {
             lists: vec![false; columns],
             feature_names: HashMap::new(),
             rows_seen: 0,
+            kept: 0,
+            sink,
             scratch: Vec::new(),
         })
+    }
+
+    /// Hands the rows held so far to the sink, if any, and forgets them.
+    fn flush(&mut self) -> Result<(), AnalyzeError> {
+        let Some(sink) = self.sink.as_mut() else {
+            return Ok(());
+        };
+        if self.table.is_empty() {
+            return Ok(());
+        }
+        let widths = |slots: std::ops::Range<usize>| -> usize {
+            slots.map(|s| self.widths[s].unwrap_or(0)).sum()
+        };
+        let ns = self.spec.sensors.len();
+        let (ds, da) = (widths(0..ns), widths(ns..self.widths.len()));
+        sink(Chunk::with_dims(&self.table, ds, da))?;
+        let t = &mut self.table;
+        t.sensors.clear();
+        t.actions.clear();
+        t.episode.clear();
+        t.source_row.clear();
+        if let Some(o) = t.operator.as_mut() {
+            o.clear();
+        }
+        Ok(())
     }
 
     /// Starts a file with columns `names`; `is_list(i)` says whether column `i` holds lists.
@@ -274,6 +380,10 @@ impl Builder {
             self.order.push(v);
         }
         self.table.source_row.push(self.rows_seen);
+        self.kept += 1;
+        if self.sink.is_some() && self.table.len() >= CHUNK_ROWS {
+            self.flush()?;
+        }
         Ok(())
     }
 
@@ -294,8 +404,11 @@ impl Builder {
             .collect()
     }
 
+    /// The table; when streaming, the rows left are delivered first and the table returned
+    /// holds everything but the rows.
     pub(crate) fn finish(mut self) -> Result<Table, AnalyzeError> {
-        if self.table.is_empty() {
+        self.flush()?;
+        if self.kept == 0 {
             return Err(AnalyzeError::Empty {
                 file: self.table.files.join(", "),
             });

@@ -1,4 +1,6 @@
-//! The incoherence score and its evidence.
+//! The incoherence score and its evidence, gathered in two passes over the rows so that a data
+//! set too large to hold can stream through: [`NodeSums`] in the first, then
+//! [`References::residual`] into [`GroupResiduals`] in the second.
 //!
 //! For every row, the **reference** is what the *other* groups (episodes, or operators)
 //! did in the same sensor state: the mean action and mean sensor vector of the other groups'
@@ -14,6 +16,8 @@
 //! ranking, instead of being called coherent (or incoherent) for lack of evidence; its
 //! score against the nearest visited states is still reported.
 
+use std::collections::HashMap;
+
 use coherence_som::{distance, Som};
 
 /// A row is supported when its state gap is at most this many times the median gap. Three
@@ -26,133 +30,252 @@ pub const SUPPORT_FACTOR: f64 = 3.0;
 /// rows must have evidence from others.
 pub const MIN_SUPPORT: f64 = 0.5;
 
-/// Per-row residuals against the other groups.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Residuals {
-    /// Distance of each row's action from the reference action (normalized units).
-    pub action: Vec<f64>,
-    /// Whether each row's state is supported by the other groups' states.
-    pub supported: Vec<bool>,
+/// Per node, and per (node, group) pair, the rows' count, action sum and — when state gaps
+/// are wanted — sensor sum. Memory grows with the pairs that occur, not with the rows.
+#[derive(Debug, Clone)]
+pub struct NodeSums {
+    da: usize,
+    ds: usize,
+    groups: usize,
+    node: Vec<f64>,
+    index: HashMap<(u32, u32), usize>,
+    part: Vec<f64>,
 }
 
-/// Residuals of the rows (`xs` sensors of dimension `ds`, `xa` actions of dimension `da`,
-/// `bmus` under `som`) against the rows of other groups (`group[r]` < `groups`). With a
-/// single group there is no one else: each row is compared with its own node.
-pub fn residuals(
-    som: &Som,
-    bmus: &[u32],
-    (xs, ds): (&[f64], usize),
-    (xa, da): (&[f64], usize),
-    group: &[u32],
-    groups: usize,
-) -> Residuals {
-    let u = som.nodes();
-    let n = bmus.len();
-    let width = 1 + da + ds;
-    // Per node: count, action sum, sensor sum; and the same per (node, group) pair.
-    let mut node = vec![0.0; u * width];
-    let mut keyed: Vec<(u32, u32, usize)> = (0..n).map(|r| (bmus[r], group[r], r)).collect();
-    keyed.sort_unstable();
-    let mut part: std::collections::HashMap<(u32, u32), Vec<f64>> =
-        std::collections::HashMap::new();
-    let add = |acc: &mut [f64], r: usize| {
-        acc[0] += 1.0;
-        acc[1..1 + da]
-            .iter_mut()
-            .zip(&xa[r * da..(r + 1) * da])
-            .for_each(|(s, v)| *s += v);
-        acc[1 + da..]
-            .iter_mut()
-            .zip(&xs[r * ds..(r + 1) * ds])
-            .for_each(|(s, v)| *s += v);
-    };
-    for &(b, g, r) in &keyed {
-        add(&mut node[b as usize * width..(b as usize + 1) * width], r);
-        add(part.entry((b, g)).or_insert_with(|| vec![0.0; width]), r);
+impl NodeSums {
+    /// Sums for `nodes` nodes and `groups` groups of `da`-dimensional actions; `ds` > 0 also
+    /// sums the `ds`-dimensional sensor vectors, for the state gaps.
+    pub fn new(nodes: usize, groups: usize, da: usize, ds: usize) -> Self {
+        Self {
+            da,
+            ds,
+            groups,
+            node: vec![0.0; nodes * (1 + da + ds)],
+            index: HashMap::new(),
+            part: Vec::new(),
+        }
     }
-    // Nodes by weight distance from each node, for the fallback.
-    let neighbours: Vec<Vec<usize>> = (0..u)
-        .map(|i| {
-            let mut o: Vec<usize> = (0..u).collect();
+
+    fn width(&self) -> usize {
+        1 + self.da + self.ds
+    }
+
+    /// Adds a row of `group` whose sensor BMU is `node` (`sensors` is ignored unless gaps
+    /// are summed).
+    pub fn add(&mut self, node: u32, group: u32, action: &[f64], sensors: &[f64]) {
+        let w = self.width();
+        let at = match self.index.get(&(node, group)) {
+            Some(&at) => at,
+            None => {
+                let at = self.part.len();
+                self.part.resize(at + w, 0.0);
+                self.index.insert((node, group), at);
+                at
+            }
+        };
+        let ds = self.ds;
+        let add = |acc: &mut [f64]| {
+            acc[0] += 1.0;
+            acc[1..=action.len()]
+                .iter_mut()
+                .zip(action)
+                .for_each(|(s, v)| *s += v);
+            acc[1 + action.len()..]
+                .iter_mut()
+                .zip(&sensors[..ds])
+                .for_each(|(s, v)| *s += v);
+        };
+        let b = node as usize;
+        add(&mut self.node[b * w..(b + 1) * w]);
+        add(&mut self.part[at..at + w]);
+    }
+
+    /// Every row's action, summed over all nodes, and the number of rows.
+    pub fn action_total(&self) -> (Vec<f64>, f64) {
+        let w = self.width();
+        let mut total = vec![0.0; self.da];
+        let mut rows = 0.0;
+        for acc in self.node.chunks_exact(w) {
+            rows += acc[0];
+            total
+                .iter_mut()
+                .zip(&acc[1..=self.da])
+                .for_each(|(t, v)| *t += v);
+        }
+        (total, rows)
+    }
+
+    /// The references under `som`, the map whose BMUs were summed.
+    pub fn references(self, som: &Som) -> References<'_> {
+        References {
+            fallback: vec![None; som.nodes()],
+            som,
+            sums: self,
+        }
+    }
+}
+
+/// Rows of other groups at a node: their count, the node's sums, the group's own sums.
+type Others<'s> = (f64, &'s [f64], Option<&'s [f64]>);
+
+/// What the other groups did at each node, for [`References::residual`].
+#[derive(Debug, Clone)]
+pub struct References<'a> {
+    som: &'a Som,
+    sums: NodeSums,
+    /// Per node, the nodes by weight distance from it, built when a row first needs to look
+    /// beyond its own node (rarely: most nodes have rows of several groups).
+    fallback: Vec<Option<Vec<u32>>>,
+}
+
+impl References<'_> {
+    /// The map whose BMUs were summed.
+    pub fn som(&self) -> &Som {
+        self.som
+    }
+
+    /// The count of other groups' rows at `node`, with the node's sums and the group's own
+    /// (none with one group: then every row counts).
+    fn others(&self, node: usize, group: u32) -> Option<Others<'_>> {
+        let w = self.sums.width();
+        let all = &self.sums.node[node * w..(node + 1) * w];
+        let own = if self.sums.groups > 1 {
+            self.sums
+                .index
+                .get(&(node as u32, group))
+                .map(|&at| &self.sums.part[at..at + w])
+        } else {
+            None
+        };
+        let count = all[0] - own.map_or(0.0, |p| p[0]);
+        (count > 0.0).then_some((count, all, own))
+    }
+
+    fn nearest(&mut self, node: usize) -> &[u32] {
+        let som = self.som;
+        self.fallback[node].get_or_insert_with(|| {
+            let mut o: Vec<u32> = (0..som.nodes() as u32).collect();
             o.sort_by(|&a, &b| {
-                distance(som.node(i), som.node(a))
-                    .total_cmp(&distance(som.node(i), som.node(b)))
+                distance(som.node(node), som.node(a as usize))
+                    .total_cmp(&distance(som.node(node), som.node(b as usize)))
                     .then(a.cmp(&b))
             });
             o
         })
-        .collect();
-    let others = |b: usize, g: u32| -> Option<Vec<f64>> {
-        let all = &node[b * width..(b + 1) * width];
-        let own = if groups > 1 {
-            part.get(&(b as u32, g))
-        } else {
-            None
-        };
-        let sums: Vec<f64> = (0..width)
-            .map(|c| all[c] - own.map_or(0.0, |p| p[c]))
-            .collect();
-        (sums[0] > 0.0).then(|| sums.iter().map(|s| s / sums[0]).collect())
-    };
-    let (action, gap): (Vec<f64>, Vec<f64>) = (0..n)
-        .map(|r| {
-            let b = bmus[r] as usize;
-            match neighbours[b].iter().find_map(|&c| others(c, group[r])) {
-                Some(mean) => (
-                    distance(&xa[r * da..(r + 1) * da], &mean[1..1 + da]),
-                    distance(&xs[r * ds..(r + 1) * ds], &mean[1 + da..]),
-                ),
-                None => (0.0, f64::INFINITY),
+    }
+
+    /// The residual and state gap of a row of `group` whose sensor BMU is `node`:
+    /// `(0, ∞)` when no other group has any row (the gap is ∞ without sensor sums).
+    pub fn residual(
+        &mut self,
+        node: u32,
+        group: u32,
+        action: &[f64],
+        sensors: &[f64],
+    ) -> (f64, f64) {
+        let mut at = node as usize;
+        if self.others(at, group).is_none() {
+            let found = self
+                .nearest(at)
+                .to_vec()
+                .into_iter()
+                .find(|&c| self.others(c as usize, group).is_some());
+            match found {
+                Some(c) => at = c as usize,
+                None => return (0.0, f64::INFINITY),
             }
-        })
-        .unzip();
-    let mut sorted: Vec<f64> = gap.iter().copied().filter(|g| g.is_finite()).collect();
-    sorted.sort_by(f64::total_cmp);
-    let median = sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
-    let limit = SUPPORT_FACTOR * median;
-    Residuals {
-        action,
-        supported: gap.iter().map(|&g| g <= limit).collect(),
+        }
+        let Some((count, all, own)) = self.others(at, group) else {
+            return (0.0, f64::INFINITY);
+        };
+        let mean = |c: usize| (all[c] - own.map_or(0.0, |p| p[c])) / count;
+        let da = self.sums.da;
+        let gap_of = |offset: usize, x: &[f64]| {
+            x.iter()
+                .enumerate()
+                .map(|(i, v)| (v - mean(offset + i)).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        };
+        let residual = gap_of(1, action);
+        let gap = if self.sums.ds > 0 {
+            gap_of(1 + da, &sensors[..self.sums.ds])
+        } else {
+            f64::INFINITY
+        };
+        (residual, gap)
     }
 }
 
-/// Per group: rows, mean residual divided by `norm`, and the fraction of supported rows.
-pub fn by_group(
-    res: &Residuals,
-    group: &[u32],
-    groups: usize,
-    norm: f64,
-) -> Vec<(usize, f64, f64)> {
-    let mut rows = vec![0usize; groups];
-    let mut sum = vec![0.0; groups];
-    let mut supported = vec![0usize; groups];
-    for (r, &g) in group.iter().enumerate() {
-        let g = g as usize;
-        rows[g] += 1;
-        sum[g] += res.action[r];
-        supported[g] += usize::from(res.supported[r]);
-    }
-    (0..groups)
-        .map(|g| {
-            let n = rows[g].max(1) as f64;
-            (rows[g], sum[g] / n / norm, supported[g] as f64 / n)
-        })
-        .collect()
+/// Per group, the rows, the sum of residuals and — for support — every row's state gap.
+#[derive(Debug, Clone)]
+pub struct GroupResiduals {
+    rows: Vec<usize>,
+    sum: Vec<f64>,
+    gaps: Option<Vec<(f64, u32)>>,
 }
 
-/// The data set's spread of actions: mean distance from the mean action (1 if none).
-pub fn action_spread(xa: &[f64], da: usize) -> f64 {
-    let n = xa.len() / da;
-    let mut mean = vec![0.0; da];
-    for r in 0..n {
-        mean.iter_mut()
-            .zip(&xa[r * da..(r + 1) * da])
-            .for_each(|(m, v)| *m += v / n as f64);
+impl GroupResiduals {
+    /// Residuals of `groups` groups; `support` keeps each row's gap to decide support.
+    pub fn new(groups: usize, support: bool) -> Self {
+        Self {
+            rows: vec![0; groups],
+            sum: vec![0.0; groups],
+            gaps: support.then(Vec::new),
+        }
     }
-    let spread = (0..n)
-        .map(|r| distance(&xa[r * da..(r + 1) * da], &mean))
-        .sum::<f64>()
-        / n.max(1) as f64;
+
+    /// Adds a row of `group`.
+    pub fn add(&mut self, group: u32, (residual, gap): (f64, f64)) {
+        let g = group as usize;
+        self.rows[g] += 1;
+        self.sum[g] += residual;
+        if let Some(gaps) = self.gaps.as_mut() {
+            gaps.push((gap, group));
+        }
+    }
+
+    /// Sum of all rows' residuals, and their number.
+    pub fn total(&self) -> (f64, usize) {
+        (self.sum.iter().sum(), self.rows.iter().sum())
+    }
+
+    /// Per group: rows, mean residual divided by `norm`, and the fraction of supported rows
+    /// (1 when support was not kept).
+    pub fn finish(self, norm: f64) -> Vec<(usize, f64, f64)> {
+        let mut supported = self.rows.clone();
+        if let Some(gaps) = &self.gaps {
+            let mut finite: Vec<f64> = gaps.iter().map(|g| g.0).filter(|g| g.is_finite()).collect();
+            let median = if finite.is_empty() {
+                0.0
+            } else {
+                let mid = finite.len() / 2;
+                *finite.select_nth_unstable_by(mid, f64::total_cmp).1
+            };
+            drop(finite);
+            let limit = SUPPORT_FACTOR * median;
+            supported.iter_mut().for_each(|s| *s = 0);
+            for &(gap, g) in gaps {
+                supported[g as usize] += usize::from(gap <= limit);
+            }
+        }
+        (0..self.rows.len())
+            .map(|g| {
+                let n = self.rows[g].max(1) as f64;
+                (
+                    self.rows[g],
+                    self.sum[g] / n / norm,
+                    supported[g] as f64 / n,
+                )
+            })
+            .collect()
+    }
+}
+
+/// The data set's spread of actions: mean distance from the mean action (1 if none), from
+/// the sum of those distances over `rows` rows.
+pub fn spread_of(sum: f64, rows: usize) -> f64 {
+    let spread = sum / rows.max(1) as f64;
     if spread > 0.0 {
         spread
     } else {

@@ -1,11 +1,20 @@
 //! Streaming a table through the two maps and scoring its coherence.
 //!
 //! - [`normalize`]: per-dimension scaling;
-//! - [`stream`]: both maps with the exact incremental MQE (eq. 2), every row by default
+//! - [`series`]: both maps with the exact incremental MQE (eq. 2), every row by default
 //!   (`mqe_every = K` refreshes it after each episode's first row, every K rows and at every
 //!   episode end), one thread per map; per episode this gives the paper's eq. 3;
 //! - [`incoherence`]: the score the ranking uses, and its evidence (support);
+//! - [`passes`]: chunked passes over the rows — column statistics, plain map training, and
+//!   the two scoring passes — shared by a table in memory and a streamed data set;
 //! - [`rank`]: ranks, and the ranking's stability across sensor-map seeds.
+//!
+//! Two ways to run. [`analyze`] holds the table and tracks the exact MQE after every row (or
+//! checkpoint), which eq. 3 needs; its cost grows with the rows already seen. [`analyze_stream`]
+//! reads the data set four times and holds none of it — statistics, training, two scoring
+//! passes — so memory stays bounded (per row only the state gap that decides support, 24
+//! bytes); the maps train on the same rows in the same order, so the scores are the same as
+//! in memory, but there is no MQE series, only each map's final MQE, and no eq. 3.
 //!
 //! The raw eq. 3 predictions are not a fair per-episode score: an episode late in the stream
 //! adds its MQE to a bigger sum (the map reshuffles more old examples as it learns), and a
@@ -30,18 +39,20 @@
 
 pub mod incoherence;
 pub mod normalize;
+pub mod passes;
 pub mod rank;
-pub mod stream;
+pub mod series;
 
-use coherence_learn::{regions_of, Monitor};
-use coherence_som::{MqeTracker, Som, SomParams};
+use coherence_learn::{Monitor, Region};
+use coherence_som::{Som, SomParams};
 use serde::Serialize;
 
 pub use normalize::Normalize;
 pub use rank::Stability;
 
 use crate::error::AnalyzeError;
-use crate::input::Table;
+use crate::input::{Chunk, Sink, Table};
+use passes::{Feeds, Pass, Scaling, Scored};
 
 /// How to analyse.
 #[derive(Debug, Clone, PartialEq)]
@@ -79,6 +90,30 @@ impl Default for AnalyzeConfig {
     }
 }
 
+impl AnalyzeConfig {
+    /// The sensor-map seeds of the stability measure after the reported map's.
+    fn other_seeds(&self) -> Vec<u64> {
+        let base = self.sensor_map.seed;
+        (1..self.stability_seeds.max(1) as u64)
+            .map(|k| base.wrapping_add(k))
+            .collect()
+    }
+
+    /// Fresh sensor maps of the other seeds.
+    fn other_maps(&self, ds: usize) -> Result<Vec<Som>, AnalyzeError> {
+        self.other_seeds()
+            .into_iter()
+            .map(|seed| {
+                let params = SomParams {
+                    seed,
+                    ..self.sensor_map.clone()
+                };
+                Ok(Som::new(params.validate()?, ds)?)
+            })
+            .collect()
+    }
+}
+
 /// The MQE of both maps after a row.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MqeRow {
@@ -101,10 +136,11 @@ pub struct Score {
     pub operator: Option<String>,
     /// Rows.
     pub examples: usize,
-    /// eq. 3 of the sensor map over the episode's rows (raw, position-dependent).
-    pub prediction_sensor: f64,
+    /// eq. 3 of the sensor map over the episode's rows (raw, position-dependent); none
+    /// without an MQE series (streaming).
+    pub prediction_sensor: Option<f64>,
     /// eq. 3 of the action map.
-    pub prediction_action: f64,
+    pub prediction_action: Option<f64>,
     /// The coherence score (higher = less coherent), against the nearest states the others
     /// visited; see the module docs.
     pub incoherence: f64,
@@ -127,14 +163,16 @@ pub struct RegionRow {
     pub spread: f64,
     /// Their mean action, in the data's own units.
     pub mean_action: Vec<f64>,
-    /// Their data-row numbers (from 1), at most 50.
+    /// Their data-row numbers (from 1), at most [`passes::REGION_ROWS`].
     pub rows: Vec<usize>,
 }
 
 /// Everything the analyzer reports.
 #[derive(Debug, Clone)]
 pub struct Analysis {
-    /// MQE series.
+    /// Rows analysed.
+    pub rows: usize,
+    /// MQE series (streaming: one row, the final MQE).
     pub mqe: Vec<MqeRow>,
     /// Per episode, in order of first appearance.
     pub episodes: Vec<Score>,
@@ -146,61 +184,50 @@ pub struct Analysis {
     pub overall_incoherence: f64,
     /// How stable the episode ranking is across sensor-map seeds.
     pub stability: Option<Stability>,
-    /// The trained maps.
-    pub sensor_map: MqeTracker,
+    /// Final sensor-map MQE (eq. 2).
+    pub mqe_sensor: f64,
+    /// Final action-map MQE.
+    pub mqe_action: f64,
+    /// The trained sensor map.
+    pub sensor_map: Som,
     /// The trained action map.
-    pub action_map: MqeTracker,
+    pub action_map: Som,
 }
 
-/// Per-episode incoherence under a plain sensor map trained with another seed.
-fn episode_scores_with_seed(
-    table: &Table,
-    params: &SomParams,
-    xs: &[f64],
-    xa: &[f64],
-    norm: f64,
-) -> Result<Vec<f64>, AnalyzeError> {
-    let (ds, da) = (table.sensor_dim(), table.action_dim());
-    let mut som = Som::new(params.clone().validate()?, ds)?;
-    let mut moved = Vec::new();
-    for x in xs.chunks_exact(ds) {
-        som.train(x, &mut moved)?;
+fn check_dims(rows: usize, ds: usize, da: usize) -> Result<(), AnalyzeError> {
+    if rows == 0 || ds == 0 || da == 0 {
+        return Err(AnalyzeError::Usage(
+            "nothing to analyse: no rows, or no sensor or action dimensions".into(),
+        ));
     }
-    let bmus: Vec<u32> = xs.chunks_exact(ds).map(|x| som.bmu(x).0 as u32).collect();
-    let ne = table.episode_names.len();
-    let res = incoherence::residuals(&som, &bmus, (xs, ds), (xa, da), &table.episode, ne);
-    Ok(incoherence::by_group(&res, &table.episode, ne, norm)
-        .into_iter()
-        .map(|g| g.1)
-        .collect())
+    Ok(())
 }
 
-/// Analyses `table`; `progress(rows_done)` is called as the stream advances.
+/// Analyses `table` in memory with the MQE series; `progress(rows_done)` is called as the
+/// series advances.
 pub fn analyze(
     table: &Table,
     config: &AnalyzeConfig,
     progress: &mut dyn FnMut(usize),
 ) -> Result<Analysis, AnalyzeError> {
     let (ds, da, n) = (table.sensor_dim(), table.action_dim(), table.len());
-    if n == 0 || ds == 0 || da == 0 {
-        return Err(AnalyzeError::Usage(
-            "nothing to analyse: no rows, or no sensor or action dimensions".into(),
-        ));
-    }
-    let xs = normalize::apply(
-        &table.sensors,
-        ds,
-        &normalize::scaling(&table.sensors, ds, config.normalize),
-    );
-    let action_scale = normalize::scaling(&table.actions, da, config.normalize);
-    let xa = normalize::apply(&table.actions, da, &action_scale);
-    let bounds = stream::checkpoints(&table.episode, config.mqe_every);
-    let (sensor, action) = stream::run(
+    check_dims(n, ds, da)?;
+    let meta = table.meta();
+    let mut whole = |sink: Sink<'_>| -> Result<Table, AnalyzeError> {
+        sink(Chunk::of(table))?;
+        Ok(meta.clone())
+    };
+    let shape = passes::shape(&mut whole)?;
+    let scaling = shape.scaling(config.normalize);
+    let (xs, xa) = scaling.apply(&Chunk::of(table));
+    let bounds = series::checkpoints(&table.episode, config.mqe_every);
+    let (sensor, action) = series::run(
         (config.sensor_map.clone().validate()?, &xs, ds),
         (config.action_map.clone().validate()?, &xa, da),
         &bounds,
         progress,
     )?;
+    drop((xs, xa));
     let mut monitor = Monitor::new();
     let mut mqe = Vec::with_capacity(bounds.len());
     for (i, &(_, end)) in bounds.iter().enumerate() {
@@ -213,109 +240,248 @@ pub fn analyze(
             mqe_action: action.mqe[i],
         });
     }
-    let (sensor, action) = (sensor.tracker, action.tracker);
-    let norm = incoherence::action_spread(&xa, da);
     let ne = table.episode_names.len();
-    let bmus = sensor.bmus();
-    let res = incoherence::residuals(sensor.som(), bmus, (&xs, ds), (&xa, da), &table.episode, ne);
     let predictions = monitor.predictions(0, (ne as u32).saturating_sub(1));
-    let mut first = vec![usize::MAX; ne];
-    for (r, &e) in table.episode.iter().enumerate() {
-        first[e as usize] = first[e as usize].min(r);
-    }
-    let mut episodes: Vec<Score> = incoherence::by_group(&res, &table.episode, ne, norm)
+    let mut others: Vec<(Feeds, Som)> = config
+        .other_maps(ds)?
         .into_iter()
+        .map(|m| (Feeds::Sensors, m))
+        .collect();
+    passes::train(&mut whole, &scaling, &mut others, &mut |_| {})?;
+    let others: Vec<Som> = others.into_iter().map(|m| m.1).collect();
+    let (final_sensor, final_action) = (sensor.tracker.mqe(), action.tracker.mqe());
+    let (sensor, action) = (sensor.tracker.into_som(), action.tracker.into_som());
+    let scored = passes::score(
+        &mut whole,
+        &scaling,
+        (&sensor, &action, &others),
+        shape.groups,
+        &mut |_| {},
+    )?;
+    Ok(assemble(Assembly {
+        meta: &meta,
+        rows: n,
+        config,
+        scaling: &scaling,
+        scored,
+        predictions: Some(predictions.iter().map(|p| (p.sensor, p.action)).collect()),
+        mqe,
+        final_mqe: (final_sensor, final_action),
+        maps: (sensor, action),
+    }))
+}
+
+/// Which pass of [`analyze_stream`] is running, and the rows it has read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StreamProgress {
+    /// 1 to 4: column statistics, training, scoring, scoring.
+    pub pass: usize,
+    /// Rows read in this pass.
+    pub rows: usize,
+    /// The data set's rows, once the first pass has counted them.
+    pub of: Option<usize>,
+}
+
+/// The passes of [`analyze_stream`].
+pub const STREAM_PASSES: usize = 4;
+
+/// Analyses a data set streamed by `pass` (each call reads it once, in order, and returns
+/// the table's names with no rows) without holding it; see the module docs. Returns the
+/// analysis and the table's names.
+pub fn analyze_stream(
+    pass: Pass<'_>,
+    config: &AnalyzeConfig,
+    progress: &mut dyn FnMut(StreamProgress),
+) -> Result<(Analysis, Table), AnalyzeError> {
+    let mut counting = |rows| {
+        progress(StreamProgress {
+            pass: 1,
+            rows,
+            of: None,
+        })
+    };
+    let mut counted = 0;
+    let shape = passes::shape(&mut |sink: Sink<'_>| {
+        pass(&mut |c: Chunk<'_>| {
+            counted += c.len();
+            counting(counted);
+            sink(c)
+        })
+    })?;
+    let (ds, da, n) = (shape.ds, shape.da, shape.rows);
+    check_dims(n, ds, da)?;
+    let scaling = shape.scaling(config.normalize);
+    let of = Some(n);
+    let mut maps = vec![
+        (
+            Feeds::Sensors,
+            Som::new(config.sensor_map.clone().validate()?, ds)?,
+        ),
+        (
+            Feeds::Actions,
+            Som::new(config.action_map.clone().validate()?, da)?,
+        ),
+    ];
+    maps.extend(
+        config
+            .other_maps(ds)?
+            .into_iter()
+            .map(|m| (Feeds::Sensors, m)),
+    );
+    passes::train(pass, &scaling, &mut maps, &mut |rows| {
+        progress(StreamProgress { pass: 2, rows, of })
+    })?;
+    let mut maps = maps.into_iter().map(|m| m.1);
+    let (Some(sensor), Some(action)) = (maps.next(), maps.next()) else {
+        return Err(AnalyzeError::Internal("the maps went missing".into()));
+    };
+    let others: Vec<Som> = maps.collect();
+    let mut scoring = 3;
+    let mut meta = None;
+    let scored = passes::score(
+        &mut |sink: Sink<'_>| {
+            let m = pass(sink)?;
+            meta = Some(m.clone());
+            Ok(m)
+        },
+        &scaling,
+        (&sensor, &action, &others),
+        shape.groups,
+        &mut |rows| {
+            progress(StreamProgress {
+                pass: scoring,
+                rows,
+                of,
+            });
+            if rows == n {
+                scoring += 1;
+            }
+        },
+    )?;
+    let meta = meta.ok_or_else(|| AnalyzeError::Internal("no scoring pass ran".into()))?;
+    let final_mqe = scored.mqe;
+    let last = MqeRow {
+        p: n,
+        episode: meta
+            .episode_names
+            .get(shape.last_episode as usize)
+            .cloned()
+            .unwrap_or_default(),
+        mqe_sensor: final_mqe.0,
+        mqe_action: final_mqe.1,
+    };
+    let analysis = assemble(Assembly {
+        meta: &meta,
+        rows: n,
+        config,
+        scaling: &scaling,
+        scored,
+        predictions: None,
+        mqe: vec![last],
+        final_mqe,
+        maps: (sensor, action),
+    });
+    Ok((analysis, meta))
+}
+
+/// What [`assemble`] puts together.
+struct Assembly<'a> {
+    meta: &'a Table,
+    rows: usize,
+    config: &'a AnalyzeConfig,
+    scaling: &'a Scaling,
+    scored: Scored,
+    /// eq. 3 per episode, sensor and action map, when there is an MQE series.
+    predictions: Option<Vec<(f64, f64)>>,
+    mqe: Vec<MqeRow>,
+    final_mqe: (f64, f64),
+    maps: (Som, Som),
+}
+
+fn assemble(a: Assembly<'_>) -> Analysis {
+    let Assembly {
+        meta,
+        scored,
+        predictions,
+        ..
+    } = a;
+    let prediction = |e: usize| -> (Option<f64>, Option<f64>) {
+        match &predictions {
+            Some(p) => {
+                let (s, t) = p.get(e).copied().unwrap_or((0.0, 0.0));
+                (Some(s), Some(t))
+            }
+            None => (None, None),
+        }
+    };
+    let mut episodes: Vec<Score> = scored
+        .episodes
+        .iter()
         .enumerate()
-        .map(|(e, (rows, inc, support))| Score {
-            name: table.episode_names[e].clone(),
-            operator: table.operator.as_ref().and_then(|o| {
-                o.get(first[e])
-                    .map(|&op| table.operator_names[op as usize].clone())
-            }),
-            examples: rows,
-            prediction_sensor: predictions.get(e).map_or(0.0, |p| p.sensor),
-            prediction_action: predictions.get(e).map_or(0.0, |p| p.action),
-            incoherence: inc,
-            support,
-            supported: support >= incoherence::MIN_SUPPORT,
-            rank: None,
+        .map(|(e, &(rows, inc, support))| {
+            let (ps, pa) = prediction(e);
+            Score {
+                name: meta.episode_names.get(e).cloned().unwrap_or_default(),
+                operator: scored
+                    .episode_operator
+                    .get(e)
+                    .copied()
+                    .flatten()
+                    .and_then(|o| meta.operator_names.get(o as usize).cloned()),
+                examples: rows,
+                prediction_sensor: ps,
+                prediction_action: pa,
+                incoherence: inc,
+                support,
+                supported: support >= incoherence::MIN_SUPPORT,
+                rank: None,
+            }
         })
         .collect();
     rank::rank(&mut episodes);
-    let mut operators: Vec<Score> = match &table.operator {
-        None => Vec::new(),
-        Some(op) => {
-            let no = table.operator_names.len();
-            let res = incoherence::residuals(sensor.som(), bmus, (&xs, ds), (&xa, da), op, no);
-            incoherence::by_group(&res, op, no, norm)
-                .into_iter()
-                .enumerate()
-                .map(|(o, (rows, inc, support))| {
-                    let name = &table.operator_names[o];
-                    let mine = || {
-                        episodes
-                            .iter()
-                            .filter(|s| s.operator.as_deref() == Some(name.as_str()))
-                    };
-                    Score {
-                        name: name.clone(),
-                        operator: None,
-                        examples: rows,
-                        prediction_sensor: mine().map(|s| s.prediction_sensor).sum(),
-                        prediction_action: mine().map(|s| s.prediction_action).sum(),
-                        incoherence: inc,
-                        support,
-                        supported: support >= incoherence::MIN_SUPPORT,
-                        rank: None,
-                    }
-                })
-                .collect()
-        }
-    };
+    let mut operators: Vec<Score> = scored
+        .operators
+        .iter()
+        .enumerate()
+        .map(|(o, &(rows, inc, support))| {
+            let name = meta.operator_names.get(o).cloned().unwrap_or_default();
+            let mine = || {
+                episodes
+                    .iter()
+                    .filter(|s| s.operator.as_deref() == Some(name.as_str()))
+            };
+            let sum = |pick: fn(&Score) -> Option<f64>| -> Option<f64> {
+                predictions.as_ref().map(|_| mine().filter_map(pick).sum())
+            };
+            Score {
+                prediction_sensor: sum(|s| s.prediction_sensor),
+                prediction_action: sum(|s| s.prediction_action),
+                name: name.clone(),
+                operator: None,
+                examples: rows,
+                incoherence: inc,
+                support,
+                supported: support >= incoherence::MIN_SUPPORT,
+                rank: None,
+            }
+        })
+        .collect();
     rank::rank(&mut operators);
-    let stability = if config.stability_seeds >= 2 {
-        let base = config.sensor_map.seed;
-        let seeds: Vec<u64> = (0..config.stability_seeds as u64)
-            .map(|k| base.wrapping_add(k))
+    let stability = (a.config.stability_seeds >= 2).then(|| {
+        let mut seeds = vec![a.config.sensor_map.seed];
+        seeds.extend(a.config.other_seeds());
+        let mut all = vec![episodes.iter().map(|s| s.incoherence).collect::<Vec<f64>>()];
+        all.extend(scored.stability.iter().cloned());
+        let ranked: Vec<usize> = (0..episodes.len())
+            .filter(|&e| episodes[e].supported)
             .collect();
-        let main: Vec<f64> = episodes.iter().map(|s| s.incoherence).collect();
-        // The other seeds' plain maps train independently, in parallel.
-        let others: Vec<Result<Vec<f64>, AnalyzeError>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = seeds[1..]
-                .iter()
-                .map(|&seed| {
-                    let params = SomParams {
-                        seed,
-                        ..config.sensor_map.clone()
-                    };
-                    let (xs, xa) = (&xs, &xa);
-                    scope.spawn(move || episode_scores_with_seed(table, &params, xs, xa, norm))
-                })
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| {
-                    h.join().unwrap_or_else(|p| {
-                        Err(AnalyzeError::Internal(format!(
-                            "a stability map's thread panicked: {}",
-                            stream::panic_message(p.as_ref())
-                        )))
-                    })
-                })
-                .collect()
-        });
-        let mut all = vec![main];
-        for o in others {
-            all.push(o?);
-        }
-        let ranked: Vec<usize> = (0..ne).filter(|&e| episodes[e].supported).collect();
-        Some(rank::stability(seeds, &all, &ranked))
-    } else {
-        None
-    };
-    let regions = regions_of(sensor.som().nodes(), bmus, &xa, da)
+        rank::stability(seeds, &all, &ranked)
+    });
+    let action_scale = &a.scaling.actions;
+    let regions = scored
+        .regions
         .into_iter()
-        .map(|r| RegionRow {
+        .map(|r: Region| RegionRow {
             node: r.node,
             examples: r.examples,
             spread: r.spread,
@@ -325,25 +491,22 @@ pub fn analyze(
                 .enumerate()
                 .map(|(c, v)| v / action_scale[c].1 + action_scale[c].0)
                 .collect(),
-            rows: r
-                .members
-                .iter()
-                .take(50)
-                .map(|&k| table.source_row[k])
-                .collect(),
+            rows: r.members,
         })
         .collect();
-    let overall = res.action.iter().sum::<f64>() / n as f64 / norm;
-    Ok(Analysis {
-        mqe,
+    Analysis {
+        rows: a.rows,
+        mqe: a.mqe,
         episodes,
         operators,
         regions,
-        overall_incoherence: overall,
+        overall_incoherence: scored.overall,
         stability,
-        sensor_map: sensor,
-        action_map: action,
-    })
+        mqe_sensor: a.final_mqe.0,
+        mqe_action: a.final_mqe.1,
+        sensor_map: a.maps.0,
+        action_map: a.maps.1,
+    }
 }
 
 #[cfg(test)]
@@ -372,8 +535,8 @@ mod tests {
         let a = analyze(&t, &config, &mut |_| {}).unwrap();
         assert_eq!(a.mqe.len(), 8);
         for e in &a.episodes {
-            assert!(e.prediction_sensor > 0.0, "{e:?}");
-            assert!(e.prediction_action > 0.0, "{e:?}");
+            assert!(e.prediction_sensor.is_some_and(|p| p > 0.0), "{e:?}");
+            assert!(e.prediction_action.is_some_and(|p| p > 0.0), "{e:?}");
         }
     }
 }

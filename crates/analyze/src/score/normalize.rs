@@ -15,18 +15,53 @@ pub enum Normalize {
     None,
 }
 
-/// Per-column scaling `(offset, scale)`: `x' = (x − offset) · scale`.
-pub fn scaling(values: &[f64], dim: usize, how: Normalize) -> Vec<(f64, f64)> {
-    let rows = values.len() / dim.max(1);
-    (0..dim)
-        .map(|c| {
-            let col = || (0..rows).map(|r| values[r * dim + c]);
-            match how {
+/// Per-column statistics gathered chunk by chunk (minimum, maximum, and mean and variance by
+/// Welford's update), so that a streamed data set is scaled exactly as one held in memory.
+#[derive(Debug, Clone)]
+pub struct ColumnStats {
+    dim: usize,
+    rows: u64,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    mean: Vec<f64>,
+    m2: Vec<f64>,
+}
+
+impl ColumnStats {
+    /// No rows yet, `dim` columns.
+    pub fn new(dim: usize) -> Self {
+        Self {
+            dim,
+            rows: 0,
+            lo: vec![f64::INFINITY; dim],
+            hi: vec![f64::NEG_INFINITY; dim],
+            mean: vec![0.0; dim],
+            m2: vec![0.0; dim],
+        }
+    }
+
+    /// Adds row-major `values`.
+    pub fn add(&mut self, values: &[f64]) {
+        for row in values.chunks_exact(self.dim.max(1)) {
+            self.rows += 1;
+            let n = self.rows as f64;
+            for (c, &v) in row.iter().enumerate() {
+                self.lo[c] = self.lo[c].min(v);
+                self.hi[c] = self.hi[c].max(v);
+                let delta = v - self.mean[c];
+                self.mean[c] += delta / n;
+                self.m2[c] += delta * (v - self.mean[c]);
+            }
+        }
+    }
+
+    /// Per-column scaling `(offset, scale)`: `x' = (x − offset) · scale`.
+    pub fn scaling(&self, how: Normalize) -> Vec<(f64, f64)> {
+        (0..self.dim)
+            .map(|c| match how {
                 Normalize::None => (0.0, 1.0),
                 Normalize::Minmax => {
-                    let (lo, hi) = col().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                        (a.min(v), b.max(v))
-                    });
+                    let (lo, hi) = (self.lo[c], self.hi[c]);
                     if hi > lo {
                         (lo, 1.0 / (hi - lo))
                     } else {
@@ -34,18 +69,24 @@ pub fn scaling(values: &[f64], dim: usize, how: Normalize) -> Vec<(f64, f64)> {
                     }
                 }
                 Normalize::Zscore => {
-                    let mean = col().sum::<f64>() / rows.max(1) as f64;
-                    let sd = (col().map(|v| (v - mean).powi(2)).sum::<f64>() / rows.max(1) as f64)
-                        .sqrt();
+                    let mean = self.mean[c];
+                    let sd = (self.m2[c] / self.rows.max(1) as f64).sqrt();
                     if sd > 0.0 {
                         (mean - 0.5 * 4.0 * sd, 1.0 / (4.0 * sd))
                     } else {
                         (mean - 0.5, 1.0)
                     }
                 }
-            }
-        })
-        .collect()
+            })
+            .collect()
+    }
+}
+
+/// Per-column scaling `(offset, scale)` of row-major `values`: `x' = (x − offset) · scale`.
+pub fn scaling(values: &[f64], dim: usize, how: Normalize) -> Vec<(f64, f64)> {
+    let mut stats = ColumnStats::new(dim);
+    stats.add(values);
+    stats.scaling(how)
 }
 
 /// `values` scaled by `s`.

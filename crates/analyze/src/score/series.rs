@@ -1,8 +1,9 @@
-//! Streaming the rows through the two maps with the exact incremental MQE (eq. 2), every row
-//! or at checkpoints, on one thread per map.
+//! The MQE series: the rows through the two maps with the exact incremental MQE (eq. 2), every
+//! row or at checkpoints, on one thread per map.
 
 use coherence_som::{MqeTracker, SomConfig};
 
+use super::passes::panic_message;
 use crate::error::AnalyzeError;
 
 /// The row ranges `[start, end)` after each of which the exact MQE is refreshed: one per row
@@ -53,15 +54,6 @@ fn train(
         }
     }
     Ok(Trained { tracker, mqe })
-}
-
-/// What a panic carried, as text.
-pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "no message".into())
 }
 
 /// Trains the sensor map on `xs` (reporting progress) and the action map on `xa`, one thread

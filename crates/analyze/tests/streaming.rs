@@ -1,0 +1,113 @@
+//! A streamed data set is scored exactly as the same data held in memory.
+
+use coherence_analyze::input::Chunk;
+use coherence_analyze::{analyze, analyze_stream, AnalyzeConfig, AnalyzeError, Table};
+use rand::rngs::SmallRng;
+use rand::{RngExt, SeedableRng};
+
+use crate::data::{state, Rows};
+
+/// Twelve episodes by three operators of different care, and one episode in states no one
+/// else visits.
+fn table() -> Table {
+    let mut rng = SmallRng::seed_from_u64(11);
+    let mut rows = Rows::new(true);
+    for e in 0..12 {
+        let noise = 0.02 + 0.1 * (e % 3) as f64;
+        for _ in 0..150 {
+            let (s, a) = state(&mut rng);
+            let a = a.map(|v| v + noise * (rng.random::<f64>() - 0.5));
+            rows.push(&s, &a, &format!("ep{e}"), &format!("op{}", e % 3));
+        }
+    }
+    for _ in 0..60 {
+        let s = [0.05; 8].map(|v| v + 0.01 * rng.random::<f64>());
+        rows.push(&s, &[0.9, 0.1], "far", "op0");
+    }
+    rows.table
+}
+
+/// Hands `t` on in chunks of `size` rows, as a file reader would.
+fn chunks(t: &Table, size: usize, sink: &mut dyn FnMut(Chunk<'_>) -> Result<(), AnalyzeError>) {
+    let (ds, da) = (t.sensor_dim(), t.action_dim());
+    let mut start = 0;
+    while start < t.len() {
+        let end = (start + size).min(t.len());
+        let c = Chunk {
+            ds,
+            da,
+            sensors: &t.sensors[start * ds..end * ds],
+            actions: &t.actions[start * da..end * da],
+            episode: &t.episode[start..end],
+            operator: t.operator.as_deref().map(|o| &o[start..end]),
+            source_row: &t.source_row[start..end],
+        };
+        if let Err(e) = sink(c) {
+            panic!("the sink refused a chunk: {e}");
+        }
+        start = end;
+    }
+}
+
+#[test]
+fn streaming_scores_like_memory_without_the_series() {
+    let t = table();
+    let config = AnalyzeConfig {
+        mqe_every: 25,
+        stability_seeds: 3,
+        ..AnalyzeConfig::default()
+    };
+    let held = analyze(&t, &config, &mut |_| {}).unwrap();
+    let mut passes = 0;
+    let mut last_pass = 0;
+    let (streamed, meta) = analyze_stream(
+        &mut |sink| {
+            passes += 1;
+            chunks(&t, 97, sink);
+            Ok(t.meta())
+        },
+        &config,
+        &mut |p| last_pass = last_pass.max(p.pass),
+    )
+    .unwrap();
+    assert_eq!((passes, last_pass), (4, 4));
+    assert_eq!(meta.episode_names, t.episode_names);
+    // The same rows in the same order train the same maps, bit for bit.
+    assert_eq!(streamed.sensor_map, held.sensor_map);
+    assert_eq!(streamed.action_map, held.action_map);
+    let strip = |a: &coherence_analyze::Analysis| {
+        let mut e = a.episodes.clone();
+        e.iter_mut().for_each(|s| {
+            s.prediction_sensor = None;
+            s.prediction_action = None;
+        });
+        let mut o = a.operators.clone();
+        o.iter_mut().for_each(|s| {
+            s.prediction_sensor = None;
+            s.prediction_action = None;
+        });
+        (e, o)
+    };
+    assert_eq!(strip(&streamed), strip(&held));
+    assert_eq!(streamed.regions, held.regions);
+    assert_eq!(streamed.overall_incoherence, held.overall_incoherence);
+    assert_eq!(streamed.stability, held.stability);
+    assert!(
+        held.episodes.iter().any(|s| !s.supported),
+        "the far episode"
+    );
+    // Only the MQE's summation order differs.
+    for (s, h) in [
+        (streamed.mqe_sensor, held.mqe_sensor),
+        (streamed.mqe_action, held.mqe_action),
+    ] {
+        assert!((s - h).abs() <= 1e-9 * h.abs(), "{s} vs {h}");
+    }
+    assert_eq!(streamed.mqe.len(), 1);
+    assert_eq!(streamed.mqe[0].p, t.len());
+    assert!(held.episodes.iter().all(|s| s.prediction_sensor.is_some()));
+    assert!(streamed
+        .episodes
+        .iter()
+        .all(|s| s.prediction_sensor.is_none()));
+}
