@@ -164,6 +164,8 @@ pub struct Summary {
     pub incoherence_definition: String,
     /// Wall-clock seconds, by phase.
     pub seconds: Timings,
+    /// Peak resident memory of the run up to this summary, MiB (where the system says).
+    pub peak_rss_mib: Option<f64>,
 }
 
 /// Wall-clock seconds of a run, by phase.
@@ -250,6 +252,7 @@ pub fn summary(a: &Analysis, table: &Table, input: &str, seconds: Timings) -> Su
         operator_ranking: by_rank(&a.operators).iter().map(|s| s.name.clone()).collect(),
         incoherence_definition: "mean distance of the episode's actions from the other episodes' mean action in the same sensor state (sensor-map BMU, or the nearest node they visited), divided by the data set's mean distance of actions from the mean action; 0 = fully coherent, about 1 = actions unrelated to the sensors; operators are compared with the other operators; an episode with most of its rows in states the others did not visit is unsupported and not ranked".into(),
         seconds,
+        peak_rss_mib: None,
     }
 }
 

@@ -157,7 +157,8 @@ pub fn execute(args: &AnalyzeArgs, progress: bool) -> Result<output::Summary> {
     write_all(out.path(), &analysis, &table)?;
     seconds.write = t_write.elapsed().as_secs_f64();
     seconds.total = t.elapsed().as_secs_f64();
-    let summary = output::summary(&analysis, &table, &input, seconds);
+    let mut summary = output::summary(&analysis, &table, &input, seconds);
+    summary.peak_rss_mib = crate::bench_cmd::peak_rss_mib("self");
     write_atomic(&out.path().join("summary.json"), |w| {
         serde_json::to_writer_pretty(w, &summary)
     })?;

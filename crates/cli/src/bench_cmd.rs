@@ -1,6 +1,6 @@
 //! `coherence bench …`: speed measurements printed as JSON.
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::Subcommand;
 use coherence_sim::{Arena, SimParams};
 use coherence_som::SomParams;
@@ -92,47 +92,29 @@ pub fn run(c: BenchCommand) -> Result<()> {
                 crate::analyze_cmd::FRAMES_PER_FILE,
             )?;
             let write_seconds = t.elapsed().as_secs_f64();
-            let peak_reset = reset_peak_rss();
-            let args = crate::analyze_cmd::AnalyzeArgs {
-                inputs: vec![data],
-                sensor_cols: Vec::new(),
-                action_cols: Vec::new(),
-                episode_col: None,
-                operator_col: Some("task".into()),
-                order_col: None,
-                normalize: crate::analyze_cmd::NormalizeArg::Minmax,
-                map: "10x10".into(),
-                mqe_every: mqe_every as u64,
-                include_teleop: false,
-                stability_seeds,
-                stream,
-                out: dir.join("out"),
-                json: false,
-            };
-            let t = std::time::Instant::now();
-            let summary = crate::analyze_cmd::execute(&args, false);
-            let seconds = t.elapsed().as_secs_f64();
-            let peak = peak_rss_mib("self");
+            let result = time_analyze(&data, &dir.join("out"), mqe_every, stability_seeds, stream);
             let _ = std::fs::remove_dir_all(&dir);
-            let summary = summary?;
+            let (seconds, summary) = result?;
+            let core = summary["seconds"]["analyze"].as_f64().unwrap_or(f64::NAN);
             let json = serde_json::json!({
                 "bench": "analyze",
                 "machine": machine(),
+                "command": "coherence analyze DATASET --operator-col task",
                 "rows": rows,
                 "mqe_every": (!stream).then_some(mqe_every),
                 "stream": stream,
                 "stability_seeds": stability_seeds,
-                "episodes": summary.episodes,
-                "operators": summary.operators,
-                "data_files": summary.files.len(),
+                "episodes": summary["episodes"],
+                "operators": summary["operators"],
+                "data_files": summary["files"].as_array().map_or(0, Vec::len),
                 "write_dataset_seconds": write_seconds,
                 "seconds": seconds,
-                "seconds_by_phase": summary.seconds,
-                "whole_over_core": seconds / summary.seconds.analyze,
+                "seconds_by_phase": summary["seconds"],
+                "whole_over_core": seconds / core,
                 "rows_per_s": rows as f64 / seconds,
-                "peak_rss_mib": peak,
-                "peak_rss_of": if peak_reset { "the analyze command alone (peak reset after writing the data set)" } else { "the whole process, data set writing included" },
-                "ranking_stability": summary.ranking_stability,
+                "peak_rss_mib": summary["peak_rss_mib"],
+                "peak_rss_of": "the analyze command's own process",
+                "ranking_stability": summary["ranking_stability"],
             });
             println!("{}", serde_json::to_string_pretty(&json)?);
             Ok(())
@@ -179,6 +161,44 @@ pub fn machine() -> serde_json::Value {
     })
 }
 
+/// Runs `coherence analyze` on `data` as its own process, as a user would: wall seconds and
+/// the summary it prints (which holds its own peak memory).
+fn time_analyze(
+    data: &std::path::Path,
+    out: &std::path::Path,
+    mqe_every: usize,
+    stability_seeds: usize,
+    stream: bool,
+) -> Result<(f64, serde_json::Value)> {
+    let exe = std::env::current_exe().context("locating the coherence binary")?;
+    let mut cmd = std::process::Command::new(exe);
+    cmd.arg("analyze")
+        .arg(data)
+        .args(["--operator-col", "task", "--json", "--mqe-every"])
+        .arg(mqe_every.to_string())
+        .arg("--stability-seeds")
+        .arg(stability_seeds.to_string())
+        .arg("--out")
+        .arg(out);
+    if stream {
+        cmd.arg("--stream");
+    }
+    let t = std::time::Instant::now();
+    let done = cmd
+        .stderr(std::process::Stdio::inherit())
+        .output()
+        .context("running coherence analyze")?;
+    let seconds = t.elapsed().as_secs_f64();
+    anyhow::ensure!(
+        done.status.success(),
+        "coherence analyze failed: {}",
+        done.status
+    );
+    let summary = serde_json::from_slice(&done.stdout)
+        .context("reading the summary coherence analyze printed")?;
+    Ok((seconds, summary))
+}
+
 /// Sensor-like frames with actions that follow them, in episodes of 500 frames; seven
 /// operators take turns, each with its own amount of action noise.
 fn synthetic_frames(rows: usize) -> coherence_analyze::export::Frames {
@@ -218,12 +238,6 @@ fn synthetic_frames(rows: usize) -> coherence_analyze::export::Frames {
         episode_len,
         tasks: (0..operators).map(|o| format!("operator {o}")).collect(),
     }
-}
-
-/// Resets this process's peak resident memory (Linux: `5` into `/proc/self/clear_refs`);
-/// whether it worked.
-fn reset_peak_rss() -> bool {
-    std::fs::write("/proc/self/clear_refs", "5").is_ok()
 }
 
 /// Peak resident memory so far of process `pid` (`self`: this one; Linux), MiB.

@@ -208,11 +208,15 @@ impl References<'_> {
 }
 
 /// Per group, the rows, the sum of residuals and — for support — every row's state gap.
+///
+/// The gaps are kept per group as `f32`: 4 bytes a row is the analyzer's only per-row memory
+/// when streaming, and the support decision (a gap against three times the median) does not
+/// need more than 7 digits.
 #[derive(Debug, Clone)]
 pub struct GroupResiduals {
     rows: Vec<usize>,
     sum: Vec<f64>,
-    gaps: Option<Vec<(f64, u32)>>,
+    gaps: Option<Vec<Vec<f32>>>,
 }
 
 impl GroupResiduals {
@@ -221,7 +225,7 @@ impl GroupResiduals {
         Self {
             rows: vec![0; groups],
             sum: vec![0.0; groups],
-            gaps: support.then(Vec::new),
+            gaps: support.then(|| vec![Vec::new(); groups]),
         }
     }
 
@@ -231,7 +235,7 @@ impl GroupResiduals {
         self.rows[g] += 1;
         self.sum[g] += residual;
         if let Some(gaps) = self.gaps.as_mut() {
-            gaps.push((gap, group));
+            gaps[g].push(gap as f32);
         }
     }
 
@@ -243,22 +247,28 @@ impl GroupResiduals {
     /// Per group: rows, mean residual divided by `norm`, and the fraction of supported rows
     /// (1 when support was not kept).
     pub fn finish(self, norm: f64) -> Vec<(usize, f64, f64)> {
-        let mut supported = self.rows.clone();
-        if let Some(gaps) = &self.gaps {
-            let mut finite: Vec<f64> = gaps.iter().map(|g| g.0).filter(|g| g.is_finite()).collect();
-            let median = if finite.is_empty() {
-                0.0
-            } else {
-                let mid = finite.len() / 2;
-                *finite.select_nth_unstable_by(mid, f64::total_cmp).1
-            };
-            drop(finite);
-            let limit = SUPPORT_FACTOR * median;
-            supported.iter_mut().for_each(|s| *s = 0);
-            for &(gap, g) in gaps {
-                supported[g as usize] += usize::from(gap <= limit);
+        let supported: Vec<usize> = match &self.gaps {
+            None => self.rows.clone(),
+            Some(gaps) => {
+                let mut finite: Vec<f32> = gaps
+                    .iter()
+                    .flatten()
+                    .copied()
+                    .filter(|g| g.is_finite())
+                    .collect();
+                let median = if finite.is_empty() {
+                    0.0
+                } else {
+                    let mid = finite.len() / 2;
+                    f64::from(*finite.select_nth_unstable_by(mid, f32::total_cmp).1)
+                };
+                drop(finite);
+                let limit = SUPPORT_FACTOR * median;
+                gaps.iter()
+                    .map(|g| g.iter().filter(|&&gap| f64::from(gap) <= limit).count())
+                    .collect()
             }
-        }
+        };
         (0..self.rows.len())
             .map(|g| {
                 let n = self.rows[g].max(1) as f64;
