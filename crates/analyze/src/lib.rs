@@ -14,24 +14,30 @@
 //!   [`figures`]: `mqe` and `episodes`.
 //! - [`export`]: a session (or any frames) as a LeRobot v3.0 data set.
 //!
-//! # Speed (`coherence bench analyze`: the whole command on a LeRobot v3.0 data set)
+//! Two ways to run ([`score`] explains): [`analyze`] holds the table and tracks the exact MQE
+//! series, which eq. 3 needs; [`analyze_stream`] reads the files four times and holds none of
+//! the rows, with the same scores, ranks and stability bit for bit but only the final MQE.
 //!
-//! The bench writes a synthetic data set (8 state + 2 action elements, episodes of 500
-//! frames, 7 operators named in the tasks) and times `analyze` on it: reading the Parquet
-//! data, both maps, the scores, the 4 extra stability maps and every output file. Measured on
-//! a 2-core virtual machine shared with other builds (load average 5–7 during the runs, so
-//! absolute times are about 1.7 times those of a quiet machine; compare runs side by side):
+//! # Speed (`coherence bench analyze`: the real command, as its own process)
 //!
-//! | frames | MQE | seconds | read / maps+scores / write | peak memory |
+//! The bench writes a synthetic LeRobot v3.0 data set (8 state + 2 action elements, episodes
+//! of 500 frames, 7 operators named in the tasks, 1 M frames per data file) and runs
+//! `coherence analyze DATASET --operator-col task` on it: reading the Parquet data, both maps,
+//! the scores, the 4 extra stability maps and every output file. The peak memory is the
+//! analyze process's own (`VmHWM`, which it writes into `summary.json`). Measured on a 2-core
+//! virtual machine shared with two other builds (load average 4.5–7 during the runs, so
+//! absolute times are well above a quiet machine's):
+//!
+//! | frames | mode | command | seconds | peak memory |
 //! |---|---|---|---|---|
-//! | 100 000 | exact after every row | 15.7 | 0.06 / 15.6 / 0.08 | 104 MiB |
-//! | 1 000 000 | `--mqe-every 1000` | 143 | 0.7 / 142 / 0.02 | 649 MiB |
+//! | 1 000 000 | `--stream` | `bench analyze --rows 1000000 --stream` | 8.6 | 116 MiB |
+//! | 10 000 000 | `--stream` | `bench analyze --rows 10000000 --stream` | 128.5 | 754 MiB |
+//! | 1 000 000 | in memory, exact MQE every 1000 rows | `bench analyze --rows 1000000 --mqe-every 1000` | 77.1 | 359 MiB |
 //!
-//! Reading and writing add under 1 %: the exact MQE tracker is the cost. Side by side with
-//! the version before (in-memory core only, no reading, stability or outputs) at 100 000
-//! rows: 13.5 s and 61 MiB, against 15.7 s and 104 MiB for the whole command. The data set
-//! is held in memory (row-major f64 plus the trackers' copies), so 10 M frames need several
-//! GiB; streaming them in under 1 GiB is not done.
+//! In memory the exact MQE tracker is nearly all of the time: each episode end refreshes
+//! every row's distance (eq. 2 sums them all), so the cost grows with episodes × rows. Streamed,
+//! memory is 4 bytes a row (the state gaps that decide support) plus each map's sums per
+//! (node, episode) pair that occurs — at 10 M frames in 20 000 episodes most of the 754 MiB.
 //!
 //! ```
 //! use coherence_analyze::{analyze, AnalyzeConfig, Table};
