@@ -384,9 +384,14 @@ impl MqeTracker {
             let many = mem.len() > SORT_FROM_MEMBERS;
             for at in 0..mem.len() {
                 let xk = mem.row(at, n);
-                let d = distance(wa, xk);
+                let d2 = squared_distance(wa, xk);
                 let lb = mem.lower[at] - drift;
-                if d < lb - bound_slack(drift, d) {
+                // The bound test on squares, with the slack of a distance as large as the
+                // bound itself (never smaller than the one of `d` when the test passes), so
+                // that the root is off the path the branch waits for.
+                let t = lb - bound_slack(drift, lb);
+                let d = d2.sqrt();
+                if t > 0.0 && d2 < t * t * (1.0 - 1e-12) {
                     mem.dist[at] = d;
                     continue;
                 }
