@@ -219,15 +219,15 @@ pub fn analyze(
     };
     let shape = passes::shape(&mut whole)?;
     let scaling = shape.scaling(config.normalize);
-    let (xs, xa) = scaling.apply(&Chunk::of(table));
+    let scaled = scaling.apply(&Chunk::of(table));
     let bounds = series::checkpoints(&table.episode, config.mqe_every);
     let (sensor, action) = series::run(
-        (config.sensor_map.clone().validate()?, &xs, ds),
-        (config.action_map.clone().validate()?, &xa, da),
+        (config.sensor_map.clone().validate()?, &scaled.sensors, ds),
+        (config.action_map.clone().validate()?, &scaled.actions, da),
         &bounds,
         progress,
     )?;
-    drop((xs, xa));
+    drop(scaled);
     let mut monitor = Monitor::new();
     let mut mqe = Vec::with_capacity(bounds.len());
     for (i, &(_, end)) in bounds.iter().enumerate() {

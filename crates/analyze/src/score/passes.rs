@@ -29,12 +29,48 @@ pub struct Scaling {
 
 impl Scaling {
     /// The chunk's sensors and actions, scaled.
-    pub fn apply(&self, c: &Chunk<'_>) -> (Vec<f64>, Vec<f64>) {
+    pub fn apply(&self, c: &Chunk<'_>) -> Scaled {
+        Scaled {
+            sensors: apply(c.sensors, c.ds, &self.sensors),
+            actions: apply(c.actions, c.da, &self.actions),
+            ds: c.ds,
+            da: c.da,
+        }
+    }
+}
+
+/// A chunk's rows, scaled.
+#[derive(Debug, Clone)]
+pub struct Scaled {
+    /// Row-major sensor values.
+    pub sensors: Vec<f64>,
+    /// Row-major action values.
+    pub actions: Vec<f64>,
+    ds: usize,
+    da: usize,
+}
+
+impl Scaled {
+    /// Row `r`'s sensors and action.
+    pub fn row(&self, r: usize) -> (&[f64], &[f64]) {
         (
-            apply(c.sensors, c.ds, &self.sensors),
-            apply(c.actions, c.da, &self.actions),
+            &self.sensors[r * self.ds..(r + 1) * self.ds],
+            &self.actions[r * self.da..(r + 1) * self.da],
         )
     }
+}
+
+/// Runs a chunk's tasks, then reports the rows done so far.
+fn finish_chunk(
+    tasks: Vec<Task<'_>>,
+    done: &mut usize,
+    rows: usize,
+    progress: &mut dyn FnMut(usize),
+) -> Result<(), AnalyzeError> {
+    run_all(tasks)?;
+    *done += rows;
+    progress(*done);
+    Ok(())
 }
 
 /// What a panic carried, as text.
@@ -147,8 +183,8 @@ pub fn train(
 ) -> Result<(), AnalyzeError> {
     let mut done = 0;
     pass(&mut |c: Chunk<'_>| {
-        let (xs, xa) = scaling.apply(&c);
-        let (xs, xa) = (&xs, &xa);
+        let scaled = scaling.apply(&c);
+        let (xs, xa) = (&scaled.sensors, &scaled.actions);
         let tasks = maps
             .iter_mut()
             .map(|(feeds, som)| {
@@ -167,10 +203,7 @@ pub fn train(
                 ("map-training", task)
             })
             .collect();
-        run_all(tasks)?;
-        done += c.len();
-        progress(done);
-        Ok(())
+        finish_chunk(tasks, &mut done, c.len(), progress)
     })
     .map(|_| ())
 }
@@ -236,9 +269,8 @@ pub fn score(
         .collect();
     let mut done = 0;
     pass(&mut |c: Chunk<'_>| {
-        let (xs, xa) = scaling.apply(&c);
-        let (xs, xa, c) = (&xs, &xa, &c);
-        let row = move |r: usize| (&xs[r * ds..(r + 1) * ds], &xa[r * da..(r + 1) * da]);
+        let (scaled, c) = (&scaling.apply(&c), &c);
+        let row = |r: usize| scaled.row(r);
         let mut tasks: Vec<Task<'_>> = Vec::new();
         let m = &mut main;
         tasks.push((
@@ -278,10 +310,7 @@ pub fn score(
                 }),
             ));
         }
-        run_all(tasks)?;
-        done += c.len();
-        progress(done);
-        Ok(())
+        finish_chunk(tasks, &mut done, c.len(), progress)
     })?;
 
     let (total, rows) = main.episodes.action_total();
@@ -304,9 +333,8 @@ pub fn score(
     let mut spread_sum = 0.0;
     let mut done = 0;
     pass(&mut |c: Chunk<'_>| {
-        let (xs, xa) = scaling.apply(&c);
-        let (xs, xa, c) = (&xs, &xa, &c);
-        let row = move |r: usize| (&xs[r * ds..(r + 1) * ds], &xa[r * da..(r + 1) * da]);
+        let (scaled, c) = (&scaling.apply(&c), &c);
+        let row = |r: usize| scaled.row(r);
         let mut tasks: Vec<Task<'_>> = Vec::new();
         let (refs, res, op_refs, op_res) = (&mut ep_refs, &mut ep_res, &mut op_refs, &mut op_res);
         let (regions, region_means, spread_sum, mean_action) =
@@ -340,10 +368,7 @@ pub fn score(
                 }),
             ));
         }
-        run_all(tasks)?;
-        done += c.len();
-        progress(done);
-        Ok(())
+        finish_chunk(tasks, &mut done, c.len(), progress)
     })?;
 
     let n = rows as usize;
