@@ -12,6 +12,7 @@
 //! - [`regions`]: per sensor node, the spread of the actions taught there.
 //! - [`Noise`]: the four cases of Table I ([`NoiseCase`], [`NoiseParams`]).
 //! - [`stats`]: rank statistics (Spearman) shared by the study and the analyzer.
+//! - [`guard`]: a third-party decoder's panic on a damaged file, contained and not printed.
 //!
 //! ```
 //! use coherence_learn::{Action, Example, Learner, LearnerConfig};
@@ -30,6 +31,7 @@
 #![deny(missing_docs)]
 
 mod error;
+pub mod guard;
 mod learner;
 mod monitor;
 mod noise;

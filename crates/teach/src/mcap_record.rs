@@ -359,9 +359,9 @@ fn parse<'a, T: Deserialize<'a>>(topic: &str, seq: u32, data: &'a [u8]) -> Resul
 ///
 /// The `mcap` crate's reader can panic on a damaged file (fuzzing found a length
 /// underflow in its linear reader after a single flipped byte), so a panic inside it is
-/// caught and reported as a damaged recording, not a crash.
+/// caught, without printing it, and reported as a damaged recording, not a crash.
 pub fn read_recording(bytes: &[u8]) -> Result<Recording, TeachError> {
-    std::panic::catch_unwind(|| read_recording_unguarded(bytes)).unwrap_or_else(|_| {
+    coherence_learn::guard::catch_quietly(|| read_recording_unguarded(bytes)).unwrap_or_else(|| {
         Err(TeachError::Recording {
             message: "the recording is damaged: the MCAP reader could not make sense of it".into(),
         })

@@ -11,11 +11,11 @@
 
 use std::path::{Path, PathBuf};
 
-use ::parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use arrow_array::cast::AsArray;
 use arrow_array::types::Int64Type;
 use arrow_array::Array;
 use arrow_schema::DataType;
+use coherence_learn::guard::catch_quietly;
 use serde_json::Value;
 
 use super::table::{Builder, Sink, Table};
@@ -141,16 +141,11 @@ fn read_tasks(dir: &Path, version: &str) -> Result<Vec<(i64, String)>, AnalyzeEr
             .collect();
     }
     let path = dir.join("meta/tasks.parquet");
-    let f = std::fs::File::open(&path).map_err(|e| AnalyzeError::Io {
-        file: path.display().to_string(),
-        message: e.to_string(),
-    })?;
-    let reader = ParquetRecordBatchReaderBuilder::try_new(f)
-        .and_then(|b| b.build())
+    let mut reader = catch_quietly(|| parquet::open(&path).map(|b| b.build()))
+        .ok_or_else(|| layout(&path, "damaged Parquet metadata"))??
         .map_err(|e| layout(&path, format!("not a readable Parquet file: {e}")))?;
     let mut out = Vec::new();
-    for batch in reader {
-        let batch = batch.map_err(|e| layout(&path, e.to_string()))?;
+    while let Some(batch) = parquet::next_batch(&path, &mut reader)? {
         let (Some(index), Some(task)) = (
             batch.column_by_name("task_index"),
             batch.column_by_name("task"),

@@ -10,7 +10,8 @@ use arrow_array::cast::AsArray;
 use arrow_array::types::*;
 use arrow_array::{Array, ArrayRef, RecordBatch};
 use arrow_schema::DataType;
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use coherence_learn::guard::catch_quietly;
+use parquet::arrow::arrow_reader::{ParquetRecordBatchReader, ParquetRecordBatchReaderBuilder};
 
 use super::table::{Builder, Cells};
 use crate::error::{AnalyzeError, Location};
@@ -100,32 +101,53 @@ impl Cells for BatchRow<'_> {
     }
 }
 
+/// Opens the Parquet file at `path` for reading by record batches.
+///
+/// The parquet crate can panic on damaged data (fuzzing found `expect`s in its metadata and
+/// dictionary decoders after a few flipped bytes): that is a damaged file, reported as such,
+/// so every call into it runs under [`catch_quietly`]; see [`next_batch`].
+pub(crate) fn open(path: &Path) -> Result<ParquetRecordBatchReaderBuilder<File>, AnalyzeError> {
+    let f = File::open(path).map_err(|e| damaged(path, e.to_string()))?;
+    catch_quietly(|| ParquetRecordBatchReaderBuilder::try_new(f))
+        .ok_or_else(|| damaged(path, "damaged Parquet metadata".into()))?
+        .map_err(|e| damaged(path, format!("not a readable Parquet file: {e}")))
+}
+
+/// The next record batch of `reader`, none at the end.
+pub(crate) fn next_batch(
+    path: &Path,
+    reader: &mut ParquetRecordBatchReader,
+) -> Result<Option<RecordBatch>, AnalyzeError> {
+    catch_quietly(|| reader.next())
+        .ok_or_else(|| {
+            damaged(
+                path,
+                "damaged Parquet data: its pages could not be decoded".into(),
+            )
+        })?
+        .transpose()
+        .map_err(|e| damaged(path, e.to_string()))
+}
+
+fn damaged(path: &Path, message: String) -> AnalyzeError {
+    AnalyzeError::Io {
+        file: path.display().to_string(),
+        message,
+    }
+}
+
 /// Appends the rows of the Parquet file at `path` to `b`.
 pub(crate) fn read_into(path: &Path, b: &mut Builder) -> Result<(), AnalyzeError> {
-    let file = path.display().to_string();
-    let io = |m: String| AnalyzeError::Io {
-        file: file.clone(),
-        message: m,
-    };
-    let f = File::open(path).map_err(|e| io(e.to_string()))?;
-    let builder = ParquetRecordBatchReaderBuilder::try_new(f)
-        .map_err(|e| io(format!("not a readable Parquet file: {e}")))?;
+    let builder = open(path)?;
     let schema = builder.schema().clone();
     let names: Vec<String> = schema.fields().iter().map(|f| f.name().clone()).collect();
+    let file = path.display().to_string();
     let resolved = b.start_file(&file, &names, |c| is_list(schema.field(c).data_type()))?;
-    let reader = builder
-        .with_batch_size(8192)
-        .build()
-        .map_err(|e| io(e.to_string()))?;
-    let mut reader = reader;
+    let mut reader = catch_quietly(|| builder.with_batch_size(8192).build())
+        .ok_or_else(|| damaged(path, "damaged Parquet metadata".into()))?
+        .map_err(|e| damaged(path, e.to_string()))?;
     let mut row = 0usize;
-    loop {
-        // The parquet crate can panic on damaged data (fuzzing found an `expect` in its
-        // dictionary decoder after a few flipped bytes): that is a damaged file, not a crash.
-        let next = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| reader.next()))
-            .map_err(|_| io("damaged Parquet data: its pages could not be decoded".into()))?;
-        let Some(batch) = next else { break };
-        let batch: RecordBatch = batch.map_err(|e| io(e.to_string()))?;
+    while let Some(batch) = next_batch(path, &mut reader)? {
         for i in 0..batch.num_rows() {
             row += 1;
             let at = Location { row, line: None };
@@ -137,16 +159,7 @@ pub(crate) fn read_into(path: &Path, b: &mut Builder) -> Result<(), AnalyzeError
 
 /// The names of a Parquet file's columns.
 pub(crate) fn column_names(path: &Path) -> Result<Vec<String>, AnalyzeError> {
-    let file = path.display().to_string();
-    let f = File::open(path).map_err(|e| AnalyzeError::Io {
-        file: file.clone(),
-        message: e.to_string(),
-    })?;
-    let builder = ParquetRecordBatchReaderBuilder::try_new(f).map_err(|e| AnalyzeError::Io {
-        file,
-        message: format!("not a readable Parquet file: {e}"),
-    })?;
-    Ok(builder
+    Ok(open(path)?
         .schema()
         .fields()
         .iter()
