@@ -1,25 +1,56 @@
-//! The server's settings and limits, checked once.
+//! The server's settings and limits: [`ServerParams`] as given, checked once by
+//! [`ServerParams::validate`] into the [`ServerConfig`] the server accepts.
 
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
+use std::ops::Deref;
 use std::path::PathBuf;
 use std::time::Duration;
 
 use coherence_sim::Arena;
 
-/// Everything the server needs, with the limits that protect it from its clients.
+/// How long shutdown waits for sessions to finish their recordings.
+pub(crate) const FINISH_WAIT: Duration = Duration::from_secs(10);
+
+/// Most sessions at once: each is a thread stepping a robot and two maps at 10 Hz.
+const MOST_SESSIONS: usize = 1000;
+/// Most connections at once: each is a socket and a task, and the usual per-process limit
+/// on open files is 1024 (raise it before going past that).
+const MOST_CONNECTIONS: usize = 10_000;
+/// Longest idle timeout: a day.
+const LONGEST_IDLE: Duration = Duration::from_secs(86_400);
+/// Longest header timeout: five minutes; past that the limit protects nothing.
+const LONGEST_HEADER_WAIT: Duration = Duration::from_secs(300);
+/// Smallest message limit: the largest real message, a reset with a 40-character name, is
+/// under 200 bytes.
+const LEAST_MESSAGE: usize = 256;
+/// Largest frame limit (16 MiB): tungstenite holds a whole frame in memory.
+const MOST_FRAME: usize = 16 << 20;
+/// Kernel send buffer: Linux will not go below about 4 KiB, and past 4 MiB (its usual
+/// ceiling) a stalled tab would hold megabytes.
+const SEND_BUFFER_RANGE: (usize, usize) = (4 << 10, 4 << 20);
+
+/// The server's settings as given (by flags or by a test); [`ServerParams::validate`] checks
+/// them. Field names are those of `coherence serve`'s flags where there is one
+/// (`max_sessions` is `--max-sessions`).
 #[derive(Debug, Clone)]
-pub struct ServerConfig {
+pub struct ServerParams {
     /// Where to listen (default 127.0.0.1:8080; port 0 picks a free one).
     pub addr: SocketAddr,
     /// Arenas on offer; the first is the default.
     pub arenas: Vec<Arena>,
     /// Where sessions are recorded, one folder each.
     pub record_dir: PathBuf,
-    /// Sessions at once; a tab beyond it is told the server is full (default 16: each
-    /// session is a thread stepping a robot and two maps at 10 Hz).
+    /// Sessions at once; a tab beyond it is told the server is full (default 16).
     pub max_sessions: usize,
-    /// Largest client message answered, bytes (default 4 KiB: the largest real message, a
-    /// reset with a 40-character name, is under 200 bytes).
+    /// HTTP and WebSocket connections at once (default 256); a connection beyond it gets a
+    /// 503 and is closed. A tab holds one socket for its session and loads its page over up
+    /// to six more, which the browser keeps open between requests.
+    pub max_connections: usize,
+    /// A connection that has not sent a whole request head this long after it opened, or
+    /// after its last response, is closed (default 10 s): slow or silent clients cannot hold
+    /// connections.
+    pub header_timeout: Duration,
+    /// Largest client message answered, bytes (default 4 KiB).
     pub max_message_bytes: usize,
     /// Largest frame the socket accepts at all, bytes (default 64 KiB); a bigger one ends
     /// the connection.
@@ -30,6 +61,14 @@ pub struct ServerConfig {
     pub burst: f64,
     /// A session with no client message for this long ends (default 10 minutes).
     pub idle_timeout: Duration,
+    /// How long one message may wait for a tab to take it before the tab counts as gone
+    /// (default 5 s). At most half the shutdown's 10 s wait, so that a session stuck on a
+    /// tab that stopped reading still finishes its recording in time.
+    pub send_timeout: Duration,
+    /// Kernel send buffer of each connection, bytes (default 32 KiB, eight seconds of ticks;
+    /// Linux doubles it for its bookkeeping). Without a cap the kernel grows it to 4 MiB for
+    /// a tab that stops reading.
+    pub send_buffer_bytes: usize,
     /// A held stick counts as released this long after its last message (default 0.5 s):
     /// a tab that stops sending does not keep the robot driving.
     pub stick_timeout: Duration,
@@ -37,8 +76,20 @@ pub struct ServerConfig {
     pub tick: Duration,
 }
 
-impl ServerConfig {
-    /// Defaults on 127.0.0.1:`port`, recording into `record_dir`.
+/// A setting out of its range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field} = {value}: expected {expected}")]
+pub struct ConfigError {
+    /// The [`ServerParams`] field (`coherence serve`'s flag of the same name).
+    pub field: &'static str,
+    /// What it was.
+    pub value: String,
+    /// What it may be.
+    pub expected: String,
+}
+
+impl ServerParams {
+    /// Defaults on 127.0.0.1:`port`, recording into `record_dir`, every built-in arena.
     pub fn new(port: u16, record_dir: PathBuf) -> Self {
         Self {
             addr: SocketAddr::new(IpAddr::V4(Ipv4Addr::LOCALHOST), port),
@@ -48,11 +99,15 @@ impl ServerConfig {
                 .collect(),
             record_dir,
             max_sessions: 16,
+            max_connections: 256,
+            header_timeout: Duration::from_secs(10),
             max_message_bytes: 4096,
             max_frame_bytes: 64 * 1024,
             rate_per_s: 50.0,
             burst: 100.0,
             idle_timeout: Duration::from_secs(600),
+            send_timeout: Duration::from_secs(5),
+            send_buffer_bytes: 32 << 10,
             stick_timeout: Duration::from_millis(500),
             tick: Duration::from_millis(100),
         }
@@ -65,8 +120,168 @@ impl ServerConfig {
         self
     }
 
+    /// Checks every limit (non-zero, within its range, consistent with the others).
+    pub fn validate(self) -> Result<ServerConfig, ConfigError> {
+        let fail = |field, value: String, expected: String| ConfigError {
+            field,
+            value,
+            expected,
+        };
+        let count = |field, value: usize, lo: usize, hi: usize, what: &str| {
+            if (lo..=hi).contains(&value) {
+                Ok(())
+            } else {
+                Err(fail(
+                    field,
+                    value.to_string(),
+                    format!("{lo} to {hi} {what}"),
+                ))
+            }
+        };
+        let span = |field, value: Duration, lo: Duration, hi: Duration| {
+            if value >= lo && value <= hi && !value.is_zero() {
+                Ok(())
+            } else {
+                Err(fail(
+                    field,
+                    format!("{} s", value.as_secs_f64()),
+                    format!("{} s to {} s", lo.as_secs_f64(), hi.as_secs_f64()),
+                ))
+            }
+        };
+        let rate = |field, value: f64, lo: f64| {
+            if value.is_finite() && value >= lo && value <= 10_000.0 {
+                Ok(())
+            } else {
+                Err(fail(field, value.to_string(), format!("{lo} to 10000")))
+            }
+        };
+        if self.arenas.is_empty() {
+            return Err(fail("arenas", "none".into(), "at least one arena".into()));
+        }
+        if let Some(a) = self.arenas.iter().find(|a| a.starts().is_empty()) {
+            return Err(fail(
+                "arenas",
+                format!("'{}'", a.name()),
+                "arenas with at least one start pose".into(),
+            ));
+        }
+        count(
+            "max_sessions",
+            self.max_sessions,
+            1,
+            MOST_SESSIONS,
+            "sessions",
+        )?;
+        count(
+            "max_connections",
+            self.max_connections,
+            self.max_sessions + 1,
+            MOST_CONNECTIONS,
+            "connections (more than max_sessions: each session holds one, and its tab loads the page over more)",
+        )?;
+        let ms = Duration::from_millis;
+        span(
+            "header_timeout",
+            self.header_timeout,
+            ms(1),
+            LONGEST_HEADER_WAIT,
+        )?;
+        span("idle_timeout", self.idle_timeout, ms(1), LONGEST_IDLE)?;
+        span("send_timeout", self.send_timeout, ms(1), FINISH_WAIT / 2)?;
+        span(
+            "stick_timeout",
+            self.stick_timeout,
+            ms(1),
+            Duration::from_secs(10),
+        )?;
+        span("tick", self.tick, ms(1), Duration::from_secs(1))?;
+        count(
+            "max_frame_bytes",
+            self.max_frame_bytes,
+            LEAST_MESSAGE,
+            MOST_FRAME,
+            "bytes",
+        )?;
+        count(
+            "max_message_bytes",
+            self.max_message_bytes,
+            LEAST_MESSAGE,
+            self.max_frame_bytes,
+            "bytes (at most max_frame_bytes)",
+        )?;
+        count(
+            "send_buffer_bytes",
+            self.send_buffer_bytes,
+            SEND_BUFFER_RANGE.0,
+            SEND_BUFFER_RANGE.1,
+            "bytes",
+        )?;
+        rate("rate_per_s", self.rate_per_s, f64::MIN_POSITIVE)?;
+        rate("burst", self.burst, 1.0)?;
+        Ok(ServerConfig(self))
+    }
+}
+
+/// Settings that [`ServerParams::validate`] accepted; read them through `Deref`.
+#[derive(Debug, Clone)]
+pub struct ServerConfig(ServerParams);
+
+impl Deref for ServerConfig {
+    type Target = ServerParams;
+
+    fn deref(&self) -> &ServerParams {
+        &self.0
+    }
+}
+
+impl ServerConfig {
+    /// The defaults of [`ServerParams::new`], which are valid.
+    pub fn new(port: u16, record_dir: PathBuf) -> Self {
+        Self(ServerParams::new(port, record_dir))
+    }
+
     /// Whether the address is reachable from other machines (the caller warns then).
     pub fn is_exposed(&self) -> bool {
         !self.addr.ip().is_loopback()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params() -> ServerParams {
+        ServerParams::new(0, PathBuf::from("recordings"))
+    }
+
+    #[test]
+    fn the_defaults_are_valid() {
+        assert!(params().validate().is_ok());
+    }
+
+    #[test]
+    fn each_limit_is_checked_and_named() {
+        let cases: [(&str, fn(&mut ServerParams)); 10] = [
+            ("max_sessions", |p| p.max_sessions = 0),
+            ("max_sessions", |p| p.max_sessions = 5000),
+            ("max_connections", |p| p.max_connections = p.max_sessions),
+            ("header_timeout", |p| p.header_timeout = Duration::ZERO),
+            ("idle_timeout", |p| {
+                p.idle_timeout = Duration::from_secs(100_000)
+            }),
+            ("send_timeout", |p| p.send_timeout = Duration::from_secs(6)),
+            ("max_message_bytes", |p| p.max_message_bytes = 1 << 20),
+            ("rate_per_s", |p| p.rate_per_s = f64::NAN),
+            ("burst", |p| p.burst = 0.5),
+            ("arenas", |p| p.arenas.clear()),
+        ];
+        for (field, spoil) in cases {
+            let mut p = params();
+            spoil(&mut p);
+            let e = p.validate().expect_err(field);
+            assert_eq!(e.field, field, "{e}");
+            assert!(e.to_string().starts_with(field), "{e}");
+        }
     }
 }

@@ -8,9 +8,12 @@
 //! its sensors and path, the MQE of both maps, eq. 3 per lap, the stopping rule's advice
 //! and where the teaching is inconsistent.
 //!
-//! Limits ([`ServerConfig`]): loopback by default, a message size limit, a per-connection
-//! rate limit, a maximum number of sessions, an idle timeout, and a graceful shutdown that
-//! finishes every recording. The page's files are a fixed table: no file-system access.
+//! Limits ([`ServerParams`], checked into a [`ServerConfig`]): loopback by default, a cap on
+//! connections and a time limit on request heads, a message size limit, a per-connection
+//! rate limit, a maximum number of sessions, an idle timeout, a bounded queue to each tab
+//! (ticks give way to a tab that falls behind; a tab too far behind is disconnected), and a
+//! graceful shutdown that finishes every recording. The page's files are a fixed table: no
+//! file-system access.
 //!
 //! ```no_run
 //! # async fn demo() -> std::io::Result<()> {
@@ -25,8 +28,10 @@
 
 mod assets;
 mod config;
+mod http;
 mod limits;
 mod live;
+mod outbox;
 mod protocol;
 mod recording;
 mod words;
@@ -35,23 +40,21 @@ mod ws;
 use std::future::Future;
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
-use std::time::Duration;
 
 use axum::extract::{State, WebSocketUpgrade};
 use axum::http::{header, HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
+use axum::Extension;
 use axum::Router;
 use futures_util::StreamExt;
 use tokio::net::TcpListener;
 use tokio::sync::watch;
 
-pub use config::ServerConfig;
-pub use live::Shared;
+pub use config::{ConfigError, ServerConfig, ServerParams};
+pub use live::{Shared, SOLO_EVERY};
+pub use outbox::{OUTBOX, TICK_ROOM};
 pub use protocol::{parse, ClientMsg, ServerMsg, Settings};
-
-/// How long shutdown waits for sessions to finish their recordings.
-const FINISH_WAIT: Duration = Duration::from_secs(10);
 
 #[derive(Clone)]
 struct AppState {
@@ -100,6 +103,7 @@ fn is_loopback_host(host: &str) -> bool {
 
 async fn upgrade(
     State(state): State<AppState>,
+    slot: Option<Extension<http::Slot>>,
     headers: HeaderMap,
     ws: WebSocketUpgrade,
 ) -> Response {
@@ -110,6 +114,8 @@ async fn upgrade(
     ws.max_message_size(frame)
         .max_frame_size(frame)
         .on_upgrade(move |socket| async move {
+            // The connection's slot under the cap is held until the session ends.
+            let _slot = slot;
             let (sink, stream) = socket.split();
             ws::session(sink, stream, state.shared, state.shutdown).await;
         })
@@ -120,8 +126,44 @@ async fn upgrade(
 pub struct Served {
     /// Sessions started.
     pub sessions: u64,
-    /// Tick messages not sent because a tab did not read them fast enough.
+    /// Tick messages not sent because a tab did not read them fast enough (the next tick
+    /// supersedes them).
     pub dropped_ticks: u64,
+    /// Other messages not sent because their tab was too far behind.
+    pub dropped_messages: u64,
+    /// Sessions whose tab was disconnected for falling behind.
+    pub sessions_behind: u64,
+    /// Connections refused because `max_connections` were open.
+    pub refused_connections: u64,
+}
+
+impl std::fmt::Display for Served {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} sessions; {} tick messages dropped for tabs that fell behind, {} other messages \
+             and {} tabs disconnected for falling too far behind; {} connections refused over \
+             the connection cap",
+            self.sessions,
+            self.dropped_ticks,
+            self.dropped_messages,
+            self.sessions_behind,
+            self.refused_connections
+        )
+    }
+}
+
+impl Served {
+    fn of(shared: &Shared) -> Self {
+        let traffic = &shared.traffic;
+        Self {
+            sessions: shared.started.load(Ordering::SeqCst),
+            dropped_ticks: traffic.dropped_ticks.load(Ordering::SeqCst),
+            dropped_messages: traffic.dropped_messages.load(Ordering::SeqCst),
+            sessions_behind: traffic.sessions_behind.load(Ordering::SeqCst),
+            refused_connections: shared.refused_connections.load(Ordering::SeqCst),
+        }
+    }
 }
 
 /// Serves on `listener` until `shutdown` completes, then ends every session and waits (up to
@@ -133,23 +175,18 @@ pub async fn serve(
 ) -> std::io::Result<Served> {
     let shared = Arc::new(Shared::new(config));
     let (tx, rx) = watch::channel(false);
-    let signal = async move {
+    tokio::spawn(async move {
         shutdown.await;
         let _ = tx.send(true);
-    };
-    axum::serve(listener, app(Arc::clone(&shared), rx))
-        .with_graceful_shutdown(signal)
-        .await?;
-    let deadline = tokio::time::Instant::now() + FINISH_WAIT;
+    });
+    let router = app(Arc::clone(&shared), rx.clone());
+    let deadline = http::serve(listener, router, Arc::clone(&shared), rx).await;
     loop {
         let ended = shared.ended.notified();
         tokio::pin!(ended);
         ended.as_mut().enable();
         if shared.live.load(Ordering::SeqCst) == 0 {
-            return Ok(Served {
-                sessions: shared.started.load(Ordering::SeqCst),
-                dropped_ticks: shared.dropped_ticks.load(Ordering::SeqCst),
-            });
+            return Ok(Served::of(&shared));
         }
         if tokio::time::timeout_at(deadline, ended).await.is_err() {
             return Err(std::io::Error::other(format!(

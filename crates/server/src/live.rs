@@ -6,22 +6,27 @@
 //! stick), `running`, `paused`, `done` (the protocol's laps are over: the recording is
 //! finished, a solo lap or a reset remain). The session ends when its input channel closes
 //! (tab closed, idle, server shutting down); the recording is finished then.
+//!
+//! A recording that cannot be written (the record dir is unwritable, the disk is full) is
+//! reported once, to the log and to the tab, and the session goes on unrecorded. A `solo`
+//! lap runs on the session's own thread (a few milliseconds for a 120 s lap), so at most one
+//! runs per session; one more within [`SOLO_EVERY`] is refused with a message.
 
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
-use std::sync::mpsc::{Receiver, RecvTimeoutError};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender};
 use std::sync::Arc;
 use std::thread::JoinHandle;
-use std::time::{Instant, SystemTime, UNIX_EPOCH};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use coherence_learn::{regions, stop_lap, NoiseCase};
 use coherence_sim::{Arena, BODY_RADIUS_MM, MOUNTS};
 use coherence_study::performance::{evaluate, EvalSettings};
 use coherence_study::Reference;
-use coherence_teach::{Behavior, Joystick, SessionConfig, SessionRun, Step};
-use tokio::sync::mpsc::error::TrySendError;
-use tokio::sync::{mpsc, Notify};
+use coherence_teach::{Behavior, Joystick, SessionConfig, SessionRun, Step, TeachError};
+use tokio::sync::Notify;
 
 use crate::config::ServerConfig;
+use crate::outbox::{self, Inbox, Outbox, Traffic, WeakOutbox};
 use crate::protocol::{
     ClientMsg, Hello, LapMsg, RegionMsg, ServerMsg, Settings, SoloMsg, StartMode, StopAdvice,
     TickMsg,
@@ -36,6 +41,13 @@ const REGIONS_SHOWN: usize = 3;
 const REGION_MIN_EXAMPLES: usize = 5;
 /// Longest teacher name kept in a folder name.
 const NAME_CHARS: usize = 40;
+/// At most one solo lap per session this often: a teacher looks at the path for a while
+/// before asking again, and each answer is a path of about 45 kB.
+pub const SOLO_EVERY: Duration = Duration::from_secs(2);
+/// Client messages waiting for the session thread, at most. The thread takes them within a
+/// tick; this is more than the default rate limit lets through in two seconds (a burst of
+/// 100, then 50 a second).
+const INPUT_QUEUE: usize = 256;
 
 /// What every session shares.
 pub struct Shared {
@@ -47,8 +59,10 @@ pub struct Shared {
     pub live: AtomicUsize,
     /// Sessions started since the server started (numbers them, seeds them).
     pub started: AtomicU64,
-    /// Tick messages dropped because a tab did not read them fast enough.
-    pub dropped_ticks: AtomicU64,
+    /// What tabs that fell behind were not sent.
+    pub traffic: Arc<Traffic>,
+    /// Connections refused because `max_connections` were open.
+    pub refused_connections: AtomicU64,
     /// Signalled whenever a session ends.
     pub ended: Notify,
 }
@@ -61,7 +75,8 @@ impl Shared {
             reference: Reference::builtin().ok(),
             live: AtomicUsize::new(0),
             started: AtomicU64::new(0),
-            dropped_ticks: AtomicU64::new(0),
+            traffic: Arc::default(),
+            refused_connections: AtomicU64::new(0),
             ended: Notify::new(),
         }
     }
@@ -84,10 +99,13 @@ impl Shared {
 
 /// The tab's side of a running session.
 pub struct Handle {
-    /// Client messages to the session; dropping it ends the session.
-    pub input: std::sync::mpsc::Sender<ClientMsg>,
+    /// Client messages to the session (at most [`INPUT_QUEUE`] waiting); dropping it ends
+    /// the session.
+    pub input: SyncSender<ClientMsg>,
     /// What the session reports.
-    pub output: mpsc::Receiver<ServerMsg>,
+    pub output: Inbox,
+    /// For the socket's own replies, in order with the session's.
+    pub replies: WeakOutbox,
     /// The session's thread.
     pub thread: JoinHandle<()>,
 }
@@ -95,8 +113,9 @@ pub struct Handle {
 /// Starts a session in a slot taken with [`Shared::admit`]; the slot is given back when it
 /// ends.
 pub fn spawn(shared: Arc<Shared>) -> std::io::Result<Handle> {
-    let (input, rx) = std::sync::mpsc::channel();
-    let (tx, output) = mpsc::channel(256);
+    let (input, rx) = std::sync::mpsc::sync_channel(INPUT_QUEUE);
+    let (tx, output) = outbox::channel(Arc::clone(&shared.traffic));
+    let replies = tx.downgrade();
     let id = shared.started.fetch_add(1, Ordering::SeqCst) + 1;
     let thread_shared = Arc::clone(&shared);
     let spawned = std::thread::Builder::new()
@@ -110,6 +129,7 @@ pub fn spawn(shared: Arc<Shared>) -> std::io::Result<Handle> {
         Ok(thread) => Ok(Handle {
             input,
             output,
+            replies,
             thread,
         }),
         Err(e) => {
@@ -160,6 +180,17 @@ impl Mode {
     }
 }
 
+/// Where the current session's recording stands.
+enum Record {
+    /// Opened at the first tick.
+    NotYet,
+    Open(Recording),
+    /// Could not be written; reported once, the session goes on unrecorded.
+    Failed,
+    /// Finished (the protocol's laps are over, or the session ended).
+    Finished,
+}
+
 struct Live {
     shared: Arc<Shared>,
     id: u64,
@@ -168,12 +199,13 @@ struct Live {
     run: SessionRun,
     mode: Mode,
     stick: Option<(Joystick, Instant)>,
-    recording: Option<Recording>,
+    recording: Record,
     folder: String,
+    last_solo: Option<Instant>,
     /// Where each example was given, mm (for the regions overlay).
     places: Vec<[f64; 2]>,
     regions_at: usize,
-    out: mpsc::Sender<ServerMsg>,
+    out: Outbox,
 }
 
 fn slug(name: &str) -> String {
@@ -190,7 +222,7 @@ fn slug(name: &str) -> String {
 }
 
 impl Live {
-    fn new(shared: Arc<Shared>, id: u64, settings: Settings, out: mpsc::Sender<ServerMsg>) -> Self {
+    fn new(shared: Arc<Shared>, id: u64, settings: Settings, out: Outbox) -> Self {
         let seed = session_seed(id, 0);
         let config = session_config(&shared.config, &settings, seed).unwrap_or_else(|_| {
             SessionConfig::new(Behavior::WallFollowing, NoiseCase::Case1, seed)
@@ -205,7 +237,8 @@ impl Live {
             run,
             mode: Mode::Ready,
             stick: None,
-            recording: None,
+            recording: Record::NotYet,
+            last_solo: None,
             places: Vec::new(),
             regions_at: 0,
             out,
@@ -227,6 +260,7 @@ impl Live {
             slug(&self.settings.teacher)
         );
         self.run = fresh_run(&config);
+        self.recording = Record::NotYet;
         self.mode = Mode::Ready;
         self.stick = None;
         self.places.clear();
@@ -288,12 +322,7 @@ impl Live {
     }
 
     fn send(&self, msg: ServerMsg) {
-        match self.out.try_send(msg) {
-            Ok(()) | Err(TrySendError::Closed(_)) => {}
-            Err(TrySendError::Full(_)) => {
-                self.shared.dropped_ticks.fetch_add(1, Ordering::Relaxed);
-            }
-        }
+        self.out.push(msg);
     }
 
     fn send_state(&self) {
@@ -333,11 +362,7 @@ impl Live {
                 if mode == StartMode::Interactive && self.run.lap() == 0 {
                     if let Some(rec) = self.run.end_period() {
                         let tick = self.run.ticks().len() as u64;
-                        if let Some(r) = self.recording.as_mut() {
-                            if let Err(e) = r.lap(tick, &rec) {
-                                self.error(format!("recording: {e}"));
-                            }
-                        }
+                        self.write("recording stopped", |r| r.lap(tick, &rec));
                         self.lap_ended(rec);
                     }
                 }
@@ -416,22 +441,36 @@ impl Live {
     }
 
     fn record(&mut self, step: &Step, stick: Option<Joystick>) {
-        if self.recording.is_none() {
+        if matches!(self.recording, Record::NotYet) {
             let dir = self.shared.config.record_dir.join(&self.folder);
             match Recording::open(dir, self.run.config(), &self.settings.teacher) {
-                Ok(r) => self.recording = Some(r),
-                Err(e) => {
-                    self.error(format!("cannot record this session: {e}"));
-                    return;
-                }
+                Ok(r) => self.recording = Record::Open(r),
+                Err(e) => return self.recording_failed("cannot record this session", &e),
             }
         }
-        if let Some(r) = self.recording.as_mut() {
-            if let Err(e) = r.tick(step, stick) {
-                self.recording = None;
-                self.error(format!("recording stopped: {e}"));
+        self.write("recording stopped", |r| r.tick(step, stick));
+    }
+
+    /// Writes to the open recording, if there is one; a failure is reported as `what`.
+    fn write(&mut self, what: &str, f: impl FnOnce(&mut Recording) -> Result<(), TeachError>) {
+        if let Record::Open(r) = &mut self.recording {
+            if let Err(e) = f(r) {
+                self.recording_failed(what, &e);
             }
         }
+    }
+
+    /// Reports a recording that cannot be written, once (to the log and the tab), and goes
+    /// on without it: a full disk must not end a teaching session, nor flood the tab.
+    fn recording_failed(&mut self, what: &str, e: &TeachError) {
+        self.recording = Record::Failed;
+        eprintln!(
+            "coherence serve: session {} ({}): {what}: {e}; it goes on unrecorded",
+            self.id, self.folder
+        );
+        self.error(format!(
+            "{what}: {e}. The session goes on, but it is not recorded."
+        ));
     }
 
     fn lap_ended(&mut self, rec: coherence_teach::LapRecord) {
@@ -503,12 +542,22 @@ impl Live {
     }
 
     fn solo(&mut self) {
+        if let Some(ago) = self.last_solo.map(|t| t.elapsed()) {
+            if ago < SOLO_EVERY {
+                return self.error(format!(
+                    "solo lap refused: the last one was {:.1} s ago; at most one every {} s",
+                    ago.as_secs_f64(),
+                    SOLO_EVERY.as_secs()
+                ));
+            }
+        }
         if self.run.learner().is_empty() {
             return self.error(
                 "nothing learned yet: teach in interactive learning before letting it drive alone"
                     .into(),
             );
         }
+        self.last_solo = Some(Instant::now());
         let config = self.run.config();
         let learner = self.run.learner();
         let settings = EvalSettings {
@@ -541,18 +590,17 @@ impl Live {
     }
 
     fn finish_recording(&mut self) {
-        let Some(mut recording) = self.recording.take() else {
+        let Record::Open(mut recording) = std::mem::replace(&mut self.recording, Record::Finished)
+        else {
             return;
         };
         let mut run = self.run.clone();
-        if let Some(rec) = run.end_period() {
-            let tick = run.ticks().len() as u64;
-            if let Err(e) = recording.lap(tick, &rec) {
-                self.error(format!("recording: {e}"));
-            }
-        }
-        if let Err(e) = recording.finish(&run.finish()) {
-            self.error(format!("finishing the recording: {e}"));
+        let lap = match run.end_period() {
+            Some(rec) => recording.lap(run.ticks().len() as u64, &rec),
+            None => Ok(()),
+        };
+        if let Err(e) = lap.and_then(|()| recording.finish(&run.finish()).map(|_| ())) {
+            self.recording_failed("finishing the recording", &e);
         }
     }
 }

@@ -1,40 +1,90 @@
 //! The WebSocket side of a session: client messages checked against the limits and parsed,
 //! then handed to the session thread; the session's reports sent back as JSON.
 //!
+//! Reading and writing go on side by side, so a tab that stops reading does not stop its
+//! input, its idle timer or the shutdown from being seen. Everything sent goes through the
+//! session's bounded queue ([`crate::outbox`]), the socket's own replies included, so they
+//! stay in order. A tab is disconnected, with a close frame saying why, when a message waits
+//! longer than `send_timeout` to be taken or when a message that may not be dropped finds the
+//! queue full.
+//!
 //! Generic over the socket's sink and stream, so a test can drive it over plain channels.
 //! Refused input never ends the session: a message that is too large, not JSON, not a known
 //! message, binary, or over the rate limit gets an `error` message back and is dropped.
 
+use std::sync::atomic::Ordering;
+use std::sync::mpsc::TrySendError;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use axum::extract::ws::Message;
+use axum::extract::ws::{close_code, CloseFrame, Message};
 use futures_util::{Sink, SinkExt, Stream, StreamExt};
-use tokio::sync::watch;
+use tokio::sync::{mpsc, oneshot, watch};
 
 use crate::limits::RateLimit;
 use crate::live::{self, Shared};
+use crate::outbox::OUTBOX;
 use crate::protocol::{self, ServerMsg};
 
 /// At most one "too many messages" notice a second, whatever the flood.
 const NOTICE_EVERY: Duration = Duration::from_secs(1);
 
-/// How long one message may wait for a tab to take it. A tab that stops reading fills its
-/// socket's buffer and would block the handler, and with it the idle timer and the
-/// shutdown; the limit stays under the shutdown's 10 s wait so that every recording is still
-/// finished.
-const SEND_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(5);
+/// How a send went.
+enum Sent {
+    Ok,
+    /// The tab did not take the message in time.
+    TimedOut,
+    /// The socket is gone.
+    Failed,
+}
 
-async fn send<S>(sink: &mut S, msg: &ServerMsg) -> bool
+async fn send<S>(sink: &mut S, msg: &ServerMsg, timeout: Duration) -> Sent
 where
     S: Sink<Message> + Unpin,
 {
-    match serde_json::to_string(msg) {
-        Ok(text) => matches!(
-            tokio::time::timeout(SEND_TIMEOUT, sink.send(Message::Text(text.into()))).await,
-            Ok(Ok(()))
-        ),
-        Err(_) => true,
+    let Ok(text) = serde_json::to_string(msg) else {
+        return Sent::Ok;
+    };
+    match tokio::time::timeout(timeout, sink.send(Message::Text(text.into()))).await {
+        Ok(Ok(())) => Sent::Ok,
+        Ok(Err(_)) => Sent::Failed,
+        Err(_) => Sent::TimedOut,
+    }
+}
+
+/// Why the writer stopped.
+enum Written {
+    /// Told to.
+    Stopped,
+    /// The session ended and its queue is empty.
+    Ended,
+    Stalled,
+    Gone,
+}
+
+/// Sends the queue's messages until told to stop; gives the sink back.
+async fn write<S>(
+    mut sink: S,
+    mut queue: mpsc::Receiver<ServerMsg>,
+    timeout: Duration,
+    mut stop: oneshot::Receiver<()>,
+) -> (S, Written)
+where
+    S: Sink<Message> + Unpin,
+{
+    loop {
+        let msg = tokio::select! {
+            m = queue.recv() => match m {
+                Some(m) => m,
+                None => return (sink, Written::Ended),
+            },
+            _ = &mut stop => return (sink, Written::Stopped),
+        };
+        match send(&mut sink, &msg, timeout).await {
+            Sent::Ok => {}
+            Sent::TimedOut => return (sink, Written::Stalled),
+            Sent::Failed => return (sink, Written::Gone),
+        }
     }
 }
 
@@ -45,7 +95,18 @@ fn refuse(message: String) -> ServerMsg {
     }
 }
 
-/// Runs one tab's session until the tab goes, falls idle, or the server shuts down.
+/// How a session's socket ends.
+enum End {
+    /// The tab closed it (or the session ended): nothing more to say.
+    Gone,
+    /// Idle or shutting down: a `bye` with the reason.
+    Bye(String),
+    /// The tab fell behind: a close frame with the reason (at most 123 bytes).
+    Behind(String),
+}
+
+/// Runs one tab's session until the tab goes, falls idle or behind, or the server shuts
+/// down.
 pub async fn session<S, R, E>(
     mut sink: S,
     mut stream: R,
@@ -55,45 +116,48 @@ pub async fn session<S, R, E>(
     S: Sink<Message> + Unpin,
     R: Stream<Item = Result<Message, E>> + Unpin,
 {
+    let config = &shared.config;
     let admitted = shared.admit().and_then(|()| {
         live::spawn(Arc::clone(&shared)).map_err(|e| format!("cannot start a session: {e}"))
     });
     let handle = match admitted {
         Ok(h) => h,
         Err(message) => {
-            send(
-                &mut sink,
-                &ServerMsg::Error {
-                    message,
-                    fatal: true,
-                },
-            )
-            .await;
-            let _ = sink.send(Message::Close(None)).await;
+            let full = ServerMsg::Error {
+                message,
+                fatal: true,
+            };
+            if let Sent::Ok = send(&mut sink, &full, config.send_timeout).await {
+                let _ = tokio::time::timeout(config.send_timeout, sink.send(Message::Close(None)))
+                    .await;
+            }
             return;
         }
     };
     let live::Handle {
         input,
-        mut output,
+        output,
+        replies,
         thread,
     } = handle;
-    let config = &shared.config;
+    let (stop_writer, stop) = oneshot::channel();
+    let writer = write(sink, output.messages, config.send_timeout, stop);
+    tokio::pin!(writer);
+    let mut written = None;
     let mut limit = RateLimit::new(config.rate_per_s, config.burst, Instant::now());
     let mut dropped = 0u64;
     let mut last_notice: Option<Instant> = None;
     let mut last_input = tokio::time::Instant::now();
-    let reason = loop {
+    let end = loop {
         let idle = tokio::time::sleep_until(last_input + config.idle_timeout);
         tokio::select! {
             incoming = stream.next() => {
                 let text = match incoming {
-                    None | Some(Err(_)) => break None,
-                    Some(Ok(Message::Close(_))) => break None,
+                    None | Some(Err(_)) => break End::Gone,
+                    Some(Ok(Message::Close(_))) => break End::Gone,
                     Some(Ok(Message::Text(t))) => t,
                     Some(Ok(Message::Binary(_))) => {
-                        let m = refuse("binary messages are not understood: send JSON text".into());
-                        if !send(&mut sink, &m).await { break None; }
+                        replies.push(refuse("binary messages are not understood: send JSON text".into()));
                         continue;
                     }
                     Some(Ok(_)) => continue,
@@ -104,52 +168,91 @@ pub async fn session<S, R, E>(
                     dropped += 1;
                     if last_notice.is_none_or(|t| now.duration_since(t) >= NOTICE_EVERY) {
                         last_notice = Some(now);
-                        let m = refuse(format!(
+                        replies.push(refuse(format!(
                             "too many messages: {dropped} dropped (at most {} a second, bursts of {})",
                             config.rate_per_s, config.burst
-                        ));
+                        )));
                         dropped = 0;
-                        if !send(&mut sink, &m).await { break None; }
                     }
                     continue;
                 }
                 if text.len() > config.max_message_bytes {
-                    let m = refuse(format!(
+                    replies.push(refuse(format!(
                         "message of {} bytes refused: at most {} bytes",
                         text.len(),
                         config.max_message_bytes
-                    ));
-                    if !send(&mut sink, &m).await { break None; }
+                    )));
                     continue;
                 }
                 match protocol::parse(text.as_str()) {
-                    Ok(msg) => {
-                        if input.send(msg).is_err() { break None; }
-                    }
-                    Err(e) => {
-                        if !send(&mut sink, &refuse(e)).await { break None; }
-                    }
+                    Ok(msg) => match input.try_send(msg) {
+                        Ok(()) => {}
+                        Err(TrySendError::Full(_)) => replies.push(refuse(
+                            "the session is busy: message dropped, send it again".into(),
+                        )),
+                        Err(TrySendError::Disconnected(_)) => break End::Gone,
+                    },
+                    Err(e) => replies.push(refuse(e)),
                 }
             }
-            report = output.recv() => match report {
-                Some(m) => if !send(&mut sink, &m).await { break None; },
-                None => break None,
-            },
-            () = idle => break Some(format!(
+            w = &mut writer => {
+                let end = match &w.1 {
+                    Written::Stalled => End::Behind(format!(
+                        "the tab fell behind: a message waited {} s to be read",
+                        config.send_timeout.as_secs_f64()
+                    )),
+                    Written::Stopped | Written::Ended | Written::Gone => End::Gone,
+                };
+                written = Some(w);
+                break end;
+            }
+            () = output.lost.notified() => break End::Behind(format!(
+                "the tab fell behind: {OUTBOX} messages were waiting for it"
+            )),
+            () = idle => break End::Bye(format!(
                 "no input for {} s: the session has ended and its recording is saved",
                 config.idle_timeout.as_secs()
             )),
-            _ = shutdown.changed() => break Some(
+            _ = shutdown.changed() => break End::Bye(
                 "the server is shutting down: the session's recording is saved".to_string()
             ),
         }
     };
     // Closing the input ends the session thread, which finishes the recording.
     drop(input);
-    if let Some(reason) = reason {
-        send(&mut sink, &ServerMsg::Bye { reason }).await;
-    }
-    let _ = sink.send(Message::Close(None)).await;
+    let (mut sink, _) = match written {
+        Some(w) => w,
+        None => {
+            let _ = stop_writer.send(());
+            writer.await
+        }
+    };
+    let (bye, close) = match end {
+        End::Gone => (None, None),
+        End::Bye(reason) => (Some(ServerMsg::Bye { reason }), None),
+        End::Behind(reason) => {
+            shared
+                .traffic
+                .sessions_behind
+                .fetch_add(1, Ordering::Relaxed);
+            eprintln!("coherence serve: a tab was disconnected: {reason}");
+            let frame = CloseFrame {
+                code: close_code::POLICY,
+                reason: reason.into(),
+            };
+            (None, Some(frame))
+        }
+    };
+    // A tab that stopped reading takes neither: give up after one send timeout.
+    let _ = tokio::time::timeout(config.send_timeout, async {
+        if let Some(bye) = bye {
+            if !matches!(send(&mut sink, &bye, config.send_timeout).await, Sent::Ok) {
+                return;
+            }
+        }
+        let _ = sink.send(Message::Close(close)).await;
+    })
+    .await;
     tokio::task::spawn_blocking(move || {
         if thread.join().is_err() {
             eprintln!("coherence serve: a session thread panicked");
@@ -163,7 +266,7 @@ mod tests {
     use std::sync::Mutex;
 
     use super::*;
-    use crate::config::ServerConfig;
+    use crate::config::ServerParams;
 
     /// Runs a session over plain channels: `inputs` in, every reply collected.
     async fn replies(shared: Arc<Shared>, inputs: Vec<Message>) -> Vec<serde_json::Value> {
@@ -180,17 +283,24 @@ mod tests {
                 Ok::<_, Infallible>(())
             }
         }));
-        let stream = futures_util::stream::iter(inputs.into_iter().map(Ok::<_, Infallible>));
+        // The tab stays a moment after its last message, long enough to be answered.
+        let stream = futures_util::stream::iter(inputs.into_iter().map(Ok::<_, Infallible>)).chain(
+            futures_util::stream::once(async {
+                tokio::time::sleep(Duration::from_millis(500)).await;
+                Ok(Message::Close(None))
+            }),
+        );
+        let stream = Box::pin(stream);
         let (_tx, rx) = watch::channel(false);
         session(sink, stream, shared, rx).await;
         let v = out.lock().unwrap_or_else(|e| e.into_inner()).clone();
         v
     }
 
-    fn shared(max_sessions: usize) -> Arc<Shared> {
-        let mut c = ServerConfig::new(0, std::env::temp_dir().join("coherence-ws-unit"));
-        c.max_sessions = max_sessions;
-        Arc::new(Shared::new(c))
+    fn shared(tune: impl FnOnce(&mut ServerParams)) -> Arc<Shared> {
+        let mut p = ServerParams::new(0, std::env::temp_dir().join("coherence-ws-unit"));
+        tune(&mut p);
+        Arc::new(Shared::new(p.validate().expect("valid test settings")))
     }
 
     #[tokio::test]
@@ -211,16 +321,14 @@ mod tests {
                     .into(),
             ),
         ];
-        let shared = shared(4);
+        let shared = shared(|p| p.max_sessions = 4);
         let got = replies(Arc::clone(&shared), inputs).await;
         let errors: Vec<&str> = got
             .iter()
             .filter(|v| v["type"] == "error")
             .filter_map(|v| v["message"].as_str())
             .collect();
-        // Parse errors are answered by the socket at once; settings errors by the session
-        // thread, which may still be answering when the stream ends.
-        assert!(errors.len() >= 2, "{errors:?}");
+        assert_eq!(errors.len(), 5, "{errors:?}");
         assert!(errors[0].starts_with("malformed JSON"));
         assert!(errors[1].starts_with("not a message"));
         for e in &errors[2..] {
@@ -235,7 +343,7 @@ mod tests {
 
     #[tokio::test]
     async fn a_full_server_refuses_with_a_fatal_error() {
-        let shared = shared(1);
+        let shared = shared(|p| p.max_sessions = 1);
         shared.admit().expect("the one slot");
         let got = replies(shared, vec![]).await;
         assert_eq!(got.len(), 1);
@@ -243,5 +351,23 @@ mod tests {
         assert!(got[0]["message"]
             .as_str()
             .is_some_and(|m| m.contains("the server is full")));
+    }
+
+    #[tokio::test]
+    async fn a_tab_that_takes_nothing_is_disconnected_after_the_send_timeout() {
+        let shared = shared(|p| p.send_timeout = Duration::from_millis(200));
+        // A sink that never accepts a message: a tab that stopped reading, its buffers full.
+        let sink = Box::pin(futures_util::sink::unfold((), |(), _: Message| async {
+            std::future::pending::<Result<(), Infallible>>().await
+        }));
+        let stream = futures_util::stream::pending::<Result<Message, Infallible>>();
+        let (_tx, rx) = watch::channel(false);
+        let t0 = Instant::now();
+        session(sink, stream, Arc::clone(&shared), rx).await;
+        // One send timeout for the hello, one for the close frame.
+        assert!(t0.elapsed() < Duration::from_secs(2), "{:?}", t0.elapsed());
+        let traffic = &shared.traffic;
+        assert_eq!(traffic.sessions_behind.load(Ordering::Relaxed), 1);
+        assert_eq!(traffic.dropped_messages.load(Ordering::Relaxed), 0);
     }
 }

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use coherence_server::{serve, ServerConfig};
+use coherence_server::{serve, ServerParams};
 use futures_util::{SinkExt, StreamExt};
 use serde_json::{json, Value};
 use tokio::net::TcpListener;
@@ -27,10 +27,11 @@ fn temp_dir(name: &str) -> PathBuf {
     dir
 }
 
-async fn start(name: &str, tune: impl FnOnce(&mut ServerConfig)) -> Server {
+async fn start(name: &str, tune: impl FnOnce(&mut ServerParams)) -> Server {
     let dir = temp_dir(name);
-    let mut config = ServerConfig::new(0, dir.clone());
-    tune(&mut config);
+    let mut params = ServerParams::new(0, dir.clone());
+    tune(&mut params);
+    let config = params.validate().expect("valid test settings");
     let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
     let url = format!("ws://{}/ws", listener.local_addr().unwrap());
     let (tx, rx) = oneshot::channel();
