@@ -28,6 +28,10 @@ use crate::protocol::{self, ServerMsg};
 
 /// At most one "too many messages" notice a second, whatever the flood.
 const NOTICE_EVERY: Duration = Duration::from_secs(1);
+/// After its close frame, how long the socket waits for the tab's (the closing handshake).
+/// Closing at once, with the tab's messages unread, would reset the connection, and the
+/// tab would lose the close frame and the reason in it.
+const CLOSE_WAIT: Duration = Duration::from_secs(1);
 
 /// How a send went.
 enum Sent {
@@ -74,11 +78,12 @@ where
 {
     loop {
         let msg = tokio::select! {
+            biased;
+            _ = &mut stop => return (sink, Written::Stopped),
             m = queue.recv() => match m {
                 Some(m) => m,
                 None => return (sink, Written::Ended),
             },
-            _ = &mut stop => return (sink, Written::Stopped),
         };
         match send(&mut sink, &msg, timeout).await {
             Sent::Ok => {}
@@ -251,6 +256,14 @@ pub async fn session<S, R, E>(
             }
         }
         let _ = sink.send(Message::Close(close)).await;
+    })
+    .await;
+    let _ = tokio::time::timeout(CLOSE_WAIT, async {
+        while let Some(Ok(msg)) = stream.next().await {
+            if let Message::Close(_) = msg {
+                break;
+            }
+        }
     })
     .await;
     tokio::task::spawn_blocking(move || {

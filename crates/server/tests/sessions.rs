@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use coherence_server::{serve, ServerParams};
+use coherence_server::{serve, ServerParams, SOLO_EVERY};
 use futures_util::{SinkExt, StreamExt};
 use serde_json::{json, Value};
 use tokio::net::TcpListener;
@@ -14,20 +14,20 @@ use tokio_tungstenite::tungstenite::Message;
 type Socket =
     tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>;
 
-struct Server {
-    url: String,
+pub(crate) struct Server {
+    pub(crate) url: String,
     stop: Option<oneshot::Sender<()>>,
     done: tokio::task::JoinHandle<std::io::Result<coherence_server::Served>>,
     dir: PathBuf,
 }
 
-fn temp_dir(name: &str) -> PathBuf {
+pub(crate) fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("coherence-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     dir
 }
 
-async fn start(name: &str, tune: impl FnOnce(&mut ServerParams)) -> Server {
+pub(crate) async fn start(name: &str, tune: impl FnOnce(&mut ServerParams)) -> Server {
     let dir = temp_dir(name);
     let mut params = ServerParams::new(0, dir.clone());
     tune(&mut params);
@@ -47,12 +47,12 @@ async fn start(name: &str, tune: impl FnOnce(&mut ServerParams)) -> Server {
 }
 
 impl Server {
-    async fn stop(self) -> PathBuf {
+    pub(crate) async fn stop(self) -> PathBuf {
         self.stop_counting().await.0
     }
 
     /// Stops the server; its folder and what it says it served.
-    async fn stop_counting(mut self) -> (PathBuf, coherence_server::Served) {
+    pub(crate) async fn stop_counting(mut self) -> (PathBuf, coherence_server::Served) {
         if let Some(tx) = self.stop.take() {
             let _ = tx.send(());
         }
@@ -65,16 +65,16 @@ impl Server {
     }
 }
 
-async fn connect(url: &str) -> Socket {
+pub(crate) async fn connect(url: &str) -> Socket {
     tokio_tungstenite::connect_async(url).await.unwrap().0
 }
 
-async fn send(ws: &mut Socket, v: Value) {
+pub(crate) async fn send(ws: &mut Socket, v: Value) {
     ws.send(Message::Text(v.to_string().into())).await.unwrap();
 }
 
 /// The next message of `kind`, skipping others; None if the socket closes or 5 s pass.
-async fn next_of(ws: &mut Socket, kind: &str) -> Option<Value> {
+pub(crate) async fn next_of(ws: &mut Socket, kind: &str) -> Option<Value> {
     let deadline = tokio::time::Instant::now() + Duration::from_secs(5);
     loop {
         let msg = tokio::time::timeout_at(deadline, ws.next())
@@ -108,7 +108,7 @@ async fn wait_for(path: &Path) -> bool {
     false
 }
 
-async fn drive(ws: &mut Socket, ticks: usize) {
+pub(crate) async fn drive(ws: &mut Socket, ticks: usize) {
     send(ws, json!({"type": "start", "mode": "interactive"})).await;
     for _ in 0..ticks {
         send(ws, json!({"type": "stick", "forward": 0.8, "turn": -0.2})).await;
@@ -303,5 +303,220 @@ async fn a_rebound_name_is_refused_on_loopback() {
         .insert("origin", format!("http://{host}").parse().unwrap());
     let refused = tokio_tungstenite::connect_async(req).await;
     assert!(refused.is_err(), "a rebound name gets no session");
+    server.stop().await;
+}
+
+/// A client whose socket takes at most about 4 KiB unread: a tab that stops reading fills
+/// it, and the server's buffers behind it, within a second.
+async fn connect_small(url: &str) -> Socket {
+    let addr: std::net::SocketAddr = url
+        .trim_start_matches("ws://")
+        .trim_end_matches("/ws")
+        .parse()
+        .unwrap();
+    let socket = tokio::net::TcpSocket::new_v4().unwrap();
+    socket.set_recv_buffer_size(4096).unwrap();
+    let stream = socket.connect(addr).await.unwrap();
+    let plain = tokio_tungstenite::MaybeTlsStream::Plain(stream);
+    tokio_tungstenite::client_async(url, plain).await.unwrap().0
+}
+
+/// Every message until the socket ends or 10 s pass, with the close frame's reason if one
+/// came; (messages, bytes, close reason).
+async fn read_to_end(ws: &mut Socket) -> (Vec<Value>, usize, Option<String>) {
+    let deadline = tokio::time::Instant::now() + Duration::from_secs(10);
+    let (mut got, mut bytes) = (Vec::new(), 0);
+    while let Ok(Some(Ok(msg))) = tokio::time::timeout_at(deadline, ws.next()).await {
+        match msg {
+            Message::Text(t) => {
+                bytes += t.len();
+                got.push(serde_json::from_str(t.as_str()).unwrap());
+            }
+            Message::Close(frame) => return (got, bytes, frame.map(|f| f.reason.to_string())),
+            _ => {}
+        }
+    }
+    (got, bytes, None)
+}
+
+#[tokio::test]
+async fn a_tab_that_stops_reading_loses_ticks_not_events_and_others_tick_on_time() {
+    const TICK: Duration = Duration::from_millis(10);
+    let server = start("stalled", |p| {
+        // Fast ticks and small buffers so that a stalled tab fills them within a second;
+        // a high rate limit so that a flood can outrun the queue.
+        p.tick = TICK;
+        p.send_timeout = Duration::from_secs(4);
+        p.send_buffer_bytes = 4096;
+        p.rate_per_s = 2000.0;
+        p.burst = 2000.0;
+    })
+    .await;
+    // A tab that keeps reading, timed throughout.
+    let mut healthy = connect(&server.url).await;
+    next_of(&mut healthy, "hello").await.unwrap();
+    send(
+        &mut healthy,
+        json!({"type": "start", "mode": "interactive"}),
+    )
+    .await;
+    let (stop_timing, mut stopped) = oneshot::channel::<()>();
+    let timing = tokio::spawn(async move {
+        let mut ticks = Vec::new();
+        loop {
+            tokio::select! {
+                _ = &mut stopped => break,
+                msg = healthy.next() => match msg {
+                    Some(Ok(Message::Text(t))) if t.as_str().starts_with(r#"{"type":"tick""#) => {
+                        let v: Value = serde_json::from_str(t.as_str()).unwrap();
+                        ticks.push((tokio::time::Instant::now(), v["tick"].as_u64().unwrap()));
+                    }
+                    Some(Ok(_)) => {}
+                    _ => break,
+                },
+            }
+        }
+        ticks
+    });
+
+    let mut slow = connect_small(&server.url).await;
+    next_of(&mut slow, "hello").await.unwrap();
+    send(&mut slow, json!({"type": "start", "mode": "interactive"})).await;
+    assert!(next_of(&mut slow, "tick").await.is_some());
+    // Phase 1: it stops reading; once the buffers are full, ticks give way. A pause and a
+    // resume meanwhile are events: both must arrive, in order, when it reads again.
+    tokio::time::sleep(Duration::from_millis(1800)).await;
+    send(&mut slow, json!({"type": "pause"})).await;
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    send(&mut slow, json!({"type": "resume"})).await;
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    let mut states = Vec::new();
+    let mut ticks = Vec::new();
+    let mut drained = 0;
+    let mut paused_at = u64::MAX;
+    let deadline = tokio::time::Instant::now() + Duration::from_secs(5);
+    // Up to the first tick after the resume: the ticks dropped lie before it.
+    while states.len() < 2 || ticks.last() <= Some(&paused_at) {
+        let msg = tokio::time::timeout_at(deadline, slow.next())
+            .await
+            .expect("the stalled tab is still served")
+            .unwrap()
+            .unwrap();
+        if let Message::Text(t) = msg {
+            drained += t.len();
+            let v: Value = serde_json::from_str(t.as_str()).unwrap();
+            match v["type"].as_str() {
+                Some("tick") => ticks.push(v["tick"].as_u64().unwrap()),
+                Some("state") => {
+                    states.push(v["mode"].as_str().unwrap().to_string());
+                    paused_at = ticks.last().copied().unwrap_or(0);
+                }
+                _ => {}
+            }
+        }
+    }
+    assert_eq!(states, ["paused", "running"], "no event lost");
+    let gaps = ticks.windows(2).filter(|w| w[1] > w[0] + 1).count();
+    assert!(gaps >= 1, "ticks were dropped, not queued: {ticks:?}");
+    // What waited for the tab: the kernel's buffers (about 8 KiB each way as configured)
+    // and at most OUTBOX messages of under 1 KiB.
+    assert!(drained < 128 << 10, "{drained} bytes were waiting");
+
+    // Phase 2: it stops reading again and floods the server with requests whose answers
+    // may not be dropped; once they fill the queue the tab is disconnected, told why.
+    for i in 0..1500 {
+        let kind = if i % 2 == 0 { "pause" } else { "resume" };
+        send(&mut slow, json!({ "type": kind })).await;
+    }
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let (_, _, reason) = read_to_end(&mut slow).await;
+    let reason = reason.expect("a close frame");
+    assert!(reason.contains("fell behind"), "{reason}");
+
+    // The other tab ticked on time all along: a stalled tab that held up the runtime or
+    // the session threads would leave a gap of the 4 s send timeout.
+    let _ = stop_timing.send(());
+    let timed = timing.await.unwrap();
+    assert!(timed.len() > 50, "{} ticks", timed.len());
+    let span = timed.last().unwrap().0 - timed[0].0;
+    let max_gap = timed.windows(2).map(|w| w[1].0 - w[0].0).max().unwrap();
+    assert!(max_gap < Duration::from_secs(1), "a {max_gap:?} gap");
+    let advanced = timed.last().unwrap().1 - timed[0].1;
+    assert!(
+        advanced as f64 >= 0.5 * span.as_secs_f64() / TICK.as_secs_f64(),
+        "{advanced} ticks in {span:?}"
+    );
+    let (_, served) = server.stop_counting().await;
+    assert!(served.dropped_ticks > 0, "{served:?}");
+    assert!(served.dropped_messages > 0, "{served:?}");
+    assert_eq!(served.sessions_behind, 1, "{served:?}");
+}
+
+#[tokio::test]
+async fn solo_laps_are_throttled() {
+    let server = start("solo", |_| {}).await;
+    let mut ws = connect(&server.url).await;
+    next_of(&mut ws, "hello").await.unwrap();
+    drive(&mut ws, 10).await;
+    // Two at once: the first runs, the second is refused and says why.
+    send(&mut ws, json!({"type": "solo"})).await;
+    send(&mut ws, json!({"type": "solo"})).await;
+    let first = next_of(&mut ws, "solo").await.expect("a solo lap");
+    assert!(first["path"].as_array().is_some_and(|p| !p.is_empty()));
+    let refused = next_of(&mut ws, "error").await.expect("a refusal");
+    let text = refused["message"].as_str().unwrap();
+    assert!(text.contains("solo lap refused"), "{text}");
+    assert!(text.contains("at most one every 2 s"), "{text}");
+    // Once the interval has passed, another one runs.
+    tokio::time::sleep(SOLO_EVERY).await;
+    send(&mut ws, json!({"type": "solo"})).await;
+    assert!(next_of(&mut ws, "solo").await.is_some());
+    drop(ws);
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn an_unwritable_record_dir_is_reported_once_and_the_session_goes_on() {
+    let server = start("unwritable", |p| {
+        // The record dir is a file: no session folder can be made in it.
+        std::fs::create_dir_all(&p.record_dir).unwrap();
+        let file = p.record_dir.join("not-a-folder");
+        std::fs::write(&file, b"x").unwrap();
+        p.record_dir = file;
+    })
+    .await;
+    let mut ws = connect(&server.url).await;
+    next_of(&mut ws, "hello").await.unwrap();
+    send(&mut ws, json!({"type": "start", "mode": "interactive"})).await;
+    let (mut ticks, mut errors) = (0, Vec::new());
+    let deadline = tokio::time::Instant::now() + Duration::from_secs(10);
+    while ticks < 30 {
+        send(
+            &mut ws,
+            json!({"type": "stick", "forward": 0.8, "turn": -0.2}),
+        )
+        .await;
+        let msg = tokio::time::timeout_at(deadline, ws.next())
+            .await
+            .expect("the session goes on")
+            .unwrap()
+            .unwrap();
+        if let Message::Text(t) = msg {
+            let v: Value = serde_json::from_str(t.as_str()).unwrap();
+            match v["type"].as_str() {
+                Some("tick") => ticks += 1,
+                Some("error") => errors.push(v["message"].as_str().unwrap().to_string()),
+                _ => {}
+            }
+        }
+    }
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    assert!(
+        errors[0].contains("cannot record this session"),
+        "{}",
+        errors[0]
+    );
+    assert!(errors[0].contains("not recorded"), "{}", errors[0]);
+    drop(ws);
     server.stop().await;
 }

@@ -2,4 +2,5 @@
 //! over real WebSockets on loopback.
 
 mod assets;
+mod http;
 mod sessions;
