@@ -120,6 +120,9 @@ pub fn run(clients: usize, seconds: f64) -> Result<serde_json::Value> {
             "0",
             "--max-sessions",
             &clients.to_string(),
+            // Each client holds one connection; room to spare for nothing else.
+            "--max-connections",
+            &(clients + 16).max(256).to_string(),
             "--record-dir",
         ])
         .arg(&record)

@@ -6,9 +6,9 @@ use std::net::IpAddr;
 use std::path::PathBuf;
 use std::time::Duration;
 
-use anyhow::{Context, Result};
+use anyhow::{anyhow, Context, Result};
 use clap::Args;
-use coherence_server::ServerConfig;
+use coherence_server::{ServerConfig, ServerParams};
 use coherence_sim::Arena;
 use coherence_teach::mcap_record::{config_from_info, read_recording};
 use coherence_teach::{record, replay};
@@ -29,23 +29,49 @@ pub struct ServeArgs {
     /// Folder where each session is recorded (one sub-folder per session).
     #[arg(long, default_value = "recordings")]
     pub record_dir: PathBuf,
-    /// Sessions at once.
-    #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u32).range(1..=1000))]
-    pub max_sessions: u32,
-    /// A session with no input for this many seconds ends.
-    #[arg(long, default_value_t = 600, value_parser = clap::value_parser!(u64).range(1..=86_400))]
+    /// Sessions at once (1 to 1000).
+    #[arg(long, default_value_t = 16)]
+    pub max_sessions: usize,
+    /// A session with no input for this many seconds ends (1 to 86400).
+    #[arg(long, default_value_t = 600)]
     pub idle_timeout: u64,
+    /// HTTP and WebSocket connections at once (more than --max-sessions, at most 10000); a
+    /// tab holds one for its session and a few more while it loads the page.
+    #[arg(long, default_value_t = 256)]
+    pub max_connections: usize,
+    /// Seconds a connection may take to send a request (1 to 300); slower or silent
+    /// connections are closed.
+    #[arg(long, default_value_t = 10)]
+    pub header_timeout: u64,
+}
+
+impl ServeArgs {
+    /// The server's settings, checked once by [`ServerParams::validate`]; an error names the
+    /// flag.
+    fn config(&self, arena: Arena) -> Result<ServerConfig> {
+        let mut params =
+            ServerParams::new(self.port, self.record_dir.clone()).with_default_arena(arena);
+        params.addr.set_ip(self.bind);
+        params.max_sessions = self.max_sessions;
+        params.idle_timeout = Duration::from_secs(self.idle_timeout);
+        params.max_connections = self.max_connections;
+        params.header_timeout = Duration::from_secs(self.header_timeout);
+        params.validate().map_err(|e| {
+            // The settings a flag sets are named like the flag.
+            let flag = match e.field {
+                "arenas" => "arena".to_string(),
+                f => f.replace('_', "-"),
+            };
+            anyhow!("--{flag} {}: expected {}", e.value, e.expected)
+        })
+    }
 }
 
 pub fn run(args: ServeArgs) -> Result<()> {
     let arena = Arena::by_name_or_path(&args.arena)?;
+    let config = args.config(arena)?;
     std::fs::create_dir_all(&args.record_dir)
         .with_context(|| format!("{}: cannot create folder", args.record_dir.display()))?;
-    let mut config =
-        ServerConfig::new(args.port, args.record_dir.clone()).with_default_arena(arena);
-    config.addr.set_ip(args.bind);
-    config.max_sessions = args.max_sessions as usize;
-    config.idle_timeout = Duration::from_secs(args.idle_timeout);
     if config.is_exposed() {
         eprintln!(
             "warning: listening on {}, reachable from other machines; the server has no \
@@ -65,10 +91,7 @@ pub fn run(args: ServeArgs) -> Result<()> {
     .context("coherence serve")?;
     let _ = writeln!(
         std::io::stdout(),
-        "coherence serve: stopped, every recording finished ({} sessions; {} tick messages \
-         dropped for tabs that fell behind)",
-        served.sessions,
-        served.dropped_ticks
+        "coherence serve: stopped, every recording finished ({served})"
     );
     Ok(())
 }

@@ -436,3 +436,24 @@ fn sigint_mid_session_finishes_the_recording() {
         assert!(bye.is_some_and(|t| t.as_str().contains("shutting down")));
     });
 }
+
+#[test]
+fn serve_flags_out_of_range_are_refused_naming_the_flag() {
+    let dir = scratch("serve-flags");
+    for (args, expected) in [
+        (&["--max-sessions", "0"][..], "--max-sessions 0: expected 1 to 1000"),
+        (&["--idle-timeout", "0"], "--idle-timeout 0 s: expected more than 0 s"),
+        (&["--header-timeout", "301"], "--header-timeout 301 s"),
+        (
+            &["--max-sessions", "300", "--max-connections", "256"],
+            "--max-connections 256: expected 301 to 10000",
+        ),
+    ] {
+        let out = crate::common::run_in(&dir, &[&["serve", "--port", "0"][..], args].concat());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?}");
+        assert!(err.contains(expected), "{args:?}: {err}");
+        // Refused before anything was made or bound.
+        assert!(!dir.join("recordings").exists(), "{args:?}");
+    }
+}

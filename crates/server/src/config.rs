@@ -138,14 +138,14 @@ impl ServerParams {
                 ))
             }
         };
-        let span = |field, value: Duration, lo: Duration, hi: Duration| {
-            if value >= lo && value <= hi && !value.is_zero() {
+        let span = |field, value: Duration, hi: Duration| {
+            if !value.is_zero() && value <= hi {
                 Ok(())
             } else {
                 Err(fail(
                     field,
                     format!("{} s", value.as_secs_f64()),
-                    format!("{} s to {} s", lo.as_secs_f64(), hi.as_secs_f64()),
+                    format!("more than 0 s and at most {} s", hi.as_secs_f64()),
                 ))
             }
         };
@@ -178,24 +178,13 @@ impl ServerParams {
             self.max_connections,
             self.max_sessions + 1,
             MOST_CONNECTIONS,
-            "connections (more than max_sessions: each session holds one, and its tab loads the page over more)",
+            "connections (more than the sessions at once: each holds one, and its tab loads the page over more)",
         )?;
-        let ms = Duration::from_millis;
-        span(
-            "header_timeout",
-            self.header_timeout,
-            ms(1),
-            LONGEST_HEADER_WAIT,
-        )?;
-        span("idle_timeout", self.idle_timeout, ms(1), LONGEST_IDLE)?;
-        span("send_timeout", self.send_timeout, ms(1), FINISH_WAIT / 2)?;
-        span(
-            "stick_timeout",
-            self.stick_timeout,
-            ms(1),
-            Duration::from_secs(10),
-        )?;
-        span("tick", self.tick, ms(1), Duration::from_secs(1))?;
+        span("header_timeout", self.header_timeout, LONGEST_HEADER_WAIT)?;
+        span("idle_timeout", self.idle_timeout, LONGEST_IDLE)?;
+        span("send_timeout", self.send_timeout, FINISH_WAIT / 2)?;
+        span("stick_timeout", self.stick_timeout, Duration::from_secs(10))?;
+        span("tick", self.tick, Duration::from_secs(1))?;
         count(
             "max_frame_bytes",
             self.max_frame_bytes,

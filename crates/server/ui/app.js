@@ -132,8 +132,10 @@ ws.addEventListener("message", (e) => {
     case "bye": showError(m.reason); break;
   }
 });
-ws.addEventListener("close", () => {
+ws.addEventListener("close", (e) => {
   status.closed = true;
+  // The server says why when it closes a tab that fell behind.
+  if (e.reason) showError(e.reason);
   $("mode").textContent = "disconnected";
 });
 
