@@ -441,8 +441,14 @@ fn sigint_mid_session_finishes_the_recording() {
 fn serve_flags_out_of_range_are_refused_naming_the_flag() {
     let dir = scratch("serve-flags");
     for (args, expected) in [
-        (&["--max-sessions", "0"][..], "--max-sessions 0: expected 1 to 1000"),
-        (&["--idle-timeout", "0"], "--idle-timeout 0 s: expected more than 0 s"),
+        (
+            &["--max-sessions", "0"][..],
+            "--max-sessions 0: expected 1 to 1000",
+        ),
+        (
+            &["--idle-timeout", "0"],
+            "--idle-timeout 0 s: expected more than 0 s",
+        ),
         (&["--header-timeout", "301"], "--header-timeout 301 s"),
         (
             &["--max-sessions", "300", "--max-connections", "256"],

@@ -31,8 +31,9 @@ use tower::ServiceExt;
 use crate::config::{ServerConfig, FINISH_WAIT};
 use crate::live::Shared;
 
-/// Largest request head, bytes (hyper's read buffer; it allows no less than 8 KiB): the
-/// page's requests are under 1 KiB, and browsers keep the cookies of one host to a few KiB.
+/// Largest request head, bytes (also the size of hyper's read buffer, which may be no less
+/// than 8 KiB): the page's requests are under 1 KiB, and browsers keep the cookies of one
+/// host to a few KiB.
 pub const HEAD_BYTES: usize = 64 << 10;
 
 /// After a failed accept (out of file descriptors, most often), wait this long rather than
@@ -122,6 +123,7 @@ async fn connection(
     builder
         .timer(TokioTimer::new())
         .header_read_timeout(config.header_timeout)
+        .max_header_size(HEAD_BYTES)
         .max_buf_size(HEAD_BYTES);
     let conn = builder
         .serve_connection(TokioIo::new(stream), service)

@@ -52,6 +52,7 @@ use tokio::net::TcpListener;
 use tokio::sync::watch;
 
 pub use config::{ConfigError, ServerConfig, ServerParams};
+pub use http::HEAD_BYTES;
 pub use live::{Shared, SOLO_EVERY};
 pub use outbox::{OUTBOX, TICK_ROOM};
 pub use protocol::{parse, ClientMsg, ServerMsg, Settings};

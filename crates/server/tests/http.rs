@@ -1,6 +1,6 @@
 //! The HTTP side's limits over raw TCP on 127.0.0.1: a client that does not finish its
-//! request head is closed after the header timeout, and connections beyond the cap are
-//! refused while those under it are served.
+//! request head is closed after the header timeout, an oversized head is refused, and
+//! connections beyond the cap are refused while those under it are served.
 
 use std::time::{Duration, Instant};
 
@@ -61,6 +61,25 @@ async fn half_a_request_head_is_closed_after_the_header_timeout() {
         );
         assert!(waited < Duration::from_secs(3), "{partial:?}: {waited:?}");
     }
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn an_oversized_request_head_is_refused() {
+    let server = start("big-head", |_| {}).await;
+    let addr = addr(&server.url);
+    let mut stream = TcpStream::connect(&addr).await.unwrap();
+    let cookie = "a".repeat(coherence_server::HEAD_BYTES + 1);
+    let request = format!("GET / HTTP/1.1\r\nHost: {addr}\r\nCookie: {cookie}\r\n\r\n");
+    // The server may close before taking it all.
+    let _ = stream.write_all(request.as_bytes()).await;
+    let answer = read_until_closed(&mut stream).await.expect("closed");
+    let answer = String::from_utf8_lossy(&answer);
+    // A reset before the answer arrives is a refusal too.
+    assert!(
+        answer.is_empty() || answer.starts_with("HTTP/1.1 431"),
+        "{answer}"
+    );
     server.stop().await;
 }
 
