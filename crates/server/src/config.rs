@@ -251,7 +251,8 @@ mod tests {
 
     #[test]
     fn each_limit_is_checked_and_named() {
-        let cases: [(&str, fn(&mut ServerParams)); 10] = [
+        type Spoil = fn(&mut ServerParams);
+        let cases: [(&str, Spoil); 10] = [
             ("max_sessions", |p| p.max_sessions = 0),
             ("max_sessions", |p| p.max_sessions = 5000),
             ("max_connections", |p| p.max_connections = p.max_sessions),

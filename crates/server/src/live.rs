@@ -184,7 +184,7 @@ impl Mode {
 enum Record {
     /// Opened at the first tick.
     NotYet,
-    Open(Recording),
+    Open(Box<Recording>),
     /// Could not be written; reported once, the session goes on unrecorded.
     Failed,
     /// Finished (the protocol's laps are over, or the session ended).
@@ -444,7 +444,7 @@ impl Live {
         if matches!(self.recording, Record::NotYet) {
             let dir = self.shared.config.record_dir.join(&self.folder);
             match Recording::open(dir, self.run.config(), &self.settings.teacher) {
-                Ok(r) => self.recording = Record::Open(r),
+                Ok(r) => self.recording = Record::Open(Box::new(r)),
                 Err(e) => return self.recording_failed("cannot record this session", &e),
             }
         }

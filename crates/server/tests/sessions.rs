@@ -321,6 +321,21 @@ async fn connect_small(url: &str) -> Socket {
     tokio_tungstenite::client_async(url, plain).await.unwrap().0
 }
 
+/// The next text message as JSON, and its length; fails the test with `what` if none comes
+/// by `deadline`.
+async fn next_json(ws: &mut Socket, deadline: tokio::time::Instant, what: &str) -> (Value, usize) {
+    loop {
+        let msg = tokio::time::timeout_at(deadline, ws.next())
+            .await
+            .expect(what)
+            .unwrap()
+            .unwrap();
+        if let Message::Text(t) = msg {
+            return (serde_json::from_str(t.as_str()).unwrap(), t.len());
+        }
+    }
+}
+
 /// Every message until the socket ends or 10 s pass, with the close frame's reason if one
 /// came; (messages, bytes, close reason).
 async fn read_to_end(ws: &mut Socket) -> (Vec<Value>, usize, Option<String>) {
@@ -397,22 +412,15 @@ async fn a_tab_that_stops_reading_loses_ticks_not_events_and_others_tick_on_time
     let deadline = tokio::time::Instant::now() + Duration::from_secs(5);
     // Up to the first tick after the resume: the ticks dropped lie before it.
     while states.len() < 2 || ticks.last() <= Some(&paused_at) {
-        let msg = tokio::time::timeout_at(deadline, slow.next())
-            .await
-            .expect("the stalled tab is still served")
-            .unwrap()
-            .unwrap();
-        if let Message::Text(t) = msg {
-            drained += t.len();
-            let v: Value = serde_json::from_str(t.as_str()).unwrap();
-            match v["type"].as_str() {
-                Some("tick") => ticks.push(v["tick"].as_u64().unwrap()),
-                Some("state") => {
-                    states.push(v["mode"].as_str().unwrap().to_string());
-                    paused_at = ticks.last().copied().unwrap_or(0);
-                }
-                _ => {}
+        let (v, len) = next_json(&mut slow, deadline, "the stalled tab is still served").await;
+        drained += len;
+        match v["type"].as_str() {
+            Some("tick") => ticks.push(v["tick"].as_u64().unwrap()),
+            Some("state") => {
+                states.push(v["mode"].as_str().unwrap().to_string());
+                paused_at = ticks.last().copied().unwrap_or(0);
             }
+            _ => {}
         }
     }
     assert_eq!(states, ["paused", "running"], "no event lost");
@@ -496,18 +504,11 @@ async fn an_unwritable_record_dir_is_reported_once_and_the_session_goes_on() {
             json!({"type": "stick", "forward": 0.8, "turn": -0.2}),
         )
         .await;
-        let msg = tokio::time::timeout_at(deadline, ws.next())
-            .await
-            .expect("the session goes on")
-            .unwrap()
-            .unwrap();
-        if let Message::Text(t) = msg {
-            let v: Value = serde_json::from_str(t.as_str()).unwrap();
-            match v["type"].as_str() {
-                Some("tick") => ticks += 1,
-                Some("error") => errors.push(v["message"].as_str().unwrap().to_string()),
-                _ => {}
-            }
+        let (v, _) = next_json(&mut ws, deadline, "the session goes on").await;
+        match v["type"].as_str() {
+            Some("tick") => ticks += 1,
+            Some("error") => errors.push(v["message"].as_str().unwrap().to_string()),
+            _ => {}
         }
     }
     assert_eq!(errors.len(), 1, "{errors:?}");
