@@ -3,9 +3,11 @@
 //! person (interactive learning, stick held two seconds of every four, sent at 20 Hz), and
 //! reports as JSON: tick interval as the clients see it (nominal 100 ms; its p50/p99 is the
 //! tick latency), messages per second both ways, sessions dropped or failed (target 0), and
-//! the server process's CPU use and peak memory.
+//! the server process's CPU use and peak memory, and the server's own line on stopping (ticks
+//! and other messages it dropped, tabs it disconnected for falling behind, connections it
+//! refused).
 
-use std::io::{BufRead, BufReader};
+use std::io::{BufRead, BufReader, Read};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -132,9 +134,9 @@ pub fn run(clients: usize, seconds: f64) -> Result<serde_json::Value> {
         .context("starting coherence serve")?;
     let pid = child.id();
     let mut line = String::new();
-    if let Some(out) = child.stdout.take() {
-        BufReader::new(out)
-            .read_line(&mut line)
+    let mut out = child.stdout.take().map(BufReader::new);
+    if let Some(out) = out.as_mut() {
+        out.read_line(&mut line)
             .context("reading the server's URL")?;
     }
     let result = (|| -> Result<serde_json::Value> {
@@ -208,5 +210,17 @@ pub fn run(clients: usize, seconds: f64) -> Result<serde_json::Value> {
         .status();
     let _ = child.wait();
     let _ = std::fs::remove_dir_all(&record);
-    result
+    // The server's own count of what it dropped, refused and disconnected, as it says it.
+    let mut rest = String::new();
+    if let Some(out) = out.as_mut() {
+        let _ = out.read_to_string(&mut rest);
+    }
+    let stopped = rest
+        .lines()
+        .find(|l| l.contains("stopped"))
+        .map(str::to_string);
+    result.map(|mut v| {
+        v["server_stopped"] = stopped.into();
+        v
+    })
 }

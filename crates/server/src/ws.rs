@@ -377,8 +377,9 @@ mod tests {
         let (_tx, rx) = watch::channel(false);
         let t0 = Instant::now();
         session(sink, stream, Arc::clone(&shared), rx).await;
-        // One send timeout for the hello, one for the close frame.
-        assert!(t0.elapsed() < Duration::from_secs(2), "{:?}", t0.elapsed());
+        // One send timeout for the hello, one for the close frame, then CLOSE_WAIT for the
+        // tab's own close frame: 1.4 s. A socket that waited on the tab would never return.
+        assert!(t0.elapsed() < Duration::from_secs(3), "{:?}", t0.elapsed());
         let traffic = &shared.traffic;
         assert_eq!(traffic.sessions_behind.load(Ordering::Relaxed), 1);
         assert_eq!(traffic.dropped_messages.load(Ordering::Relaxed), 0);
