@@ -230,7 +230,9 @@ fn without_times(path: &Path, bytes: Vec<u8>) -> Vec<u8> {
         Some("json") => match serde_json::from_slice::<serde_json::Value>(&bytes) {
             Ok(mut v) => {
                 if let Some(m) = v.as_object_mut() {
+                    // How long and how much memory a run took are measurements, not results.
                     m.remove("seconds");
+                    m.remove("peak_rss_mib");
                 }
                 v.to_string().into_bytes()
             }
