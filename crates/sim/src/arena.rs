@@ -6,6 +6,8 @@
 //! name = "my-track"              # optional; defaults to the file name
 //! center = [500.0, 300.0]        # optional; the point laps wind around (default: centre of the
 //!                                # outer boundary's bounding box)
+//! direction = "counter-clockwise" # optional; the way laps are driven around the centre
+//!                                # ("counter-clockwise", the default, or "clockwise")
 //! outer = [[0, 0], [1000, 0], [1000, 700], [0, 700], [0, 0]]   # the boundary
 //!
 //! [[obstacle]]                   # any number of inner obstacles
@@ -21,7 +23,8 @@
 //! ring left open by mistake is caught rather than silently closed. The checks: at least three
 //! corners, closed, finite coordinates, no zero-length wall, no two walls crossing or touching
 //! (other than neighbours in one ring), obstacles inside the boundary, and every start pose
-//! with the whole robot body in free space.
+//! with the whole robot body in free space, not facing against the arena's direction (only
+//! laps driven in that direction count, see [`LapCounter`](crate::LapCounter)).
 
 use std::path::Path;
 
@@ -30,6 +33,7 @@ use toml::Spanned;
 
 use crate::error::ArenaError;
 use crate::geometry::{point_in_polygon, Segment, Vec2};
+use crate::laps::{Direction, LapCounter};
 use crate::robot::{Pose, BODY_RADIUS_MM};
 
 /// The built-in arenas, by name, as TOML.
@@ -53,6 +57,7 @@ pub struct Arena {
     walls: Vec<Segment>,
     starts: Vec<Pose>,
     center: Vec2,
+    direction: Direction,
 }
 
 #[derive(Deserialize)]
@@ -60,6 +65,8 @@ pub struct Arena {
 struct RawArena {
     name: Option<String>,
     center: Option<Spanned<[f64; 2]>>,
+    #[serde(default)]
+    direction: Direction,
     outer: Spanned<Vec<[f64; 2]>>,
     #[serde(default)]
     obstacle: Vec<Spanned<RawObstacle>>,
@@ -204,6 +211,7 @@ impl Arena {
             walls,
             starts: Vec::new(),
             center,
+            direction: raw.direction,
         };
         if raw.start.is_empty() {
             return Err(ArenaError::NoStart {
@@ -235,9 +243,25 @@ impl Arena {
                     "inside a wall: its body (radius {BODY_RADIUS_MM} mm) is only {clearance:.1} mm from the nearest wall's centre line"
                 )));
             }
-            arena
-                .starts
-                .push(Pose::new(r.x, r.y, r.heading_deg.to_radians()));
+            let pose = Pose::new(r.x, r.y, r.heading_deg.to_radians());
+            // Its motion around the centre: positive counter-clockwise. A start facing the
+            // centre or straight away from it (zero) is left to the teacher.
+            let around = p
+                .minus(arena.center)
+                .cross(Vec2::new(pose.heading.cos(), pose.heading.sin()));
+            if around * arena.direction.sign() < -1e-9 * p.minus(arena.center).length() {
+                return Err(bad(&format!(
+                    "facing against the arena's laps: they are driven {} around the centre \
+                     (turn the start round, or set direction = \"{}\")",
+                    arena.direction.name(),
+                    match arena.direction {
+                        Direction::CounterClockwise => Direction::Clockwise,
+                        Direction::Clockwise => Direction::CounterClockwise,
+                    }
+                    .name()
+                )));
+            }
+            arena.starts.push(pose);
         }
         Ok(arena)
     }
@@ -269,6 +293,14 @@ impl Arena {
     /// The point laps wind around.
     pub fn center(&self) -> Vec2 {
         self.center
+    }
+    /// The way laps are driven around [`Arena::center`].
+    pub fn direction(&self) -> Direction {
+        self.direction
+    }
+    /// A lap counter around this arena's centre in its direction, starting at `start`.
+    pub fn lap_counter(&self, start: Vec2) -> LapCounter {
+        LapCounter::new(self.center, start, self.direction)
     }
 
     /// Whether `p` is inside the boundary and outside every obstacle.

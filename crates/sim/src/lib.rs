@@ -6,7 +6,8 @@
 //! - [`Robot`]: a 55 mm Khepera body with differential drive in Khepera units
 //!   ([`WheelCommand`]), collisions that slide or stop but never pass through a wall, and eight
 //!   IR sensors ([`sensors`]) numbered as in the paper's Fig. 3.
-//! - [`LapCounter`]: laps by winding angle around the arena's centre.
+//! - [`LapCounter`]: laps by winding angle around the arena's centre, counted only in the
+//!   arena's [`Direction`].
 //! - [`SimParams`]: every tunable, with units; [`khepera`]: the robot's fixed numbers (tick,
 //!   reading range, speed limit) that every crate uses.
 //!
@@ -44,7 +45,7 @@ pub mod sensors;
 pub use arena::{builtin_names, Arena};
 pub use error::ArenaError;
 pub use geometry::{Segment, Vec2};
-pub use laps::LapCounter;
+pub use laps::{Direction, LapCounter};
 pub use params::{SensorParams, SimParams, MAX_RAYS};
 pub use robot::{Pose, Robot, TickReport, WheelCommand, BODY_RADIUS_MM};
 pub use sensors::{Readings, MOUNTS, SENSOR_COUNT};

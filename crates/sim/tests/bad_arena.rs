@@ -148,3 +148,20 @@ fn center_outside_the_boundary_is_refused() {
     assert!(e.contains("center = [900, 250]"), "{e}");
     assert!(e.contains("inside the outer boundary"), "{e}");
 }
+
+#[test]
+fn a_start_facing_against_the_laps_is_refused_with_the_way_out() {
+    // At the bottom of the box heading west: clockwise around the centre.
+    let west = "\n[[start]]\nx = 250.0\ny = 60.0\nheading_deg = 180.0\n";
+    let e = err(&format!("{BOX}{west}"));
+    assert!(e.contains("t.toml:3: start 1"), "{e}");
+    assert!(e.contains("driven counter-clockwise"), "{e}");
+    assert!(e.contains("direction = \"clockwise\""), "{e}");
+    let cw = Arena::from_toml_str(&format!("direction = \"clockwise\"\n{BOX}{west}"), "t.toml");
+    assert_eq!(
+        cw.map(|a| a.direction()).ok(),
+        Some(coherence_sim::Direction::Clockwise)
+    );
+    let e = err(&format!("direction = \"sideways\"\n{BOX}{START}"));
+    assert!(e.contains("line 1") && e.contains("counter-clockwise"), "{e}");
+}

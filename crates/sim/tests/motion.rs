@@ -80,7 +80,7 @@ fn a_circuit_of_the_track_counts_one_lap() {
     let arena = paper();
     let params = SimParams::default();
     let mut r = Robot::new(Pose::new(500.0, 100.0, 0.0), &arena);
-    let mut laps = LapCounter::new(arena.center(), r.pose().position());
+    let mut laps = arena.lap_counter(r.pose().position());
     let waypoints = [
         (875.0, 100.0),
         (875.0, 490.0),

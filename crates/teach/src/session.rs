@@ -169,22 +169,23 @@ struct Periods {
     laps: LapCounter,
     lap_ticks: u64,
     limit_ticks: u64,
-    /// Winding of the last period that ended unfinished, radians.
-    ended_winding: f64,
+    /// Progress of the last period that ended unfinished, in [0, 1] (the fraction of a lap
+    /// driven in the arena's direction).
+    ended_progress: f64,
 }
 
 impl Periods {
     /// Advances one tick at `pos`; returns `Some(finished)` when the period ends.
-    fn tick(&mut self, pos: coherence_sim::Vec2, center: coherence_sim::Vec2) -> Option<bool> {
+    fn tick(&mut self, pos: coherence_sim::Vec2, arena: &Arena) -> Option<bool> {
         self.lap_ticks += 1;
         match self.behavior {
             Behavior::WallFollowing => {
                 if self.laps.update(pos) {
-                    self.laps = LapCounter::new(center, pos);
+                    self.laps = arena.lap_counter(pos);
                     Some(true)
                 } else if self.lap_ticks >= self.limit_ticks {
-                    self.ended_winding = self.laps.winding();
-                    self.laps = LapCounter::new(center, pos);
+                    self.ended_progress = self.laps.progress();
+                    self.laps = arena.lap_counter(pos);
                     Some(false)
                 } else {
                     None
@@ -254,10 +255,10 @@ impl SessionRun {
             robot: Robot::new(start, arena),
             periods: Periods {
                 behavior: config.behavior,
-                laps: LapCounter::new(arena.center(), start.position()),
+                laps: arena.lap_counter(start.position()),
                 lap_ticks: 0,
                 limit_ticks: (config.lap_time_limit_s / config.sim.dt_s).ceil() as u64,
-                ended_winding: 0.0,
+                ended_progress: 0.0,
             },
             ticks: Vec::new(),
             laps: Vec::new(),
@@ -389,7 +390,7 @@ impl SessionRun {
         self.tick += 1;
         let lap_ended = self
             .periods
-            .tick(self.robot.pose().position(), arena.center())
+            .tick(self.robot.pose().position(), arena)
             .map(|finished| self.close_period(finished));
         Ok(Step {
             tick,
@@ -406,7 +407,7 @@ impl SessionRun {
             return None;
         }
         let pos = self.robot.pose().position();
-        self.periods.laps = LapCounter::new(self.config.arena.center(), pos);
+        self.periods.laps = self.config.arena.lap_counter(pos);
         Some(self.close_period(false))
     }
 
@@ -594,10 +595,10 @@ pub fn solo_run(
     let mut robot = Robot::new(start, arena);
     let mut periods = Periods {
         behavior,
-        laps: LapCounter::new(arena.center(), start.position()),
+        laps: arena.lap_counter(start.position()),
         lap_ticks: 0,
         limit_ticks: (limit_s / sim.dt_s).ceil() as u64,
-        ended_winding: 0.0,
+        ended_progress: 0.0,
     };
     let mut readings = [0.0; 8];
     let (mut clearance, mut collisions, mut touching, mut travelled) = (0.0, 0u32, false, 0.0);
@@ -617,12 +618,12 @@ pub fn solo_run(
         travelled += report.travelled_mm;
         let p = robot.pose();
         path.push((p.x, p.y));
-        if let Some(finished) = periods.tick(p.position(), arena.center()) {
+        if let Some(finished) = periods.tick(p.position(), arena) {
             let n = periods.lap_ticks as f64;
             let progress = if finished {
                 1.0
             } else {
-                (periods.ended_winding.abs() / std::f64::consts::TAU).min(1.0)
+                periods.ended_progress
             };
             return SoloRun {
                 finished,
