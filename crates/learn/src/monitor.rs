@@ -72,17 +72,25 @@ impl Monitor {
     /// eq. 3 for every period from `first` to `last` inclusive (periods without examples
     /// predict 0).
     pub fn predictions(&self, first: u32, last: u32) -> Vec<Prediction> {
-        let mut out: Vec<Prediction> = (first..=last)
-            .map(|lap| Prediction {
+        self.predictions_of(&(first..=last).collect::<Vec<_>>())
+    }
+
+    /// eq. 3 for each period of `laps` (ascending, without repeats; they need not be
+    /// consecutive), in one pass over the examples: a recording read back may number its
+    /// periods sparsely.
+    pub fn predictions_of(&self, laps: &[u32]) -> Vec<Prediction> {
+        let mut out: Vec<Prediction> = laps
+            .iter()
+            .map(|&lap| Prediction {
                 lap,
                 ..Prediction::default()
             })
             .collect();
         for (i, pt) in self.points.iter().enumerate() {
-            if pt.lap < first || pt.lap > last {
+            let Ok(k) = laps.binary_search(&pt.lap) else {
                 continue;
-            }
-            let slot = &mut out[(pt.lap - first) as usize];
+            };
+            let slot = &mut out[k];
             slot.examples += 1;
             if let Some(next) = self.points.get(i + 1).filter(|n| n.lap == pt.lap) {
                 slot.sensor += (next.mqe_sensor - pt.mqe_sensor).max(0.0);

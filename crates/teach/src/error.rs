@@ -8,6 +8,16 @@ pub enum TeachError {
     /// The learner rejected an example or its configuration.
     #[error(transparent)]
     Learn(#[from] LearnError),
+    /// A setting out of its range.
+    #[error("{field} = {value}: expected {expected}")]
+    Config {
+        /// The setting, as named in [`crate::SessionConfig`].
+        field: &'static str,
+        /// Its value.
+        value: String,
+        /// What it must be.
+        expected: String,
+    },
     /// The start pose index is not in the arena.
     #[error("start pose {index} does not exist: the arena has {count}")]
     NoStart {

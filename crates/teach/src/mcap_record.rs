@@ -492,11 +492,8 @@ pub fn config_from_info(
     let bad = |key: &str, want: &str| TeachError::Recording {
         message: format!("session metadata '{key}': expected {want}"),
     };
-    let behavior = match field("behavior")?.as_str() {
-        "wall-following" => crate::Behavior::WallFollowing,
-        "wandering" => crate::Behavior::Wandering,
-        _ => return Err(bad("behavior", "wall-following or wandering")),
-    };
+    let behavior = crate::Behavior::from_name(field("behavior")?)
+        .ok_or_else(|| bad("behavior", &crate::Behavior::expected()))?;
     let case = field("case")?
         .parse::<u8>()
         .ok()

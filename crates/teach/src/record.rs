@@ -6,12 +6,15 @@
 //!   tick is an example).
 //! - `mqe.csv`: `p, lap, mqe_sensor, mqe_action` after every example.
 //! - `laps.csv`: one row per period (0 = teleoperation).
+//! - `session.json`: the settings ([`write_session_json`], the one writer of that file for
+//!   `coherence teach`, `coherence serve` and the session folders `coherence analyze` makes
+//!   of recordings).
 
 use std::io::{BufWriter, Write};
 use std::path::Path;
 
 use crate::error::TeachError;
-use crate::session::{LapRecord, Session, TickRecord};
+use crate::session::{LapRecord, Session, SessionConfig, TickRecord};
 
 fn err(what: &'static str) -> impl Fn(csv::Error) -> TeachError {
     move |source| TeachError::Write { what, source }
@@ -149,4 +152,50 @@ pub fn write_csv_files(session: &Session, dir: &Path) -> Result<(), TeachError> 
     write_atomic(&dir.join("examples.csv"), |w| write_examples(session, w))?;
     write_atomic(&dir.join("mqe.csv"), |w| write_mqe(session, w))?;
     write_atomic(&dir.join("laps.csv"), |w| write_laps(session, w))
+}
+
+/// Who taught a session, as `session.json` records it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TaughtBy<'a> {
+    /// A synthetic teacher of this expertise in [0, 1] (`coherence teach`).
+    Synthetic {
+        /// The teacher's expertise.
+        expertise: f64,
+    },
+    /// A person at the browser UI (`coherence serve`), by the name they gave.
+    Person {
+        /// The name.
+        name: &'a str,
+    },
+}
+
+/// Writes `session.json` of a session run with `config` into the folder `dir`: behaviour,
+/// case, seed, laps, `feed_teleop`, arena and who taught it (`source` and `expertise` or
+/// `teacher`). `coherence analyze` and `coherence export` read it back.
+pub fn write_session_json(
+    dir: &Path,
+    config: &SessionConfig,
+    taught_by: TaughtBy<'_>,
+) -> Result<(), TeachError> {
+    let mut about = serde_json::json!({
+        "behavior": config.behavior.name(),
+        "case": config.case.number(),
+        "seed": config.seed,
+        "laps": config.laps,
+        "feed_teleop": config.feed_teleop,
+        "arena": config.arena.name(),
+    });
+    match taught_by {
+        TaughtBy::Synthetic { expertise } => {
+            about["source"] = "coherence teach".into();
+            about["expertise"] = expertise.into();
+        }
+        TaughtBy::Person { name } => {
+            about["source"] = "coherence serve".into();
+            about["teacher"] = name.into();
+        }
+    }
+    write_atomic(&dir.join("session.json"), |w| {
+        serde_json::to_writer_pretty(w, &about)
+    })
 }

@@ -52,7 +52,58 @@ pub struct SessionConfig {
     pub seed: u64,
 }
 
+/// Most interactive periods a session may have: ten times the paper's protocol is already
+/// hours of teaching; more is a typing slip.
+pub const MAX_LAPS: u32 = 1000;
+
 impl SessionConfig {
+    /// Checks every setting a session runs with (the learner's maps and association, the
+    /// noise, the periods, the tick, the start pose), naming the first one out of range.
+    /// [`SessionRun::new`] calls it; callers that turn flags or files into a configuration
+    /// call it to refuse a bad one before any work starts.
+    pub fn validate(&self) -> Result<(), TeachError> {
+        let bad = |field, value: String, expected: &str| TeachError::Config {
+            field,
+            value,
+            expected: expected.to_string(),
+        };
+        if !(1..=MAX_LAPS).contains(&self.laps) {
+            return Err(bad(
+                "laps",
+                self.laps.to_string(),
+                &format!("1 to {MAX_LAPS} interactive laps"),
+            ));
+        }
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        if !positive(self.lap_time_limit_s) {
+            return Err(bad(
+                "lap_time_limit_s",
+                self.lap_time_limit_s.to_string(),
+                "a positive number of seconds",
+            ));
+        }
+        if !positive(self.sim.dt_s) {
+            return Err(bad(
+                "sim.dt_s",
+                self.sim.dt_s.to_string(),
+                "a positive number of seconds",
+            ));
+        }
+        if self.start_pose().is_none() {
+            return Err(TeachError::NoStart {
+                index: self.start,
+                count: self.arena.starts().len(),
+            });
+        }
+        self.noise.validate()?;
+        Learner::new(&self.learner)?;
+        Ok(())
+    }
+
+    fn start_pose(&self) -> Option<Pose> {
+        self.arena.starts().get(self.start).copied()
+    }
+
     /// The defaults for `behavior` and `case` on the `paper` arena.
     pub fn new(behavior: Behavior, case: NoiseCase, seed: u64) -> Self {
         Self {
@@ -239,14 +290,12 @@ pub struct Step {
 impl SessionRun {
     /// A session at its first tick, from zero knowledge.
     pub fn new(config: &SessionConfig) -> Result<Self, TeachError> {
+        config.validate()?;
         let arena = &config.arena;
-        let start = *arena
-            .starts()
-            .get(config.start)
-            .ok_or(TeachError::NoStart {
-                index: config.start,
-                count: arena.starts().len(),
-            })?;
+        let start = config.start_pose().ok_or(TeachError::NoStart {
+            index: config.start,
+            count: arena.starts().len(),
+        })?;
         let [sim_rng, teacher_rng, noise_rng] = rngs(config.seed);
         Ok(Self {
             noise: Noise::new(config.case, config.noise.clone())?,
@@ -499,25 +548,7 @@ pub fn replay(
         })?;
         monitor.record(t.lap, step.mqe_sensor, step.mqe_action);
     }
-    // Every period that has ticks or a record (a skipped teleoperation lap has no ticks).
-    let mut periods: Vec<u32> = ticks
-        .iter()
-        .map(|t| t.lap)
-        .chain(finished.iter().map(|l| l.lap))
-        .collect();
-    periods.sort_unstable();
-    periods.dedup();
-    let mut laps = Vec::new();
-    for lap in periods {
-        let period: Vec<TickRecord> = ticks.iter().filter(|t| t.lap == lap).copied().collect();
-        let done = finished.iter().any(|l| l.lap == lap && l.finished);
-        let mut rec = summarize(lap, &period, done, config.sim.dt_s);
-        if let Some(p) = monitor.predictions(lap, lap).first() {
-            rec.prediction_sensor = p.sensor;
-            rec.prediction_action = p.action;
-        }
-        laps.push(rec);
-    }
+    let laps = period_summaries(config, &ticks, finished, &monitor);
     Ok(Session {
         config: config.clone(),
         ticks,
@@ -525,6 +556,56 @@ pub fn replay(
         laps,
         learner,
     })
+}
+
+/// The summary of every period that has ticks or a record (a skipped teleoperation lap has no
+/// ticks), in period order, in time linear in the ticks: ticks come in period order (sorted
+/// copies are made only for a recording that is not), so each period is one slice of them.
+fn period_summaries(
+    config: &SessionConfig,
+    ticks: &[TickRecord],
+    finished: &[LapRecord],
+    monitor: &Monitor,
+) -> Vec<LapRecord> {
+    let sorted: std::borrow::Cow<'_, [TickRecord]> = if ticks.is_sorted_by_key(|t| t.lap) {
+        ticks.into()
+    } else {
+        let mut copy = ticks.to_vec();
+        copy.sort_by_key(|t| t.lap);
+        copy.into()
+    };
+    let recorded: std::collections::BTreeMap<u32, bool> = finished.iter().fold(
+        std::collections::BTreeMap::new(),
+        |mut m, l| {
+            *m.entry(l.lap).or_insert(false) |= l.finished;
+            m
+        },
+    );
+    let mut slices = sorted.chunk_by(|a, b| a.lap == b.lap).peekable();
+    let mut records = recorded.iter().peekable();
+    let mut periods: Vec<(u32, &[TickRecord], bool)> = Vec::new();
+    loop {
+        let lap = match (slices.peek().map(|s| s[0].lap), records.peek()) {
+            (None, None) => break,
+            (Some(t), None) => t,
+            (None, Some((&r, _))) => r,
+            (Some(t), Some((&r, _))) => t.min(r),
+        };
+        let period = slices.next_if(|s| s[0].lap == lap).unwrap_or(&[]);
+        let done = records.next_if(|(&r, _)| r == lap).is_some_and(|(_, &f)| f);
+        periods.push((lap, period, done));
+    }
+    let laps: Vec<u32> = periods.iter().map(|p| p.0).collect();
+    periods
+        .iter()
+        .zip(monitor.predictions_of(&laps))
+        .map(|(&(lap, period, done), p)| {
+            let mut rec = summarize(lap, period, done, config.sim.dt_s);
+            rec.prediction_sensor = p.sensor;
+            rec.prediction_action = p.action;
+            rec
+        })
+        .collect()
 }
 
 /// Counts rising edges of a flag over ticks.
@@ -636,5 +717,85 @@ pub fn solo_run(
                 clearances,
             };
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn validate_names_the_setting_out_of_range() {
+        let ok = SessionConfig::new(Behavior::WallFollowing, NoiseCase::Case1, 1);
+        assert!(ok.validate().is_ok());
+        let field_of = |c: &SessionConfig| match c.validate() {
+            Err(TeachError::Config { field, .. }) => field,
+            other => panic!("{other:?}"),
+        };
+        let mut c = ok.clone();
+        c.laps = 0;
+        assert_eq!(field_of(&c), "laps");
+        c.laps = MAX_LAPS + 1;
+        assert_eq!(field_of(&c), "laps");
+        let mut c = ok.clone();
+        c.lap_time_limit_s = f64::NAN;
+        assert_eq!(field_of(&c), "lap_time_limit_s");
+        let mut c = ok.clone();
+        c.sim.dt_s = 0.0;
+        assert_eq!(field_of(&c), "sim.dt_s");
+        let mut c = ok.clone();
+        c.start = 99;
+        assert!(matches!(c.validate(), Err(TeachError::NoStart { index: 99, .. })));
+        let mut c = ok.clone();
+        c.noise.action_mean = f64::INFINITY;
+        assert!(matches!(c.validate(), Err(TeachError::Learn(_))));
+        let mut c = ok;
+        c.learner.sensor_map.width = 0;
+        assert!(matches!(c.validate(), Err(TeachError::Learn(_))));
+        assert!(SessionRun::new(&c).is_err(), "SessionRun::new validates");
+    }
+
+    #[test]
+    fn period_summaries_do_not_depend_on_tick_order() {
+        // A recording whose periods come out of order still gives one summary per period,
+        // in period order, each over that period's ticks in their recorded order.
+        let config = SessionConfig::new(Behavior::WallFollowing, NoiseCase::Case1, 1);
+        let tick = |lap, clearance_mm, under_control| TickRecord {
+            tick: 0,
+            lap,
+            pose: Pose::new(0.0, 0.0, 0.0),
+            sensors: [0.0; 8],
+            action: Action::default(),
+            under_control,
+            correcting: under_control,
+            collided: false,
+            clearance_mm,
+        };
+        let ticks = [
+            tick(2, 10.0, true),
+            tick(1, 20.0, false),
+            tick(2, 30.0, false),
+            tick(1, 40.0, true),
+        ];
+        let finished = [LapRecord {
+            lap: 3,
+            interventions: 0,
+            examples: 0,
+            prediction_sensor: 0.0,
+            prediction_action: 0.0,
+            lap_time_s: 0.0,
+            mean_wall_distance_mm: 0.0,
+            collisions: 0,
+            finished: true,
+        }];
+        let laps = period_summaries(&config, &ticks, &finished, &Monitor::new());
+        let got: Vec<(u32, u32, f64, bool)> = laps
+            .iter()
+            .map(|l| (l.lap, l.examples, l.mean_wall_distance_mm, l.finished))
+            .collect();
+        assert_eq!(
+            got,
+            vec![(1, 1, 30.0, false), (2, 1, 20.0, false), (3, 0, 0.0, true)]
+        );
     }
 }

@@ -43,6 +43,18 @@ pub mod preset {
     pub const INTERMEDIATE: f64 = 0.5;
     /// A skilled operator.
     pub const EXPERT: f64 = 0.9;
+
+    /// The presets by the names people give them on the command line.
+    pub const NAMED: [(&str, f64); 3] = [
+        ("novice", NOVICE),
+        ("intermediate", INTERMEDIATE),
+        ("expert", EXPERT),
+    ];
+
+    /// The expertise of the preset called `name`.
+    pub fn by_name(name: &str) -> Option<f64> {
+        NAMED.iter().find(|(n, _)| *n == name).map(|(_, e)| *e)
+    }
 }
 
 /// What a teacher sees in one tick.

@@ -50,3 +50,31 @@ fn records_have_their_documented_columns() {
         1 + 3 * 600
     );
 }
+
+#[test]
+fn session_json_names_the_settings_and_who_taught() {
+    let dir = std::env::temp_dir().join(format!("coherence-teach-about-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut config = SessionConfig::new(Behavior::Wandering, NoiseCase::Case3, 9);
+    config.feed_teleop = true;
+    let read = || -> serde_json::Value {
+        serde_json::from_slice(&std::fs::read(dir.join("session.json")).unwrap()).unwrap()
+    };
+    record::write_session_json(&dir, &config, record::TaughtBy::Synthetic { expertise: 0.5 })
+        .unwrap();
+    let v = read();
+    assert_eq!(v["behavior"], "wandering");
+    assert_eq!(v["case"], 3);
+    assert_eq!(v["seed"], 9);
+    assert_eq!(v["laps"], 10);
+    assert_eq!(v["feed_teleop"], true);
+    assert_eq!(v["arena"], "paper");
+    assert_eq!(v["source"], "coherence teach");
+    assert_eq!(v["expertise"], 0.5);
+    assert!(v.get("teacher").is_none());
+    record::write_session_json(&dir, &config, record::TaughtBy::Person { name: "ada" }).unwrap();
+    let v = read();
+    assert_eq!((v["source"].as_str(), v["teacher"].as_str()), (Some("coherence serve"), Some("ada")));
+    assert!(v.get("expertise").is_none());
+    let _ = std::fs::remove_dir_all(&dir);
+}
