@@ -18,6 +18,7 @@ use coherence_sim::{Arena, SimParams};
 use coherence_teach::{solo_run, Behavior, SoloRun};
 use serde::{Deserialize, Serialize};
 
+use crate::error::StudyError;
 use crate::reference::Reference;
 
 /// How evaluation laps are run and scored.
@@ -47,6 +48,32 @@ impl Default for EvalSettings {
 }
 
 impl EvalSettings {
+    /// Checks the settings (an arena with fewer start poses than `starts` uses them all).
+    pub fn validate(&self) -> Result<(), StudyError> {
+        if self.starts == 0 {
+            return Err(StudyError::config(
+                "eval.starts",
+                self.starts,
+                "at least 1 start pose",
+            ));
+        }
+        if !(self.limit_s.is_finite() && self.limit_s > 0.0) {
+            return Err(StudyError::config(
+                "eval.limit_s",
+                self.limit_s,
+                "a positive number of seconds",
+            ));
+        }
+        if !(self.cap_factor.is_finite() && self.cap_factor >= 1.0) {
+            return Err(StudyError::config(
+                "eval.cap_factor",
+                self.cap_factor,
+                "a finite number ≥ 1 (times the limit)",
+            ));
+        }
+        Ok(())
+    }
+
     /// Lap time of a run as scored: its time, or if unfinished its time extrapolated from
     /// its progress, capped at `cap_factor · limit_s`.
     pub fn scored_time(&self, run: &SoloRun) -> f64 {

@@ -159,6 +159,40 @@ pub struct EvolveConfig {
     pub eval: EvalSettings,
 }
 
+/// Fewest candidates a generation may hold (the search keeps the best quarter).
+pub const MIN_POPULATION: usize = 4;
+
+/// Most candidates or generations a search may have.
+pub const MAX_SEARCH: usize = 10_000;
+
+impl EvolveConfig {
+    /// Checks the settings, naming the first one out of range.
+    pub fn validate(&self) -> Result<(), StudyError> {
+        if !(MIN_POPULATION..=MAX_SEARCH).contains(&self.population) {
+            return Err(StudyError::config(
+                "population",
+                self.population,
+                &format!("{MIN_POPULATION} to {MAX_SEARCH} candidates"),
+            ));
+        }
+        if !(1..=MAX_SEARCH).contains(&(self.generations as usize)) {
+            return Err(StudyError::config(
+                "generations",
+                self.generations,
+                &format!("1 to {MAX_SEARCH} generations"),
+            ));
+        }
+        if !(self.sim.dt_s.is_finite() && self.sim.dt_s > 0.0) {
+            return Err(StudyError::config(
+                "sim.dt_s",
+                self.sim.dt_s,
+                "a positive number of seconds",
+            ));
+        }
+        self.eval.validate()
+    }
+}
+
 fn cost(e: &Evaluation, settings: &EvalSettings) -> f64 {
     e.runs
         .iter()
@@ -191,7 +225,7 @@ fn score(c: &LinearController, config: &EvolveConfig) -> Evaluation {
 /// Runs the search; `generation_done(g, best_cost)` is called after each generation.
 pub fn evolve(config: &EvolveConfig, generation_done: &(dyn Fn(u32, f64) + Sync)) -> Reference {
     let mut rng = SmallRng::seed_from_u64(config.seed);
-    let p = config.population.max(4);
+    let p = config.population.max(MIN_POPULATION);
     let mut pop: Vec<[f64; 18]> = (0..p)
         .map(|_| {
             let mut g = [0.0; 18];

@@ -6,8 +6,20 @@ use coherence_teach::{Behavior, TeacherParams};
 use rand::rngs::SmallRng;
 use rand::{RngExt, SeedableRng};
 
+use crate::error::StudyError;
 use crate::performance::EvalSettings;
 use crate::reference::Reference;
+
+/// Most subjects a study may have: 10 000 subjects × 2 behaviours × 4 cases is already a day
+/// on 2 cores.
+pub const MAX_SUBJECTS: usize = 10_000;
+
+/// Fewest interactive laps a study may run: the stopping rule decides at a lap `j > 1` by
+/// comparing it with lap `j + 1`.
+pub const MIN_LAPS: u32 = 2;
+
+/// Most interactive laps a study may run (ten times the paper's).
+pub const MAX_LAPS: u32 = 100;
 
 /// Everything a study needs.
 #[derive(Debug, Clone)]
@@ -68,6 +80,62 @@ impl StudyConfig {
         c.eval.starts = 2;
         c
     }
+    /// Checks every setting, naming the first one out of range. [`crate::run`] calls it;
+    /// callers that turn flags into a configuration call it before any work starts.
+    pub fn validate(&self) -> Result<(), StudyError> {
+        if self.behaviors.is_empty() {
+            return Err(StudyError::config(
+                "behaviors",
+                "none",
+                "at least one behaviour",
+            ));
+        }
+        if (1..self.behaviors.len()).any(|i| self.behaviors[..i].contains(&self.behaviors[i])) {
+            return Err(StudyError::config(
+                "behaviors",
+                format!("{:?}", self.behaviors),
+                "each behaviour once",
+            ));
+        }
+        if !(1..=MAX_SUBJECTS).contains(&self.subjects) {
+            return Err(StudyError::config(
+                "subjects",
+                self.subjects,
+                &format!("1 to {MAX_SUBJECTS} subjects"),
+            ));
+        }
+        if !(MIN_LAPS..=MAX_LAPS).contains(&self.laps) {
+            return Err(StudyError::config(
+                "laps",
+                self.laps,
+                &format!("{MIN_LAPS} to {MAX_LAPS} interactive laps (the stopping rule compares a lap with the next)"),
+            ));
+        }
+        let unit = |v: f64| (0.0..=1.0).contains(&v);
+        if !(unit(self.expertise_low)
+            && unit(self.expertise_high)
+            && self.expertise_low <= self.expertise_high)
+        {
+            return Err(StudyError::config(
+                "expertise",
+                format!("{}..{}", self.expertise_low, self.expertise_high),
+                "a range low..high within [0, 1]",
+            ));
+        }
+        if let Some((k, n)) = self.shard {
+            if k >= n {
+                return Err(StudyError::config(
+                    "shard",
+                    format!("{k}/{n}"),
+                    "K/N with 0 ≤ K < N",
+                ));
+            }
+        }
+        self.eval.validate()?;
+        coherence_learn::Learner::new(&self.learner).map_err(coherence_teach::TeachError::from)?;
+        Ok(())
+    }
+
     /// Expertise of every subject (all of them, whatever the shard).
     pub fn expertise(&self) -> Vec<f64> {
         let mut rng = SmallRng::seed_from_u64(self.seed ^ 0x005E_ED0F_5EB1_EC75);
@@ -94,5 +162,46 @@ impl StudyConfig {
         self.seed
             .wrapping_mul(1_000_003)
             .wrapping_add(subject as u64 * 10_007 + b * 101 + u64::from(case.number()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn field_of(c: &StudyConfig) -> &'static str {
+        match c.validate() {
+            Err(StudyError::Config { field, .. }) => field,
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn validate_names_the_setting_out_of_range() {
+        let reference = Reference::builtin().unwrap();
+        let ok = StudyConfig::quick(reference, 1);
+        assert!(ok.validate().is_ok());
+        let with = |f: &dyn Fn(&mut StudyConfig)| {
+            let mut c = ok.clone();
+            f(&mut c);
+            field_of(&c)
+        };
+        assert_eq!(with(&|c| c.subjects = 0), "subjects");
+        assert_eq!(with(&|c| c.subjects = MAX_SUBJECTS + 1), "subjects");
+        assert_eq!(with(&|c| c.laps = 1), "laps");
+        assert_eq!(with(&|c| c.behaviors.clear()), "behaviors");
+        assert_eq!(
+            with(&|c| c.behaviors = vec![Behavior::Wandering, Behavior::Wandering]),
+            "behaviors"
+        );
+        assert_eq!(with(&|c| c.shard = Some((2, 2))), "shard");
+        assert_eq!(with(&|c| c.expertise_low = f64::NAN), "expertise");
+        assert_eq!(with(&|c| c.expertise_high = 0.1), "expertise");
+        assert_eq!(with(&|c| c.eval.limit_s = -1.0), "eval.limit_s");
+        assert_eq!(with(&|c| c.eval.cap_factor = f64::INFINITY), "eval.cap_factor");
+        assert_eq!(with(&|c| c.eval.starts = 0), "eval.starts");
+        let mut c = ok;
+        c.learner.action_map.height = 0;
+        assert!(matches!(c.validate(), Err(StudyError::Teach(_))));
     }
 }

@@ -18,6 +18,7 @@ struct Job {
 
 /// Runs the study (or its shard); `job_done()` is called after each session.
 pub fn run(config: &StudyConfig, job_done: &(dyn Fn() + Sync)) -> Result<StudyResults, StudyError> {
+    config.validate()?;
     let expertise = config.expertise();
     let figure = config.figure_subject();
     let jobs: Vec<Job> = (0..config.subjects)

@@ -21,6 +21,6 @@ mod config;
 mod jobs;
 mod rows;
 
-pub use config::StudyConfig;
+pub use config::{StudyConfig, MAX_LAPS, MAX_SUBJECTS, MIN_LAPS};
 pub use jobs::run;
 pub use rows::{per_lap, LapRow, MqeRow, PathRow, StudyResults};
