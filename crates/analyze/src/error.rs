@@ -99,6 +99,14 @@ pub enum AnalyzeError {
     /// The request itself is wrong (e.g. no sensor columns).
     #[error("{0}")]
     Usage(String),
+    /// A setting of [`crate::AnalyzeConfig`] out of its range.
+    #[error("{field}: {message}")]
+    Config {
+        /// The setting.
+        field: &'static str,
+        /// What is wrong and what was expected.
+        message: String,
+    },
     /// A map parameter is invalid.
     #[error("{0}")]
     Map(#[from] coherence_som::SomError),

@@ -90,7 +90,42 @@ impl Default for AnalyzeConfig {
     }
 }
 
+/// Most sensor-map seeds [`AnalyzeConfig::stability_seeds`] may ask for: each one streams the
+/// whole data set through another map.
+pub const MAX_STABILITY_SEEDS: usize = 100;
+
 impl AnalyzeConfig {
+    /// Checks every setting (both maps' parameters, the checkpoint spacing, the seeds),
+    /// naming the first one out of range. [`analyze`] and [`analyze_stream`] call it; callers that turn flags into
+    /// a configuration call it before reading any data.
+    pub fn validate(&self) -> Result<(), AnalyzeError> {
+        for (field, map) in [
+            ("sensor_map", &self.sensor_map),
+            ("action_map", &self.action_map),
+        ] {
+            map.clone().validate().map_err(|e| AnalyzeError::Config {
+                field,
+                message: e.to_string(),
+            })?;
+        }
+        if self.mqe_every == 0 {
+            return Err(AnalyzeError::Config {
+                field: "mqe_every",
+                message: "expected at least 1 row between exact MQEs".into(),
+            });
+        }
+        if self.stability_seeds > MAX_STABILITY_SEEDS {
+            return Err(AnalyzeError::Config {
+                field: "stability_seeds",
+                message: format!(
+                    "{} seeds: expected at most {MAX_STABILITY_SEEDS} (each one analyses the data again)",
+                    self.stability_seeds
+                ),
+            });
+        }
+        Ok(())
+    }
+
     /// The sensor-map seeds of the stability measure after the reported map's.
     fn other_seeds(&self) -> Vec<u64> {
         let base = self.sensor_map.seed;
@@ -210,6 +245,7 @@ pub fn analyze(
     config: &AnalyzeConfig,
     progress: &mut dyn FnMut(usize),
 ) -> Result<Analysis, AnalyzeError> {
+    config.validate()?;
     let (ds, da, n) = (table.sensor_dim(), table.action_dim(), table.len());
     check_dims(n, ds, da)?;
     let meta = table.meta();
@@ -293,6 +329,7 @@ pub fn analyze_stream(
     config: &AnalyzeConfig,
     progress: &mut dyn FnMut(StreamProgress),
 ) -> Result<(Analysis, Table), AnalyzeError> {
+    config.validate()?;
     let mut counting = |rows| {
         progress(StreamProgress {
             pass: 1,
@@ -512,6 +549,23 @@ fn assemble(a: Assembly<'_>) -> Analysis {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn validate_names_the_setting() {
+        let field = |f: &dyn Fn(&mut AnalyzeConfig)| {
+            let mut c = AnalyzeConfig::default();
+            f(&mut c);
+            match c.validate() {
+                Err(AnalyzeError::Config { field, .. }) => field,
+                other => panic!("{other:?}"),
+            }
+        };
+        assert!(AnalyzeConfig::default().validate().is_ok());
+        assert_eq!(field(&|c| c.sensor_map.width = 1 << 33), "sensor_map");
+        assert_eq!(field(&|c| c.action_map.height = 0), "action_map");
+        assert_eq!(field(&|c| c.mqe_every = 0), "mqe_every");
+        assert_eq!(field(&|c| c.stability_seeds = 101), "stability_seeds");
+    }
 
     #[test]
     fn coarse_checkpoints_still_give_every_episode_a_prediction() {
