@@ -7,11 +7,12 @@ use anyhow::{Context, Result};
 use clap::Args;
 use coherence_analyze::score::STREAM_PASSES;
 use coherence_analyze::{
-    analyze, analyze_stream, export, input, output, Analysis, AnalyzeConfig, Normalize, Request,
-    StreamProgress, Table,
+    analyze, analyze_stream, export, input, output, Analysis, AnalyzeConfig, AnalyzeError,
+    Normalize, Request, StreamProgress, Table,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 
+use crate::flags::{parse_map_size, UsageError};
 use crate::io::{write_atomic, OutputDir};
 
 /// Flags of `coherence analyze`.
@@ -46,8 +47,8 @@ pub struct AnalyzeArgs {
     pub map: String,
     /// Exact MQE every N rows (1 = after every row; larger is faster on big data). Each
     /// episode's first and last rows always get one, so eq. 3 covers the whole episode.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
-    pub mqe_every: u64,
+    #[arg(long, default_value_t = 1)]
+    pub mqe_every: usize,
     /// Session folders: score the teleoperation lap too (default: as the session's learner
     /// did, `feed_teleop` in session.json).
     #[arg(long)]
@@ -81,15 +82,57 @@ pub enum NormalizeArg {
     None,
 }
 
-fn request(args: &AnalyzeArgs) -> Request {
-    Request {
-        sensors: args.sensor_cols.clone(),
-        actions: args.action_cols.clone(),
-        episode: args.episode_col.clone(),
-        operator: args.operator_col.clone(),
-        order: args.order_col.clone(),
-        include_teleop: args.include_teleop.then_some(true),
+impl From<&AnalyzeArgs> for Request {
+    fn from(args: &AnalyzeArgs) -> Self {
+        Request {
+            sensors: args.sensor_cols.clone(),
+            actions: args.action_cols.clone(),
+            episode: args.episode_col.clone(),
+            operator: args.operator_col.clone(),
+            order: args.order_col.clone(),
+            include_teleop: args.include_teleop.then_some(true),
+        }
     }
+}
+
+impl TryFrom<&AnalyzeArgs> for AnalyzeConfig {
+    type Error = anyhow::Error;
+
+    fn try_from(args: &AnalyzeArgs) -> Result<Self> {
+        let (width, height) = parse_map_size("--map", &args.map)?;
+        let mut config = AnalyzeConfig::default();
+        config.sensor_map.width = width;
+        config.sensor_map.height = height;
+        config.normalize = match args.normalize {
+            NormalizeArg::Minmax => Normalize::Minmax,
+            NormalizeArg::Zscore => Normalize::Zscore,
+            NormalizeArg::None => Normalize::None,
+        };
+        config.mqe_every = args.mqe_every;
+        config.stability_seeds = args.stability_seeds;
+        config.validate().map_err(|e| {
+            let AnalyzeError::Config { field, message } = &e else {
+                return anyhow::Error::new(e);
+            };
+            let (flag, value) = match *field {
+                "sensor_map" => ("--map", args.map.clone()),
+                "mqe_every" => ("--mqe-every", args.mqe_every.to_string()),
+                "stability_seeds" => ("--stability-seeds", args.stability_seeds.to_string()),
+                _ => return anyhow::Error::new(e),
+            };
+            UsageError::new(flag, value, message).into()
+        })?;
+        Ok(config)
+    }
+}
+
+/// Checks the flags of an `analyze` command line (`command[0]` is `analyze`) as the command
+/// will, without running it.
+pub fn check_command_line(command: &[std::ffi::OsString]) -> Result<()> {
+    use clap::{Args as _, FromArgMatches as _};
+    let cli = AnalyzeArgs::augment_args(clap::Command::new("analyze"));
+    let args = AnalyzeArgs::from_arg_matches(&cli.try_get_matches_from(command)?)?;
+    AnalyzeConfig::try_from(&args).map(|_| ())
 }
 
 /// Above this many rows, a run with the exact MQE after every row gets a note on its cost.
@@ -123,17 +166,17 @@ pub fn run(args: AnalyzeArgs) -> Result<()> {
 /// `progress`, shows a progress bar and notes on stderr.
 pub fn execute(args: &AnalyzeArgs, progress: bool) -> Result<output::Summary> {
     let t = Instant::now();
-    let (w, h) = crate::parse_map_size(&args.map)?;
+    let config = AnalyzeConfig::try_from(args)?;
     // The inputs are read before the output folder is claimed, so that a missing input is
-    // the error a user sees first.
+    // the first error after a bad flag.
     // A `coherence serve` recording reads as the session folder it belongs to.
-    let inputs = crate::serve_cmd::mcap_inputs(&args.inputs)?;
-    let config = analyze_config(args, w, h);
+    let inputs = crate::recording_inputs::replace_recordings(&args.inputs)?;
+    let request = Request::from(args);
     let held = if args.stream {
         input::check_inputs(&inputs.paths)?;
         None
     } else {
-        Some(input::open(&inputs.paths, &request(args))?)
+        Some(input::open(&inputs.paths, &request)?)
     };
     let out = OutputDir::create(&args.out)?;
     let mut seconds = output::Timings {
@@ -141,11 +184,14 @@ pub fn execute(args: &AnalyzeArgs, progress: bool) -> Result<output::Summary> {
         ..Default::default()
     };
     let t_analyze = Instant::now();
-    let (analysis, table) = match held {
+    let (analysis, mut table) = match held {
         Some(table) => (in_memory(&table, &config, progress)?, table),
-        None => stream(&inputs.paths, &request(args), &config, progress)?,
+        None => stream(&inputs.paths, &request, &config, progress)?,
     };
     seconds.analyze = t_analyze.elapsed().as_secs_f64();
+    for f in &mut table.files {
+        *f = inputs.original(f);
+    }
     drop(inputs);
     let input = args
         .inputs
@@ -164,20 +210,6 @@ pub fn execute(args: &AnalyzeArgs, progress: bool) -> Result<output::Summary> {
     })?;
     out.commit("analyze")?;
     Ok(summary)
-}
-
-fn analyze_config(args: &AnalyzeArgs, w: usize, h: usize) -> AnalyzeConfig {
-    let mut config = AnalyzeConfig::default();
-    config.sensor_map.width = w;
-    config.sensor_map.height = h;
-    config.normalize = match args.normalize {
-        NormalizeArg::Minmax => Normalize::Minmax,
-        NormalizeArg::Zscore => Normalize::Zscore,
-        NormalizeArg::None => Normalize::None,
-    };
-    config.mqe_every = args.mqe_every as usize;
-    config.stability_seeds = args.stability_seeds;
-    config
 }
 
 fn bar_style(template: &str) -> ProgressStyle {

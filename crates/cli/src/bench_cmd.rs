@@ -1,16 +1,21 @@
 //! `coherence bench …`: speed measurements printed as JSON.
 
+use std::ffi::OsString;
+
 use anyhow::{Context, Result};
 use clap::Subcommand;
 use coherence_sim::{Arena, SimParams};
 use coherence_som::SomParams;
+
+use crate::flags::{parse_map_size, UsageError};
+use crate::io::ScratchDir;
 
 #[derive(Subcommand)]
 pub enum BenchCommand {
     /// Robot-steps per second (8 noisy sensors + one tick) on one core and on all cores.
     Sim {
         /// Robot-steps to time on one core.
-        #[arg(long, default_value_t = 2_000_000)]
+        #[arg(long, default_value_t = 2_000_000, value_parser = clap::value_parser!(u64).range(1..))]
         steps: u64,
         /// Arena (built-in name or file).
         #[arg(long, default_value = "paper")]
@@ -79,12 +84,29 @@ pub fn run(c: BenchCommand) -> Result<()> {
             stability_seeds,
             stream,
         } => {
-            anyhow::ensure!(
-                rows > 0 && mqe_every > 0,
-                "--rows and --mqe-every must be positive"
-            );
-            let dir = std::env::temp_dir().join(format!("coherence-bench-{}", std::process::id()));
-            let data = dir.join("dataset");
+            if rows == 0 {
+                return Err(UsageError::new("--rows", rows, "expected at least 1 frame").into());
+            }
+            let scratch = ScratchDir::new("coherence-bench")?;
+            let data = scratch.path().join("dataset");
+            let mut command: Vec<OsString> = vec![
+                "analyze".into(),
+                data.clone().into(),
+                "--operator-col".into(),
+                "task".into(),
+                "--json".into(),
+                "--mqe-every".into(),
+                mqe_every.to_string().into(),
+                "--stability-seeds".into(),
+                stability_seeds.to_string().into(),
+                "--out".into(),
+                scratch.path().join("out").into(),
+            ];
+            if stream {
+                command.push("--stream".into());
+            }
+            // Checked as the command will check them, before the data set is written.
+            crate::analyze_cmd::check_command_line(&command)?;
             let t = std::time::Instant::now();
             coherence_analyze::export::lerobot::write(
                 &synthetic_frames(rows),
@@ -92,8 +114,8 @@ pub fn run(c: BenchCommand) -> Result<()> {
                 crate::analyze_cmd::FRAMES_PER_FILE,
             )?;
             let write_seconds = t.elapsed().as_secs_f64();
-            let result = time_analyze(&data, &dir.join("out"), mqe_every, stability_seeds, stream);
-            let _ = std::fs::remove_dir_all(&dir);
+            let result = time_analyze(&command);
+            drop(scratch);
             let (seconds, summary) = result?;
             let core = summary["seconds"]["analyze"].as_f64().unwrap_or(f64::NAN);
             let json = serde_json::json!({
@@ -120,14 +142,21 @@ pub fn run(c: BenchCommand) -> Result<()> {
             Ok(())
         }
         BenchCommand::Mqe { mut n, map, seed } => {
-            let (width, height) = crate::parse_map_size(&map)?;
+            let (width, height) = parse_map_size("--map", &map)?;
+            let config = SomParams::with_grid(width, height)
+                .validate()
+                .map_err(|e| UsageError::new("--map", &map, e))?;
             n.sort_unstable();
             n.dedup();
-            anyhow::ensure!(
-                n.first().is_some_and(|&v| v > 0),
-                "--n needs positive checkpoints"
-            );
-            let config = SomParams::with_grid(width, height).validate()?;
+            if !n.first().is_some_and(|&v| v > 0) {
+                let list: Vec<String> = n.iter().map(usize::to_string).collect();
+                return Err(UsageError::new(
+                    "--n",
+                    list.join(","),
+                    "expected positive checkpoints",
+                )
+                .into());
+            }
             let rows = coherence_som::bench::run(config, 8, &n, seed)?;
             let json = serde_json::json!({
                 "bench": "mqe",
@@ -161,28 +190,12 @@ pub fn machine() -> serde_json::Value {
     })
 }
 
-/// Runs `coherence analyze` on `data` as its own process, as a user would: wall seconds and
-/// the summary it prints (which holds its own peak memory).
-fn time_analyze(
-    data: &std::path::Path,
-    out: &std::path::Path,
-    mqe_every: usize,
-    stability_seeds: usize,
-    stream: bool,
-) -> Result<(f64, serde_json::Value)> {
+/// Runs `coherence` with `command` (an `analyze` command line) as its own process, as a
+/// user would: wall seconds and the summary it prints (which holds its own peak memory).
+fn time_analyze(command: &[OsString]) -> Result<(f64, serde_json::Value)> {
     let exe = std::env::current_exe().context("locating the coherence binary")?;
     let mut cmd = std::process::Command::new(exe);
-    cmd.arg("analyze")
-        .arg(data)
-        .args(["--operator-col", "task", "--json", "--mqe-every"])
-        .arg(mqe_every.to_string())
-        .arg("--stability-seeds")
-        .arg(stability_seeds.to_string())
-        .arg("--out")
-        .arg(out);
-    if stream {
-        cmd.arg("--stream");
-    }
+    cmd.args(command);
     let t = std::time::Instant::now();
     let done = cmd
         .stderr(std::process::Stdio::inherit())

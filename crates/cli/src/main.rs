@@ -4,7 +4,9 @@ mod analyze_cmd;
 mod arena_cmd;
 mod bench_cmd;
 mod bench_serve;
+mod flags;
 mod io;
+mod recording_inputs;
 mod serve_cmd;
 mod study_cmd;
 mod teach_cmd;
@@ -48,14 +50,19 @@ enum Command {
     Bench(bench_cmd::BenchCommand),
 }
 
-/// Errors end the program with status 1 and their causes on one line: a plain input
+/// Errors end the program with their causes on one line, with status 2 for a flag value the
+/// libraries refuse (as for clap's own usage errors) and 1 for everything else: a plain input
 /// error is not a crash, so it never prints a stack trace, whatever `RUST_BACKTRACE` says.
 fn main() -> ExitCode {
     match run(parse_flags()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {}", one_line(&e));
-            ExitCode::FAILURE
+            if flags::is_usage(&e) {
+                ExitCode::from(2)
+            } else {
+                ExitCode::FAILURE
+            }
         }
     }
 }
@@ -97,26 +104,7 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Replay(a)) => serve_cmd::replay_cmd(a),
         Some(Command::Merge(a)) => study_cmd::merge(a),
         Some(Command::Evolve(a)) => study_cmd::evolve(a),
-        None => study_cmd::run(study_cmd::StudyArgs {
-            behavior: "both".into(),
-            out: "study-out".into(),
-            seed: 1,
-            ..Default::default()
-        }),
-    }
-}
-
-/// Parses a map size `WIDTHxHEIGHT` such as `10x10`.
-fn parse_map_size(text: &str) -> Result<(usize, usize)> {
-    let parse = |t: &str| t.trim().parse::<usize>().ok().filter(|v| *v > 0);
-    match text.split_once(['x', 'X']) {
-        Some((w, h)) => match (parse(w), parse(h)) {
-            (Some(w), Some(h)) => Ok((w, h)),
-            _ => anyhow::bail!(
-                "map size '{text}': expected WIDTHxHEIGHT with positive numbers, e.g. 10x10"
-            ),
-        },
-        None => anyhow::bail!("map size '{text}': expected WIDTHxHEIGHT, e.g. 10x10"),
+        None => study_cmd::run(study_cmd::StudyArgs::default()),
     }
 }
 

@@ -8,27 +8,28 @@ use clap::Args;
 use coherence_sim::{Arena, SimParams};
 use coherence_study::{
     analysis, figures, performance::EvalSettings, report, tables, EvolveConfig, Reference,
-    StudyConfig, StudyResults,
+    StudyConfig, StudyError, StudyResults,
 };
 use coherence_teach::Behavior;
 use indicatif::{ProgressBar, ProgressStyle};
 
+use crate::flags::UsageError;
 use crate::io::{write_atomic, OutputDir};
 
 /// Flags of `coherence study`.
-#[derive(Args, Default)]
+#[derive(Args)]
 pub struct StudyArgs {
     /// Behaviours: wall-following, wandering or both.
-    #[arg(long, default_value = "both", value_parser = ["wall-following", "wandering", "both"])]
-    pub behavior: String,
+    #[arg(long, default_value = "both", value_parser = parse_behaviors)]
+    pub behavior: Behaviors,
     /// Synthetic subjects (default 30; 3 with --quick).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=10_000))]
-    pub subjects: Option<u32>,
+    #[arg(long)]
+    pub subjects: Option<usize>,
     /// Seed of the whole study.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Interactive laps per session (default 10; 4 with --quick).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(2..=100))]
+    #[arg(long)]
     pub laps: Option<u32>,
     /// Output folder.
     #[arg(long, default_value = "study-out")]
@@ -44,25 +45,76 @@ pub struct StudyArgs {
     pub reference: Option<PathBuf>,
     /// The learner's association X̂→Ŷ: recent-mean (the mean action of the node's last 25
     /// examples), recent-vote (votes halve every 200 examples) or vote (the plurality of all).
-    #[arg(long, default_value = "recent-mean", value_parser = ["recent-mean", "recent-vote", "vote"])]
-    pub association: String,
+    #[arg(long, value_enum, default_value = "recent-mean")]
+    pub association: AssociationArg,
     /// Also run wall following over a grid of settings (teachers, tolerance, association, map
     /// sizes, schedules) and add a robustness table to report.md.
     #[arg(long)]
     pub sweep: bool,
 }
 
+impl Default for StudyArgs {
+    /// What `coherence` with no command runs: the study with every flag at its default.
+    fn default() -> Self {
+        Self {
+            behavior: Behaviors(Behavior::ALL.to_vec()),
+            subjects: None,
+            seed: 1,
+            laps: None,
+            out: "study-out".into(),
+            quick: false,
+            shard: None,
+            reference: None,
+            association: AssociationArg::RecentMean,
+            sweep: false,
+        }
+    }
+}
+
+/// The behaviours a study runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Behaviors(pub Vec<Behavior>);
+
+fn parse_behaviors(text: &str) -> std::result::Result<Behaviors, String> {
+    if text == "both" {
+        return Ok(Behaviors(Behavior::ALL.to_vec()));
+    }
+    Behavior::from_name(text)
+        .map(|b| Behaviors(vec![b]))
+        .ok_or_else(|| format!("'{text}': expected {} or both", Behavior::expected()))
+}
+
+/// Association names on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, clap::ValueEnum)]
+pub enum AssociationArg {
+    /// The mean action of the node's last 25 examples.
+    RecentMean,
+    /// Votes that halve every 200 examples.
+    RecentVote,
+    /// The plurality of all votes.
+    Vote,
+}
+
+impl From<AssociationArg> for coherence_learn::Association {
+    fn from(a: AssociationArg) -> Self {
+        match a {
+            AssociationArg::RecentMean => coherence_learn::Association::default(),
+            AssociationArg::RecentVote => {
+                coherence_learn::Association::RecentVote { half_life: 200.0 }
+            }
+            AssociationArg::Vote => coherence_learn::Association::Vote,
+        }
+    }
+}
+
+/// Parses `K/N`; whether K < N is the study's to check.
 fn parse_shard(text: &str) -> std::result::Result<(usize, usize), String> {
-    let bad = || format!("'{text}' is not a shard: expected K/N with 0 ≤ K < N, e.g. 0/4");
+    let bad = || format!("'{text}' is not a shard: expected K/N, e.g. 0/4");
     let (k, n) = text.split_once('/').ok_or_else(bad)?;
-    let (k, n): (usize, usize) = (
+    Ok((
         k.trim().parse().map_err(|_| bad())?,
         n.trim().parse().map_err(|_| bad())?,
-    );
-    if n == 0 || k >= n {
-        return Err(bad());
-    }
-    Ok((k, n))
+    ))
 }
 
 fn load_reference(path: Option<&Path>) -> Result<Reference> {
@@ -77,30 +129,58 @@ fn load_reference(path: Option<&Path>) -> Result<Reference> {
     }
 }
 
+impl TryFrom<&StudyArgs> for StudyConfig {
+    type Error = anyhow::Error;
+
+    fn try_from(args: &StudyArgs) -> Result<Self> {
+        let reference = load_reference(args.reference.as_deref())?;
+        let mut config = if args.quick {
+            StudyConfig::quick(reference, args.seed)
+        } else {
+            StudyConfig::full(reference, args.seed)
+        };
+        config.behaviors = args.behavior.0.clone();
+        if let Some(s) = args.subjects {
+            config.subjects = s;
+        }
+        if let Some(l) = args.laps {
+            config.laps = l;
+        }
+        config.shard = args.shard;
+        config.learner.association = args.association.into();
+        config.validate().map_err(|e| {
+            refused(
+                e,
+                &[
+                    ("subjects", "--subjects"),
+                    ("laps", "--laps"),
+                    ("shard", "--shard"),
+                    ("behaviors", "--behavior"),
+                ],
+            )
+        })?;
+        Ok(config)
+    }
+}
+
+/// A configuration error as the user sees it: a [`UsageError`] naming the flag when one of
+/// `flags` (setting, flag) set the setting refused, else the study's own error.
+fn refused(e: StudyError, flags: &[(&str, &'static str)]) -> anyhow::Error {
+    if let StudyError::Config {
+        field,
+        value,
+        expected,
+    } = &e
+    {
+        if let Some((_, flag)) = flags.iter().find(|(f, _)| f == field) {
+            return UsageError::new(flag, value, format!("expected {expected}")).into();
+        }
+    }
+    e.into()
+}
+
 pub fn run(args: StudyArgs) -> Result<()> {
-    let reference = load_reference(args.reference.as_deref())?;
-    let mut config = if args.quick {
-        StudyConfig::quick(reference, args.seed)
-    } else {
-        StudyConfig::full(reference, args.seed)
-    };
-    config.behaviors = match args.behavior.as_str() {
-        "wall-following" => vec![Behavior::WallFollowing],
-        "wandering" => vec![Behavior::Wandering],
-        _ => vec![Behavior::WallFollowing, Behavior::Wandering],
-    };
-    if let Some(s) = args.subjects {
-        config.subjects = s as usize;
-    }
-    if let Some(l) = args.laps {
-        config.laps = l;
-    }
-    config.shard = args.shard;
-    config.learner.association = match args.association.as_str() {
-        "recent-vote" => coherence_learn::Association::RecentVote { half_life: 200.0 },
-        "vote" => coherence_learn::Association::Vote,
-        _ => coherence_learn::Association::default(),
-    };
+    let config = StudyConfig::try_from(&args)?;
     let jobs = (0..config.subjects)
         .filter(|i| config.shard.is_none_or(|(k, n)| i % n == k))
         .count()
@@ -304,11 +384,11 @@ pub struct EvolveArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Generations.
-    #[arg(long, default_value_t = 40, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    #[arg(long, default_value_t = 40)]
     pub generations: u32,
     /// Population size.
-    #[arg(long, default_value_t = 48, value_parser = clap::value_parser!(u32).range(4..=10_000))]
-    pub population: u32,
+    #[arg(long, default_value_t = 48)]
+    pub population: usize,
     /// Arena.
     #[arg(long, default_value = "paper")]
     pub arena: String,
@@ -317,21 +397,39 @@ pub struct EvolveArgs {
     pub out: PathBuf,
 }
 
-pub fn evolve(args: EvolveArgs) -> Result<()> {
-    if args.behavior != "wall-following" {
-        bail!("only wall-following has a reference controller");
-    }
-    let config = EvolveConfig {
-        arena: Arena::by_name_or_path(&args.arena)?,
-        sim: SimParams::default(),
-        population: args.population as usize,
-        generations: args.generations,
-        seed: args.seed,
-        eval: EvalSettings {
+impl TryFrom<&EvolveArgs> for EvolveConfig {
+    type Error = anyhow::Error;
+
+    fn try_from(args: &EvolveArgs) -> Result<Self> {
+        if args.behavior != Behavior::WallFollowing.name() {
+            bail!("only wall-following has a reference controller");
+        }
+        let config = EvolveConfig {
+            arena: Arena::by_name_or_path(&args.arena)?,
+            sim: SimParams::default(),
+            population: args.population,
+            generations: args.generations,
             seed: args.seed,
-            ..EvalSettings::default()
-        },
-    };
+            eval: EvalSettings {
+                seed: args.seed,
+                ..EvalSettings::default()
+            },
+        };
+        config.validate().map_err(|e| {
+            refused(
+                e,
+                &[
+                    ("population", "--population"),
+                    ("generations", "--generations"),
+                ],
+            )
+        })?;
+        Ok(config)
+    }
+}
+
+pub fn evolve(args: EvolveArgs) -> Result<()> {
+    let config = EvolveConfig::try_from(&args)?;
     let bar = ProgressBar::new(u64::from(args.generations));
     bar.set_style(
         ProgressStyle::with_template("evolve [{bar:30}] generation {pos}/{len} {msg}")

@@ -2,31 +2,34 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 use coherence_learn::NoiseCase;
 use coherence_plot::{Figure, Panel, Path as PlotPath, Scene};
 use coherence_sim::Arena;
-use coherence_teach::{record, run_session, Behavior, Session, SessionConfig, SyntheticTeacher};
+use coherence_teach::{
+    preset, record, run_session, Behavior, Session, SessionConfig, SyntheticTeacher, TeachError,
+};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::arena_cmd::walls_of;
-use crate::io::{ensure_dir, write_atomic, OutputDir};
+use crate::flags::UsageError;
+use crate::io::{ensure_dir, OutputDir};
 
 /// Flags of `coherence teach`.
 #[derive(Args)]
 pub struct TeachArgs {
     /// Behaviour to teach.
-    #[arg(long, value_enum, default_value = "wall-following")]
-    pub behavior: BehaviorArg,
+    #[arg(long, default_value = "wall-following", value_parser = crate::flags::behavior_parser())]
+    pub behavior: Behavior,
     /// Noise case of Table I (1 none, 2 sensors, 3 actuators, 4 both).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=4))]
-    pub case: u8,
+    #[arg(long, default_value = "1", value_parser = parse_case)]
+    pub case: NoiseCase,
     /// Teacher expertise in [0, 1], or novice / intermediate / expert.
     #[arg(long, default_value = "expert", value_parser = parse_expertise)]
     pub expertise: f64,
     /// Interactive laps after the teleoperation lap.
-    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    #[arg(long, default_value_t = 10)]
     pub laps: u32,
     /// Seed of every random draw.
     #[arg(long, default_value_t = 1)]
@@ -42,44 +45,54 @@ pub struct TeachArgs {
     pub out: PathBuf,
 }
 
-/// Behaviour names on the command line.
-#[derive(Clone, Copy, clap::ValueEnum)]
-pub enum BehaviorArg {
-    /// Keep the wall on the right.
-    WallFollowing,
-    /// Roam and keep clear of walls.
-    Wandering,
-}
-
-impl From<BehaviorArg> for Behavior {
-    fn from(b: BehaviorArg) -> Self {
-        match b {
-            BehaviorArg::WallFollowing => Behavior::WallFollowing,
-            BehaviorArg::Wandering => Behavior::Wandering,
-        }
-    }
+/// Parses a noise case number of Table I ([`NoiseCase::from_number`]).
+fn parse_case(text: &str) -> std::result::Result<NoiseCase, String> {
+    text.parse::<u8>()
+        .ok()
+        .and_then(NoiseCase::from_number)
+        .ok_or_else(|| format!("'{text}' is not a noise case: expected 1, 2, 3 or 4"))
 }
 
 /// Parses an expertise: a number in [0, 1] or a preset name.
 pub fn parse_expertise(text: &str) -> std::result::Result<f64, String> {
-    match text {
-        "novice" => Ok(coherence_teach::preset::NOVICE),
-        "intermediate" => Ok(coherence_teach::preset::INTERMEDIATE),
-        "expert" => Ok(coherence_teach::preset::EXPERT),
-        _ => match text.parse::<f64>() {
-            Ok(v) if (0.0..=1.0).contains(&v) => Ok(v),
-            _ => Err(format!("'{text}' is not an expertise: give a number in [0, 1] or novice, intermediate, expert")),
-        },
+    if let Some(e) = preset::by_name(text) {
+        return Ok(e);
+    }
+    match text.parse::<f64>() {
+        Ok(v) if (0.0..=1.0).contains(&v) => Ok(v),
+        _ => {
+            let names: Vec<&str> = preset::NAMED.iter().map(|(n, _)| *n).collect();
+            Err(format!(
+                "'{text}' is not an expertise: give a number in [0, 1] or {}",
+                names.join(", ")
+            ))
+        }
+    }
+}
+
+impl TryFrom<&TeachArgs> for SessionConfig {
+    type Error = anyhow::Error;
+
+    fn try_from(args: &TeachArgs) -> Result<Self> {
+        let mut config = SessionConfig::new(args.behavior, args.case, args.seed);
+        config.laps = args.laps;
+        config.feed_teleop = args.feed_teleop;
+        config.arena = Arena::by_name_or_path(&args.arena)?;
+        config.validate().map_err(|e| match e {
+            TeachError::Config {
+                field: "laps",
+                value,
+                expected,
+            } => UsageError::new("--laps", value, format!("expected {expected}")).into(),
+            other => anyhow::Error::new(other),
+        })?;
+        Ok(config)
     }
 }
 
 pub fn run(args: TeachArgs) -> Result<()> {
-    let behavior = Behavior::from(args.behavior);
-    let case = NoiseCase::from_number(args.case).context("case must be 1..4")?;
-    let mut config = SessionConfig::new(behavior, case, args.seed);
-    config.laps = args.laps;
-    config.feed_teleop = args.feed_teleop;
-    config.arena = Arena::by_name_or_path(&args.arena)?;
+    let config = SessionConfig::try_from(&args)?;
+    let (behavior, case) = (config.behavior, config.case);
     let out = OutputDir::create(&args.out)?;
     let mut teacher = SyntheticTeacher::new(behavior, args.expertise);
     let bar = ProgressBar::new(u64::from(args.laps) + 1);
@@ -101,18 +114,13 @@ pub fn run(args: TeachArgs) -> Result<()> {
     })?;
     bar.finish_and_clear();
     write_session(&session, out.path())?;
-    let about = serde_json::json!({
-        "behavior": behavior.name(),
-        "case": case.number(),
-        "expertise": args.expertise,
-        "seed": args.seed,
-        "laps": args.laps,
-        "feed_teleop": args.feed_teleop,
-        "arena": session.config.arena.name(),
-    });
-    write_atomic(&out.path().join("session.json"), |w| {
-        serde_json::to_writer_pretty(w, &about)
-    })?;
+    record::write_session_json(
+        out.path(),
+        &session.config,
+        record::TaughtBy::Synthetic {
+            expertise: args.expertise,
+        },
+    )?;
     out.commit("teach")?;
     let last = session.laps.last().map(|l| l.interventions).unwrap_or(0);
     println!(

@@ -68,19 +68,13 @@ impl Recording {
         let path = self.dir.join("session.mcap");
         std::io::Write::flush(&mut inner).map_err(|e| file_err(&path, e))?;
         record::write_csv_files(session, &self.dir)?;
-        let about = serde_json::json!({
-            "source": "coherence serve",
-            "teacher": self.teacher,
-            "behavior": session.config.behavior.name(),
-            "case": session.config.case.number(),
-            "seed": session.config.seed,
-            "laps": session.config.laps,
-            "feed_teleop": session.config.feed_teleop,
-            "arena": session.config.arena.name(),
-        });
-        record::write_atomic(&self.dir.join("session.json"), |w| {
-            serde_json::to_writer_pretty(w, &about)
-        })?;
+        record::write_session_json(
+            &self.dir,
+            &session.config,
+            record::TaughtBy::Person {
+                name: &self.teacher,
+            },
+        )?;
         Ok(self.dir)
     }
 }

@@ -163,5 +163,8 @@ fn a_start_facing_against_the_laps_is_refused_with_the_way_out() {
         Some(coherence_sim::Direction::Clockwise)
     );
     let e = err(&format!("direction = \"sideways\"\n{BOX}{START}"));
-    assert!(e.contains("line 1") && e.contains("counter-clockwise"), "{e}");
+    assert!(
+        e.contains("line 1") && e.contains("counter-clockwise"),
+        "{e}"
+    );
 }

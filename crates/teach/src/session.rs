@@ -574,13 +574,13 @@ fn period_summaries(
         copy.sort_by_key(|t| t.lap);
         copy.into()
     };
-    let recorded: std::collections::BTreeMap<u32, bool> = finished.iter().fold(
-        std::collections::BTreeMap::new(),
-        |mut m, l| {
-            *m.entry(l.lap).or_insert(false) |= l.finished;
-            m
-        },
-    );
+    let recorded: std::collections::BTreeMap<u32, bool> =
+        finished
+            .iter()
+            .fold(std::collections::BTreeMap::new(), |mut m, l| {
+                *m.entry(l.lap).or_insert(false) |= l.finished;
+                m
+            });
     let mut slices = sorted.chunk_by(|a, b| a.lap == b.lap).peekable();
     let mut records = recorded.iter().peekable();
     let mut periods: Vec<(u32, &[TickRecord], bool)> = Vec::new();
@@ -745,7 +745,10 @@ mod tests {
         assert_eq!(field_of(&c), "sim.dt_s");
         let mut c = ok.clone();
         c.start = 99;
-        assert!(matches!(c.validate(), Err(TeachError::NoStart { index: 99, .. })));
+        assert!(matches!(
+            c.validate(),
+            Err(TeachError::NoStart { index: 99, .. })
+        ));
         let mut c = ok.clone();
         c.noise.action_mean = f64::INFINITY;
         assert!(matches!(c.validate(), Err(TeachError::Learn(_))));

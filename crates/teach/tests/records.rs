@@ -60,8 +60,12 @@ fn session_json_names_the_settings_and_who_taught() {
     let read = || -> serde_json::Value {
         serde_json::from_slice(&std::fs::read(dir.join("session.json")).unwrap()).unwrap()
     };
-    record::write_session_json(&dir, &config, record::TaughtBy::Synthetic { expertise: 0.5 })
-        .unwrap();
+    record::write_session_json(
+        &dir,
+        &config,
+        record::TaughtBy::Synthetic { expertise: 0.5 },
+    )
+    .unwrap();
     let v = read();
     assert_eq!(v["behavior"], "wandering");
     assert_eq!(v["case"], 3);
@@ -74,7 +78,10 @@ fn session_json_names_the_settings_and_who_taught() {
     assert!(v.get("teacher").is_none());
     record::write_session_json(&dir, &config, record::TaughtBy::Person { name: "ada" }).unwrap();
     let v = read();
-    assert_eq!((v["source"].as_str(), v["teacher"].as_str()), (Some("coherence serve"), Some("ada")));
+    assert_eq!(
+        (v["source"].as_str(), v["teacher"].as_str()),
+        (Some("coherence serve"), Some("ada"))
+    );
     assert!(v.get("expertise").is_none());
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -198,7 +198,10 @@ mod tests {
         assert_eq!(with(&|c| c.expertise_low = f64::NAN), "expertise");
         assert_eq!(with(&|c| c.expertise_high = 0.1), "expertise");
         assert_eq!(with(&|c| c.eval.limit_s = -1.0), "eval.limit_s");
-        assert_eq!(with(&|c| c.eval.cap_factor = f64::INFINITY), "eval.cap_factor");
+        assert_eq!(
+            with(&|c| c.eval.cap_factor = f64::INFINITY),
+            "eval.cap_factor"
+        );
         assert_eq!(with(&|c| c.eval.starts = 0), "eval.starts");
         let mut c = ok;
         c.learner.action_map.height = 0;
