@@ -148,7 +148,7 @@ pub fn run(c: BenchCommand) -> Result<()> {
                 .map_err(|e| UsageError::new("--map", &map, e))?;
             n.sort_unstable();
             n.dedup();
-            if !n.first().is_some_and(|&v| v > 0) {
+            if n.first().is_none_or(|&v| v == 0) {
                 let list: Vec<String> = n.iter().map(usize::to_string).collect();
                 return Err(UsageError::new(
                     "--n",

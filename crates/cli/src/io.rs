@@ -2,7 +2,7 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Mutex, Once};
 
 use anyhow::{Context, Result};
@@ -315,10 +315,26 @@ fn replaceable(target: &Path) -> Result<()> {
     }
 }
 
+/// Set when SIGINT or SIGTERM arrived: the handler is removing folders and will end the
+/// program with status 130.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Blocks for good if an interrupt is being handled, so that the main thread does not end
+/// the program (with its own status, or an error caused by the folders vanishing) before the
+/// handler has removed them and exited with status 130.
+pub fn wait_if_interrupted() {
+    if INTERRUPTED.load(Ordering::SeqCst) {
+        loop {
+            std::thread::park();
+        }
+    }
+}
+
 fn install_interrupt_handler() {
     static INSTALLED: Once = Once::new();
     INSTALLED.call_once(|| {
         let handler = || {
+            INTERRUPTED.store(true, Ordering::SeqCst);
             let cleanup = lock_cleanup();
             for dir in cleanup.partial.iter().chain(&cleanup.quiet) {
                 // The main thread may still be writing there: try again if a file appeared

@@ -54,7 +54,9 @@ enum Command {
 /// libraries refuse (as for clap's own usage errors) and 1 for everything else: a plain input
 /// error is not a crash, so it never prints a stack trace, whatever `RUST_BACKTRACE` says.
 fn main() -> ExitCode {
-    match run(parse_flags()) {
+    let result = run(parse_flags());
+    io::wait_if_interrupted();
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {}", one_line(&e));

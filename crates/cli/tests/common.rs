@@ -39,3 +39,28 @@ pub fn is_png(path: &std::path::Path) -> bool {
         .map(|b| b.len() > 1000 && b.starts_with(b"\x89PNG"))
         .unwrap_or(false)
 }
+
+/// Writes `path`: a `session.mcap` as `coherence serve` records it, of a synthetic expert
+/// teaching wall following for `laps` interactive laps.
+pub fn write_recording(path: &std::path::Path, laps: u32) {
+    use coherence_teach::mcap_record::{session_info, McapRecorder};
+    use coherence_teach::{preset, Behavior, SessionConfig, SessionRun, SyntheticTeacher, Teacher};
+    let mut config = SessionConfig::new(
+        Behavior::WallFollowing,
+        coherence_learn::NoiseCase::Case3,
+        5,
+    );
+    config.laps = laps;
+    let mut teacher = SyntheticTeacher::new(Behavior::WallFollowing, preset::EXPERT);
+    let mut run = SessionRun::new(&config).expect("a valid session");
+    let info = session_info(&config, "synthetic");
+    let mut rec = McapRecorder::new(std::io::Cursor::new(Vec::new()), &info, 0, config.sim.dt_s)
+        .expect("recorder");
+    while !run.done() {
+        let stick = run.decide(&mut teacher);
+        let step = run.step_marked(stick, teacher.correcting()).expect("tick");
+        rec.tick(&step, stick).expect("recorded tick");
+    }
+    let bytes = rec.finish().expect("finished recording").into_inner();
+    std::fs::write(path, bytes).expect("session.mcap");
+}

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use crate::common::{run_in, run_ok, scratch};
+use crate::common::{run_in, run_ok, scratch, write_recording};
 
 fn stderr_of(dir: &Path, args: &[&str]) -> (i32, String) {
     let out = run_in(dir, args);
@@ -83,9 +83,16 @@ fn map_sizes_whose_product_overflows_are_refused_without_a_panic() {
     let dir = scratch("rel-map");
     write_demo_csv(&dir.join("d.csv"), 50);
     let (code, err) = stderr_of(&dir, &analyze_demo(&["--map", "4294967296x4294967296"]));
-    assert_eq!(code, 1, "{err}");
+    assert_eq!(code, 2, "a usage error: {err}");
+    assert!(
+        err.starts_with("error: --map 4294967296x4294967296: "),
+        "{err}"
+    );
     assert!(err.contains("at most 65536 nodes"), "{err}");
-    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        !err.contains("panicked") && err.lines().count() == 1,
+        "{err}"
+    );
 }
 
 #[test]
@@ -121,11 +128,19 @@ fn hidden_leftovers(dir: &Path) -> Vec<String> {
         .unwrap_or_default()
 }
 
-/// Starts `args` in `dir`, waits (at most 60 s) until its staging folder exists, lets it work
-/// for a moment, then sends `signal`; returns the exit code and what it printed on stderr.
-fn interrupt(dir: &Path, args: &[&str], signal: &str) -> (Option<i32>, String) {
+/// Starts `args` in `dir` (with the environment `env`), waits until `ready(dir)` sees the
+/// event that shows the run is under way (at most 60 s, else the test fails), then sends
+/// `signal`; returns the exit code and what it printed on stderr.
+fn interrupt_when(
+    dir: &Path,
+    args: &[&str],
+    env: &[(&str, &Path)],
+    signal: &str,
+    ready: &dyn Fn(&Path) -> bool,
+) -> (Option<i32>, String) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_coherence"))
         .args(args)
+        .envs(env.iter().copied())
         .current_dir(dir)
         .stdin(Stdio::null())
         .stdout(Stdio::null())
@@ -133,16 +148,19 @@ fn interrupt(dir: &Path, args: &[&str], signal: &str) -> (Option<i32>, String) {
         .spawn()
         .expect("the coherence binary starts");
     let deadline = Instant::now() + Duration::from_secs(60);
-    while hidden_leftovers(dir).is_empty() && Instant::now() < deadline {
+    while !ready(dir) {
         if let Ok(Some(_)) = child.try_wait() {
             panic!(
                 "coherence {} ended before it could be interrupted",
                 args.join(" ")
             );
         }
-        std::thread::sleep(Duration::from_millis(20));
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            panic!("coherence {}: no sign of progress in 60 s", args.join(" "));
+        }
+        std::thread::sleep(Duration::from_millis(1));
     }
-    std::thread::sleep(Duration::from_millis(300));
     let sent = Command::new("kill")
         .args([signal, &child.id().to_string()])
         .status()
@@ -153,6 +171,12 @@ fn interrupt(dir: &Path, args: &[&str], signal: &str) -> (Option<i32>, String) {
         out.status.code(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
+}
+
+/// [`interrupt_when`] the run's staging folder has appeared: it is past its checks and
+/// working on its output.
+fn interrupt(dir: &Path, args: &[&str], signal: &str) -> (Option<i32>, String) {
+    interrupt_when(dir, args, &[], signal, &|d| !hidden_leftovers(d).is_empty())
 }
 
 fn check_interrupted_run_leaves_nothing(name: &str, args: &[&str], prepare: impl Fn(&Path)) {
@@ -200,6 +224,132 @@ fn an_interrupted_analysis_leaves_no_folder_and_a_rerun_succeeds() {
     write_demo_csv(&dir.join("d.csv"), 2_000);
     run_ok(&dir, &args);
     assert!(dir.join("out/summary.json").is_file());
+}
+
+/// The entries of folder `dir` (none if it does not exist).
+fn entries(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .map(|it| {
+            it.filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    names
+}
+
+#[test]
+fn an_interrupted_analysis_of_recordings_leaves_no_scratch_folder() {
+    // Regression: the session folders made of `session.mcap` inputs had predictable names in
+    // the temporary folder and stayed there after Ctrl-C.
+    for signal in ["-INT", "-TERM"] {
+        let dir = scratch(&format!("rel-int-mcap{signal}"));
+        let tmp = dir.join("tmp");
+        std::fs::create_dir_all(&tmp).expect("tmp");
+        write_recording(&dir.join("session.mcap"), 2);
+        // Many copies: the scratch folder lives while they are all converted and read.
+        let mut args = vec!["analyze"];
+        args.extend(std::iter::repeat_n("session.mcap", 40));
+        args.extend(["--out", "out"]);
+        let env = [("TMPDIR", tmp.as_path())];
+        let (code, err) = interrupt_when(&dir, &args, &env, signal, &|_| {
+            entries(&tmp)
+                .iter()
+                .any(|n| n.starts_with("coherence-recordings-"))
+        });
+        assert_eq!(code, Some(130), "{signal}: {err}");
+        assert_eq!(
+            entries(&tmp),
+            Vec::<String>::new(),
+            "{signal}: scratch left"
+        );
+        assert!(!dir.join("out").exists(), "{signal}");
+        assert_eq!(hidden_leftovers(&dir), Vec::<String>::new(), "{signal}");
+    }
+    // A whole run leaves nothing behind either, and its summary names the recording.
+    let dir = scratch("rel-mcap-whole");
+    let tmp = dir.join("tmp");
+    std::fs::create_dir_all(&tmp).expect("tmp");
+    write_recording(&dir.join("session.mcap"), 1);
+    let out = Command::new(env!("CARGO_BIN_EXE_coherence"))
+        .args(["analyze", "session.mcap", "--out", "out"])
+        .env("TMPDIR", &tmp)
+        .current_dir(&dir)
+        .output()
+        .expect("the coherence binary runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(entries(&tmp), Vec::<String>::new());
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("out/summary.json")).expect("summary"))
+            .expect("summary JSON");
+    assert_eq!(summary["files"], serde_json::json!(["session.mcap"]));
+}
+
+/// The id of a process that has ended.
+fn dead_pid() -> u32 {
+    let mut child = Command::new("true").spawn().expect("true runs");
+    let pid = child.id();
+    child.wait().expect("true ends");
+    pid
+}
+
+#[test]
+fn leftovers_of_a_killed_run_are_removed_by_the_next_run_and_live_ones_kept() {
+    let dir = scratch("rel-leftovers");
+    run_ok(&dir, &["teach", "--laps", "1", "--out", "sess"]);
+    let dead = dead_pid();
+    // A run killed outright while writing, and one killed while removing the output it
+    // replaced (its marker already gone); a run of a process that is alive (this test).
+    let alive = std::process::id();
+    for name in [
+        format!(".sess.partial-{dead}"),
+        format!(".sess.old-{dead}"),
+        format!(".sess.partial-{alive}"),
+    ] {
+        std::fs::create_dir_all(dir.join(&name).join("figs")).expect("leftover");
+        std::fs::write(dir.join(&name).join("figs/mqe.csv"), "p\n1\n").expect("file");
+    }
+    run_ok(&dir, &["teach", "--laps", "1", "--out", "sess"]);
+    assert_eq!(
+        hidden_leftovers(&dir),
+        vec![format!(".sess.partial-{alive}")],
+        "the dead runs' folders go, the live run's stays"
+    );
+    assert!(dir.join("sess/.coherence-output").is_file());
+    assert!(dir.join("sess/examples.csv").is_file());
+}
+
+#[test]
+fn an_interrupt_while_the_replaced_output_is_removed_leaves_the_new_output_whole() {
+    // Regression: `.NAME.old-PID` stayed behind when the run was interrupted while it removed
+    // the output it had just replaced.
+    let dir = scratch("rel-int-replace");
+    run_ok(&dir, &["teach", "--laps", "1", "--out", "sess"]);
+    let before = std::fs::read(dir.join("sess/examples.csv")).expect("examples.csv");
+    // Enough files that removing them takes a while.
+    let bulk = dir.join("sess/bulk");
+    std::fs::create_dir_all(&bulk).expect("bulk");
+    for i in 0..40_000 {
+        std::fs::write(bulk.join(i.to_string()), "").expect("bulk file");
+    }
+    let args = ["teach", "--laps", "1", "--seed", "2", "--out", "sess"];
+    let (code, err) = interrupt_when(&dir, &args, &[], "-INT", &|d| {
+        hidden_leftovers(d).iter().any(|n| n.contains(".old-"))
+    });
+    assert_eq!(code, Some(130), "{err}");
+    assert_eq!(hidden_leftovers(&dir), Vec::<String>::new());
+    // The new output is in place, whole: marker, files and none of the old ones.
+    assert!(dir.join("sess/.coherence-output").is_file());
+    assert!(!dir.join("sess/bulk").exists());
+    let after = std::fs::read(dir.join("sess/examples.csv")).expect("examples.csv");
+    assert_ne!(before, after, "seed 2's session, not seed 1's");
+    run_ok(&dir, &["teach", "--laps", "1", "--out", "sess"]);
+    assert_eq!(hidden_leftovers(&dir), Vec::<String>::new());
 }
 
 /// Every file under `root`, by relative path, with the wall-clock times taken out: those are

@@ -6,6 +6,7 @@ mod bench;
 mod cdp;
 mod common;
 mod deploy;
+mod flags;
 mod reliability;
 mod serve;
 mod study;

@@ -1,6 +1,6 @@
 //! Kinematics and collisions: straight lines, turns, and never leaving the arena.
 
-use coherence_sim::{Arena, LapCounter, Pose, Robot, SimParams, WheelCommand, BODY_RADIUS_MM};
+use coherence_sim::{Arena, Pose, Robot, SimParams, WheelCommand, BODY_RADIUS_MM};
 use proptest::prelude::*;
 
 fn paper() -> Arena {
