@@ -29,128 +29,48 @@ fn refused(name: &str, args: &[&str], flag: &str, needle: &str) {
     assert!(written.is_empty(), "{args:?} wrote {written:?}");
 }
 
-const ANALYZE: [&str; 8] = [
-    "analyze",
-    "d.csv",
-    "--sensor-cols",
-    "s1",
-    "--action-cols",
-    "a1",
-    "--episode-col",
-    "episode",
-];
+/// `ANALYZE` at the start of a case's command line stands for an analysis of `d.csv`.
+const ANALYZE: &str = "analyze d.csv --sensor-cols s1 --action-cols a1 --episode-col episode";
 
-fn analyze_with<'a>(extra: &[&'a str]) -> Vec<&'a str> {
-    let mut args = ANALYZE.to_vec();
-    args.extend_from_slice(extra);
-    args
-}
-
-#[test]
-fn analyze_flags_are_checked_by_the_analyzer_config() {
-    refused(
-        "map-product",
-        &analyze_with(&["--map", "300x300"]),
+/// Each case: the command line, the start of the error after `error: ` and a phrase of
+/// what the flag expects.
+const CASES: [(&str, &str, &str); 16] = [
+    (
+        "ANALYZE --map 300x300",
         "--map 300x300",
         "at most 65536 nodes",
-    );
-    refused(
-        "map-syntax",
-        &analyze_with(&["--map", "0x5"]),
-        "--map 0x5",
-        "WIDTHxHEIGHT",
-    );
-    refused(
-        "mqe-every",
-        &analyze_with(&["--mqe-every", "0"]),
-        "--mqe-every 0",
-        "at least 1",
-    );
-    refused(
-        "stability",
-        &analyze_with(&["--stability-seeds", "1000"]),
-        "--stability-seeds 1000",
+    ),
+    ("ANALYZE --map 0x5", "--map 0x5", "WIDTHxHEIGHT"),
+    ("ANALYZE --mqe-every 0", "--mqe-every 0", "at least 1"),
+    (
+        "ANALYZE --stability-seeds 101",
+        "--stability-seeds 101",
         "at most 100",
-    );
+    ),
     // A flag is refused before any input is read.
-    refused(
-        "before-input",
-        &["analyze", "missing.csv", "--map", "1x0"],
-        "--map 1x0",
-        "WIDTHxHEIGHT",
-    );
-}
-
-#[test]
-fn teach_study_and_evolve_flags_are_checked_by_their_configs() {
-    refused(
-        "teach-laps",
-        &["teach", "--laps", "0"],
-        "--laps 0",
-        "1 to 1000",
-    );
-    refused(
-        "teach-laps-big",
-        &["teach", "--laps", "5000"],
-        "--laps 5000",
-        "1 to 1000",
-    );
-    refused(
-        "study-subjects",
-        &["study", "--subjects", "0"],
-        "--subjects 0",
-        "1 to 10000",
-    );
-    refused(
-        "study-laps",
-        &["study", "--quick", "--laps", "1"],
-        "--laps 1",
-        "2 to 100",
-    );
-    refused(
-        "study-shard",
-        &["study", "--shard", "2/2"],
-        "--shard 2/2",
-        "0 ≤ K < N",
-    );
-    refused(
-        "evolve-population",
-        &["evolve", "--population", "2"],
-        "--population 2",
-        "4 to 10000",
-    );
-    refused(
-        "evolve-generations",
-        &["evolve", "--generations", "0"],
-        "--generations 0",
-        "1 to 10000",
-    );
-}
-
-#[test]
-fn bench_flags_are_checked_before_any_work() {
-    refused(
-        "bench-mqe-map",
-        &["bench", "mqe", "--map", "1000x1000"],
+    ("analyze missing.csv --map 1x0", "--map 1x0", "WIDTHxHEIGHT"),
+    ("teach --laps 0", "--laps 0", "1 to 1000"),
+    ("teach --laps 5000", "--laps 5000", "1 to 1000"),
+    ("study --subjects 0", "--subjects 0", "1 to 10000"),
+    ("study --quick --laps 1", "--laps 1", "2 to 100"),
+    ("study --shard 2/2", "--shard 2/2", "0 ≤ K < N"),
+    ("evolve --population 2", "--population 2", "4 to 10000"),
+    ("evolve --generations 0", "--generations 0", "1 to 10000"),
+    (
+        "bench mqe --map 1000x1000",
         "--map 1000x1000",
         "at most 65536",
-    );
-    refused(
-        "bench-mqe-n",
-        &["bench", "mqe", "--n", "0"],
-        "--n 0",
-        "positive",
-    );
-    refused(
-        "bench-analyze-rows",
-        &["bench", "analyze", "--rows", "0"],
-        "--rows 0",
-        "at least 1",
-    );
-    refused(
-        "bench-analyze-every",
-        &["bench", "analyze", "--mqe-every", "0"],
-        "--mqe-every 0",
-        "at least 1",
-    );
+    ),
+    ("bench mqe --n 0", "--n 0", "positive"),
+    ("bench analyze --rows 0", "--rows 0", "at least 1"),
+    ("bench analyze --mqe-every 0", "--mqe-every 0", "at least 1"),
+];
+
+#[test]
+fn flag_values_the_libraries_refuse_are_usage_errors_naming_the_flag() {
+    for (i, (line, flag, needle)) in CASES.iter().enumerate() {
+        let line = line.replacen("ANALYZE", ANALYZE, 1);
+        let args: Vec<&str> = line.split_whitespace().collect();
+        refused(&format!("case{i}"), &args, flag, needle);
+    }
 }

@@ -272,16 +272,10 @@ fn an_interrupted_analysis_of_recordings_leaves_no_scratch_folder() {
     let tmp = dir.join("tmp");
     std::fs::create_dir_all(&tmp).expect("tmp");
     write_recording(&dir.join("session.mcap"), 1);
-    let out = Command::new(env!("CARGO_BIN_EXE_coherence"))
-        .args(["analyze", "session.mcap", "--out", "out"])
-        .env("TMPDIR", &tmp)
-        .current_dir(&dir)
-        .output()
-        .expect("the coherence binary runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    run_ok_with(
+        &dir,
+        ("TMPDIR", tmp.as_os_str()),
+        &["analyze", "session.mcap", "--out", "out"],
     );
     assert_eq!(entries(&tmp), Vec::<String>::new());
     let summary: serde_json::Value =
@@ -413,11 +407,12 @@ fn assert_same_outputs(a: &Path, b: &Path) {
     }
 }
 
-fn run_with_threads(dir: &Path, threads: &str, args: &[&str]) {
+/// Runs `args` in `dir` with the environment variable `var` set, and fails unless it succeeds.
+fn run_ok_with(dir: &Path, var: (&str, &std::ffi::OsStr), args: &[&str]) {
     let out = Command::new(env!("CARGO_BIN_EXE_coherence"))
         .args(args)
         .current_dir(dir)
-        .env("RAYON_NUM_THREADS", threads)
+        .env(var.0, var.1)
         .output()
         .expect("the coherence binary runs");
     assert!(
@@ -431,14 +426,14 @@ fn run_with_threads(dir: &Path, threads: &str, args: &[&str]) {
 fn the_same_seed_gives_identical_outputs_whatever_the_thread_count() {
     let dir = scratch("rel-determinism");
     for (threads, out) in [("1", "one"), ("2", "two"), ("2", "again")] {
-        run_with_threads(
+        run_ok_with(
             &dir,
-            threads,
+            ("RAYON_NUM_THREADS", threads.as_ref()),
             &["study", "--quick", "--out", &format!("study-{out}")],
         );
-        run_with_threads(
+        run_ok_with(
             &dir,
-            threads,
+            ("RAYON_NUM_THREADS", threads.as_ref()),
             &[
                 "teach",
                 "--laps",
@@ -449,9 +444,9 @@ fn the_same_seed_gives_identical_outputs_whatever_the_thread_count() {
                 &format!("teach-{out}"),
             ],
         );
-        run_with_threads(
+        run_ok_with(
             &dir,
-            threads,
+            ("RAYON_NUM_THREADS", threads.as_ref()),
             &["analyze", "teach-one", "--out", &format!("analyze-{out}")],
         );
     }
