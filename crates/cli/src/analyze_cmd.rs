@@ -329,11 +329,17 @@ pub struct ExportArgs {
     pub out: PathBuf,
 }
 
+impl From<&ExportArgs> for Request {
+    fn from(args: &ExportArgs) -> Self {
+        Request {
+            include_teleop: args.include_teleop.then_some(true),
+            ..Request::default()
+        }
+    }
+}
+
 pub fn export(args: ExportArgs) -> Result<()> {
-    let request = Request {
-        include_teleop: args.include_teleop.then_some(true),
-        ..Request::default()
-    };
+    let request = Request::from(&args);
     let frames = export::session_frames(&args.session, &request)
         .with_context(|| format!("exporting {}", args.session.display()))?;
     let out = OutputDir::create(&args.out)?;

@@ -106,7 +106,7 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Replay(a)) => serve_cmd::replay_cmd(a),
         Some(Command::Merge(a)) => study_cmd::merge(a),
         Some(Command::Evolve(a)) => study_cmd::evolve(a),
-        None => study_cmd::run(study_cmd::StudyArgs::default()),
+        None => study_cmd::run(study_cmd::StudyArgs::defaults()?),
     }
 }
 

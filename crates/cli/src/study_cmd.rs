@@ -53,21 +53,13 @@ pub struct StudyArgs {
     pub sweep: bool,
 }
 
-impl Default for StudyArgs {
-    /// What `coherence` with no command runs: the study with every flag at its default.
-    fn default() -> Self {
-        Self {
-            behavior: Behaviors(Behavior::ALL.to_vec()),
-            subjects: None,
-            seed: 1,
-            laps: None,
-            out: "study-out".into(),
-            quick: false,
-            shard: None,
-            reference: None,
-            association: AssociationArg::RecentMean,
-            sweep: false,
-        }
+impl StudyArgs {
+    /// What `coherence` with no command runs: the study with every flag at its default (as
+    /// clap fills them in, so the two never drift apart).
+    pub fn defaults() -> Result<Self> {
+        use clap::{Args as _, FromArgMatches as _};
+        let cmd = Self::augment_args(clap::Command::new("study"));
+        Ok(Self::from_arg_matches(&cmd.try_get_matches_from(["study"])?)?)
     }
 }
 
