@@ -59,7 +59,9 @@ impl StudyArgs {
     pub fn defaults() -> Result<Self> {
         use clap::{Args as _, FromArgMatches as _};
         let cmd = Self::augment_args(clap::Command::new("study"));
-        Ok(Self::from_arg_matches(&cmd.try_get_matches_from(["study"])?)?)
+        Ok(Self::from_arg_matches(
+            &cmd.try_get_matches_from(["study"])?,
+        )?)
     }
 }
 
