@@ -346,8 +346,8 @@ fn an_interrupt_while_the_replaced_output_is_removed_leaves_the_new_output_whole
     assert_eq!(hidden_leftovers(&dir), Vec::<String>::new());
 }
 
-/// Every file under `root`, by relative path, with the wall-clock times taken out: those are
-/// the only values that may differ between two runs with the same seed.
+/// Every file under `root`, by relative path, with the wall-clock times and peak memory taken
+/// out: those are the only values that may differ between two runs with the same seed.
 fn contents(root: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
     fn walk(root: &Path, dir: &Path, out: &mut BTreeMap<PathBuf, Vec<u8>>) {
         let Ok(entries) = std::fs::read_dir(dir) else {
@@ -375,6 +375,8 @@ fn without_times(path: &Path, bytes: Vec<u8>) -> Vec<u8> {
             Ok(mut v) => {
                 if let Some(m) = v.as_object_mut() {
                     m.remove("seconds");
+                    // Measured, like the times: summary.json's own peak memory.
+                    m.remove("peak_rss_mib");
                 }
                 v.to_string().into_bytes()
             }
