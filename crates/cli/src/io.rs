@@ -1,4 +1,5 @@
-//! Writing outputs: folders and files that appear whole or not at all.
+//! Writing outputs: folders and files that appear whole or not at all, private scratch
+//! folders, and what an interrupt removes before the program exits.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -48,8 +49,8 @@ const MARKER: &str = ".coherence-output";
 /// output, so that a mistyped `--out` never deletes someone's files.
 ///
 /// Replacing is crash-safe: the old output is renamed aside to `.NAME.old-PID`, the new one
-/// renamed in, and only then is the old one removed, so at every instant `NAME` is either the
-/// old output or the new one, whole. A run killed outright (SIGKILL, power loss) may leave a
+/// renamed in, and only then is the old one removed, so at every instant `NAME` is the old
+/// output whole, the new one whole, or (between the two renames) absent — never a mix. A run killed outright (SIGKILL, power loss) may leave a
 /// hidden `.NAME.partial-PID` or `.NAME.old-PID`; readers never look at them, and the next
 /// run into the same folder removes those whose process is gone.
 pub struct OutputDir {
