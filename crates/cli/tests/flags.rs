@@ -1,0 +1,76 @@
+//! Flag values the libraries refuse (ranges, finiteness, products) are usage errors: status 2,
+//! one line naming the flag and what it expects, no panic, nothing written.
+
+use crate::common::{run_in, scratch};
+
+/// Runs `args` in a fresh folder and checks the refusal: status 2, one line of stderr that
+/// starts with `error: FLAG` and holds `needle`, and no output folder.
+fn refused(name: &str, args: &[&str], flag: &str, needle: &str) {
+    let dir = scratch(&format!("flags-{name}"));
+    std::fs::write(dir.join("d.csv"), "episode,s1,a1\n0,1,2\n0,2,3\n").expect("data");
+    let out = run_in(&dir, args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert!(
+        err.starts_with(&format!("error: {flag}")),
+        "{args:?} should name {flag}: {err}"
+    );
+    assert!(err.contains(needle), "{args:?}: {err}");
+    assert!(
+        err.lines().count() == 1 && !err.contains("panicked"),
+        "{err}"
+    );
+    let written: Vec<_> = std::fs::read_dir(&dir)
+        .expect("folder")
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n != "d.csv")
+        .collect();
+    assert!(written.is_empty(), "{args:?} wrote {written:?}");
+}
+
+/// `ANALYZE` at the start of a case's command line stands for an analysis of `d.csv`.
+const ANALYZE: &str = "analyze d.csv --sensor-cols s1 --action-cols a1 --episode-col episode";
+
+/// Each case: the command line, the start of the error after `error: ` and a phrase of
+/// what the flag expects.
+const CASES: [(&str, &str, &str); 16] = [
+    (
+        "ANALYZE --map 300x300",
+        "--map 300x300",
+        "at most 65536 nodes",
+    ),
+    ("ANALYZE --map 0x5", "--map 0x5", "WIDTHxHEIGHT"),
+    ("ANALYZE --mqe-every 0", "--mqe-every 0", "at least 1"),
+    (
+        "ANALYZE --stability-seeds 101",
+        "--stability-seeds 101",
+        "at most 100",
+    ),
+    // A flag is refused before any input is read.
+    ("analyze missing.csv --map 1x0", "--map 1x0", "WIDTHxHEIGHT"),
+    ("teach --laps 0", "--laps 0", "1 to 1000"),
+    ("teach --laps 5000", "--laps 5000", "1 to 1000"),
+    ("study --subjects 0", "--subjects 0", "1 to 10000"),
+    ("study --quick --laps 1", "--laps 1", "2 to 100"),
+    ("study --shard 2/2", "--shard 2/2", "0 ≤ K < N"),
+    ("evolve --population 2", "--population 2", "4 to 10000"),
+    ("evolve --generations 0", "--generations 0", "1 to 10000"),
+    (
+        "bench mqe --map 1000x1000",
+        "--map 1000x1000",
+        "at most 65536",
+    ),
+    ("bench mqe --n 0", "--n 0", "positive"),
+    ("bench analyze --rows 0", "--rows 0", "at least 1"),
+    ("bench analyze --mqe-every 0", "--mqe-every 0", "at least 1"),
+];
+
+#[test]
+fn flag_values_the_libraries_refuse_are_usage_errors_naming_the_flag() {
+    for (i, (line, flag, needle)) in CASES.iter().enumerate() {
+        let line = line.replacen("ANALYZE", ANALYZE, 1);
+        let args: Vec<&str> = line.split_whitespace().collect();
+        refused(&format!("case{i}"), &args, flag, needle);
+    }
+}
