@@ -228,6 +228,32 @@ fn csv_with_operators_writes_operators_csv() {
     );
     let ops = std::fs::read_to_string(dir.join("o/operators.csv")).unwrap_or_default();
     assert!(ops.starts_with("operator,examples,"), "{ops}");
+    // Sorting needs the whole data set, which streaming does not hold: refused, with nothing
+    // written.
+    let sorted_stream = run_in(
+        &dir,
+        &[
+            "analyze",
+            "d.csv",
+            "--sensor-cols",
+            "x1,x2",
+            "--action-cols",
+            "y",
+            "--order-col",
+            "t",
+            "--stream",
+            "--out",
+            "streamed",
+        ],
+    );
+    let said = String::from_utf8_lossy(&sorted_stream.stderr);
+    assert!(!sorted_stream.status.success(), "{said}");
+    assert!(
+        said.contains("--order-col") && said.contains("--stream"),
+        "{said}"
+    );
+    assert_eq!(said.trim().lines().count(), 1, "{said}");
+    assert!(!dir.join("streamed").exists());
     let episodes = std::fs::read_to_string(dir.join("o/episodes.csv")).unwrap_or_default();
     assert!(
         episodes.starts_with("episode,operator,examples,"),

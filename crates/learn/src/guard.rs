@@ -50,7 +50,11 @@ mod tests {
         assert_eq!(catch_quietly(|| 7), Some(7));
         let caught: Option<()> = catch_quietly(|| panic!("damaged"));
         assert_eq!(caught, None);
-        assert_eq!(PRINTED.load(Ordering::SeqCst), 0, "the hook saw a contained panic");
+        assert_eq!(
+            PRINTED.load(Ordering::SeqCst),
+            0,
+            "the hook saw a contained panic"
+        );
         assert!(!QUIET.with(Cell::get));
         // Nested: the inner call leaves the outer one quiet.
         let nested = catch_quietly(|| {

@@ -631,15 +631,13 @@ pub fn session_config(
     settings: &Settings,
     seed: u64,
 ) -> Result<SessionConfig, String> {
-    let behavior = match settings.behavior.as_str() {
-        "wall-following" => Behavior::WallFollowing,
-        "wandering" => Behavior::Wandering,
-        other => {
-            return Err(format!(
-                "behavior '{other}': expected wall-following or wandering"
-            ))
-        }
-    };
+    let behavior = Behavior::from_name(&settings.behavior).ok_or_else(|| {
+        format!(
+            "behavior '{}': expected {}",
+            settings.behavior,
+            Behavior::expected()
+        )
+    })?;
     let case = NoiseCase::from_number(settings.case)
         .ok_or_else(|| format!("case {}: expected 1, 2, 3 or 4", settings.case))?;
     let arena: &Arena = server

@@ -170,7 +170,7 @@ pub enum TaughtBy<'a> {
 }
 
 /// Writes `session.json` of a session run with `config` into the folder `dir`: behaviour,
-/// case, seed, laps, `feed_teleop`, arena and who taught it (`source` and `expertise` or
+/// case, seed, laps, `feed_teleop`, arena, the control tick `tick_s` and who taught it (`source` and `expertise` or
 /// `teacher`). `coherence analyze` and `coherence export` read it back.
 pub fn write_session_json(
     dir: &Path,
@@ -184,6 +184,7 @@ pub fn write_session_json(
         "laps": config.laps,
         "feed_teleop": config.feed_teleop,
         "arena": config.arena.name(),
+        "tick_s": config.sim.dt_s,
     });
     match taught_by {
         TaughtBy::Synthetic { expertise } => {

@@ -118,8 +118,7 @@ pub fn session_frames(dir: &Path, request: &Request) -> Result<Frames, AnalyzeEr
     }
     let rows = t.len();
     Ok(Frames {
-        // The control tick is 0.1 s (DESIGN.md).
-        fps: 10,
+        fps: about.fps(&dir.join("session.json"))?,
         robot_type: Some("khepera".into()),
         state_names: t.sensor_names.clone(),
         action_names: t.action_names[..da - 1].to_vec(),

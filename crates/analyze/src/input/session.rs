@@ -34,9 +34,31 @@ pub struct About {
     pub expertise: Option<f64>,
     /// Whether the learner learned from the teleoperation lap.
     pub feed_teleop: bool,
+    /// The control tick, seconds: one row of `examples.csv` per tick.
+    pub tick_s: Option<f64>,
 }
 
 impl About {
+    /// Frames per second for a LeRobot export: one frame per tick, which LeRobot needs to be a
+    /// whole number per second. `file` names `session.json` in the error.
+    pub fn fps(&self, file: &Path) -> Result<u32, AnalyzeError> {
+        let bad = |message: String| AnalyzeError::Layout {
+            file: file.display().to_string(),
+            message,
+        };
+        let tick = self
+            .tick_s
+            .ok_or_else(|| bad("no 'tick_s': the control tick in seconds".into()))?;
+        let fps = 1.0 / tick;
+        let whole = fps.round();
+        if !(tick > 0.0 && tick.is_finite()) || (fps - whole).abs() > 1e-9 * whole || whole < 1.0 {
+            return Err(bad(format!(
+                "'tick_s' {tick}: expected a tick that makes a whole number of frames per second"
+            )));
+        }
+        Ok(whole as u32)
+    }
+
     /// The session as a task sentence (LeRobot tasks are sentences).
     pub fn task(&self) -> String {
         let mut task = self
@@ -69,6 +91,7 @@ pub fn about(dir: &Path) -> Result<About, AnalyzeError> {
         case: v["case"].as_i64(),
         expertise: v["expertise"].as_f64(),
         feed_teleop: v["feed_teleop"].as_bool().unwrap_or(false),
+        tick_s: v["tick_s"].as_f64(),
     })
 }
 
@@ -108,4 +131,38 @@ pub fn read(dir: &Path, request: &Request, sink: Option<Sink<'_>>) -> Result<Tab
     }
     let teleop = teleop_included(dir, request)?;
     super::read_files(&[dir.join("examples.csv")], &spec(true, teleop), sink)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_frame_rate_comes_from_the_recorded_tick() {
+        let file = Path::new("s/session.json");
+        let with = |tick_s| About {
+            tick_s,
+            ..About::default()
+        };
+        assert_eq!(with(Some(0.1)).fps(file).ok(), Some(10));
+        assert_eq!(with(Some(0.02)).fps(file).ok(), Some(50));
+        for bad in [
+            None,
+            Some(0.3),
+            Some(0.0),
+            Some(-0.1),
+            Some(f64::NAN),
+            Some(3.0),
+        ] {
+            let e = with(bad)
+                .fps(file)
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default();
+            assert!(
+                e.contains("s/session.json") && e.contains("tick_s"),
+                "{bad:?}: {e}"
+            );
+        }
+    }
 }
