@@ -205,15 +205,18 @@ fn csv_with_operators_writes_operators_csv() {
         ));
     }
     std::fs::write(dir.join("d.csv"), text).unwrap_or_default();
+    let columns = [
+        "analyze",
+        "d.csv",
+        "--sensor-cols",
+        "x1,x2",
+        "--action-cols",
+        "y",
+    ];
+    let with = |more: &[&'static str]| -> Vec<&'static str> { [&columns[..], more].concat() };
     run_ok(
         &dir,
-        &[
-            "analyze",
-            "d.csv",
-            "--sensor-cols",
-            "x1,x2",
-            "--action-cols",
-            "y",
+        &with(&[
             "--episode-col",
             "ep",
             "--operator-col",
@@ -224,7 +227,7 @@ fn csv_with_operators_writes_operators_csv() {
             "5x5",
             "--out",
             "o",
-        ],
+        ]),
     );
     let ops = std::fs::read_to_string(dir.join("o/operators.csv")).unwrap_or_default();
     assert!(ops.starts_with("operator,examples,"), "{ops}");
@@ -232,19 +235,7 @@ fn csv_with_operators_writes_operators_csv() {
     // written.
     let sorted_stream = run_in(
         &dir,
-        &[
-            "analyze",
-            "d.csv",
-            "--sensor-cols",
-            "x1,x2",
-            "--action-cols",
-            "y",
-            "--order-col",
-            "t",
-            "--stream",
-            "--out",
-            "streamed",
-        ],
+        &with(&["--order-col", "t", "--stream", "--out", "streamed"]),
     );
     let said = String::from_utf8_lossy(&sorted_stream.stderr);
     assert!(!sorted_stream.status.success(), "{said}");
