@@ -36,8 +36,10 @@
 //!
 //! In memory the exact MQE tracker is nearly all of the time: each episode end refreshes
 //! every row's distance (eq. 2 sums them all), so the cost grows with episodes × rows. Streamed,
-//! memory is 4 bytes a row (the state gaps that decide support) plus each map's sums per
-//! (node, episode) pair that occurs — at 10 M frames in 20 000 episodes most of the 754 MiB.
+//! memory is 8 bytes a row with an operator column (the state gaps that decide support, for
+//! episodes and for operators; 4 more while their median is found) plus each map's sums per
+//! (node, episode) pair that occurs — at 10 M frames in 20 000 episodes, with 5 sensor maps,
+//! most of the 754 MiB.
 //!
 //! ```
 //! use coherence_analyze::{analyze, AnalyzeConfig, Table};

@@ -171,9 +171,10 @@ pub struct Summary {
 /// Wall-clock seconds of a run, by phase.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct Timings {
-    /// Reading the input into a table.
+    /// Reading the input into a table (streamed: only checking that the inputs exist; the
+    /// reading is part of `analyze`).
     pub read: f64,
-    /// Both maps, the scores and the stability maps.
+    /// Both maps, the scores and the stability maps (streamed: with the four reads).
     pub analyze: f64,
     /// Writing every output file but this summary.
     pub write: f64,

@@ -111,3 +111,60 @@ fn streaming_scores_like_memory_without_the_series() {
         .iter()
         .all(|s| s.prediction_sensor.is_none()));
 }
+
+#[test]
+fn a_data_set_that_changes_between_reads_stops_the_run() {
+    let t = table();
+    let short = Table {
+        episode: t.episode[..500].to_vec(),
+        sensors: t.sensors[..500 * 8].to_vec(),
+        actions: t.actions[..500 * 2].to_vec(),
+        operator: t.operator.as_ref().map(|o| o[..500].to_vec()),
+        source_row: t.source_row[..500].to_vec(),
+        ..t.clone()
+    };
+    let mut reads = 0;
+    let done = analyze_stream(
+        &mut |sink| {
+            reads += 1;
+            // A writer truncates the file after the first read.
+            chunks(if reads == 1 { &t } else { &short }, 97, sink);
+            Ok(t.meta())
+        },
+        &AnalyzeConfig::default(),
+        &mut |_| {},
+    );
+    match done {
+        Err(e) => assert!(e.to_string().contains("changed while it was read"), "{e}"),
+        Ok(_) => panic!("a changed data set was scored"),
+    }
+}
+
+#[test]
+fn values_too_far_apart_to_scale_are_refused_in_both_modes_naming_the_column() {
+    let mut t = table();
+    // Finite, but their range overflows: scaled, they would be NaN.
+    t.sensors[0] = 1e308;
+    t.sensors[8] = -1e308;
+    let config = AnalyzeConfig {
+        stability_seeds: 0,
+        ..AnalyzeConfig::default()
+    };
+    let held = analyze(&t, &config, &mut |_| {}).map(|_| ());
+    let streamed = analyze_stream(
+        &mut |sink| {
+            chunks(&t, 97, sink);
+            Ok(t.meta())
+        },
+        &config,
+        &mut |_| {},
+    )
+    .map(|_| ());
+    for result in [held, streamed] {
+        let e = result.err().map(|e| e.to_string()).unwrap_or_default();
+        assert!(
+            e.contains("column 's1'") && e.contains("too far apart"),
+            "{e}"
+        );
+    }
+}

@@ -61,7 +61,7 @@ pub struct AnalyzeArgs {
     /// whatever their size, the same scores and rankings, but no MQE series (mqe.csv holds
     /// the final MQE only) and no eq. 3 predictions. For data sets larger than memory, or
     /// when only the scores are wanted; `--order-col` cannot be streamed.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "order_col")]
     pub stream: bool,
     /// Output folder.
     #[arg(long, default_value = "analyze-out")]

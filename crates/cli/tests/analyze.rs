@@ -238,12 +238,15 @@ fn csv_with_operators_writes_operators_csv() {
         &with(&["--order-col", "t", "--stream", "--out", "streamed"]),
     );
     let said = String::from_utf8_lossy(&sorted_stream.stderr);
-    assert!(!sorted_stream.status.success(), "{said}");
+    assert_eq!(
+        sorted_stream.status.code(),
+        Some(2),
+        "a usage error: {said}"
+    );
     assert!(
         said.contains("--order-col") && said.contains("--stream"),
         "{said}"
     );
-    assert_eq!(said.trim().lines().count(), 1, "{said}");
     assert!(!dir.join("streamed").exists());
     let episodes = std::fs::read_to_string(dir.join("o/episodes.csv")).unwrap_or_default();
     assert!(

@@ -19,6 +19,7 @@
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 
+use coherence_learn::guard::catch_quietly;
 use coherence_learn::{Action, MqePoint};
 use coherence_sim::Pose;
 use serde::{Deserialize, Serialize};
@@ -355,31 +356,33 @@ fn parse<'a, T: Deserialize<'a>>(topic: &str, seq: u32, data: &'a [u8]) -> Resul
     })
 }
 
+/// What a recording the `mcap` crate cannot make sense of is reported as.
+fn damaged() -> TeachError {
+    TeachError::Recording {
+        message: "the recording is damaged: the MCAP reader could not make sense of it".into(),
+    }
+}
+
 /// Reads an MCAP recording written by [`McapRecorder`].
 ///
 /// The `mcap` crate's reader can panic on a damaged file (fuzzing found a length
-/// underflow in its linear reader after a single flipped byte), so a panic inside it is
-/// caught, without printing it, and reported as a damaged recording, not a crash.
+/// underflow in its linear reader after a single flipped byte), so every call into it is
+/// guarded: a panic there is caught, without printing it, and reported as a damaged
+/// recording, not a crash. This crate's own code is not guarded, so a bug in it still shows.
 pub fn read_recording(bytes: &[u8]) -> Result<Recording, TeachError> {
-    coherence_learn::guard::catch_quietly(|| read_recording_unguarded(bytes)).unwrap_or_else(|| {
-        Err(TeachError::Recording {
-            message: "the recording is damaged: the MCAP reader could not make sense of it".into(),
-        })
-    })
-}
-
-fn read_recording_unguarded(bytes: &[u8]) -> Result<Recording, TeachError> {
     if !bytes.starts_with(mcap::MAGIC) {
         return Err(TeachError::Recording {
             message: "not an MCAP file (it does not start with the MCAP magic bytes)".into(),
         });
     }
-    let complete = mcap::read::footer(bytes).is_ok();
-    let stream = mcap::MessageStream::new(bytes).map_err(mcap_err("reading the recording"))?;
+    let complete = catch_quietly(|| mcap::read::footer(bytes).is_ok()).ok_or_else(damaged)?;
+    let mut stream = catch_quietly(|| mcap::MessageStream::new(bytes))
+        .ok_or_else(damaged)?
+        .map_err(mcap_err("reading the recording"))?;
     let mut info = BTreeMap::new();
     let mut partial: BTreeMap<u64, Partial> = BTreeMap::new();
     let (mut mqe, mut laps) = (Vec::new(), Vec::new());
-    for message in stream {
+    while let Some(message) = catch_quietly(|| stream.next()).ok_or_else(damaged)? {
         let m = match message {
             Ok(m) => m,
             // A cut-off file ends in a broken record; everything before it stands.

@@ -23,6 +23,10 @@ pub fn is_session(dir: &Path) -> bool {
     dir.join("examples.csv").is_file()
 }
 
+/// The control tick of sessions whose `session.json` predates its `tick_s`: every one of them
+/// was taught at the simulator's 0.1 s tick, so that is what their rows mean.
+pub const LEGACY_TICK_S: f64 = 0.1;
+
 /// What `session.json` says (all optional: older sessions lack some fields).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct About {
@@ -39,16 +43,15 @@ pub struct About {
 }
 
 impl About {
-    /// Frames per second for a LeRobot export: one frame per tick, which LeRobot needs to be a
-    /// whole number per second. `file` names `session.json` in the error.
+    /// Frames per second for a LeRobot export: one frame per tick (the recorded one, else
+    /// [`LEGACY_TICK_S`]), which LeRobot needs to be a whole number per second. `file` names
+    /// `session.json` in the error.
     pub fn fps(&self, file: &Path) -> Result<u32, AnalyzeError> {
         let bad = |message: String| AnalyzeError::Layout {
             file: file.display().to_string(),
             message,
         };
-        let tick = self
-            .tick_s
-            .ok_or_else(|| bad("no 'tick_s': the control tick in seconds".into()))?;
+        let tick = self.tick_s.unwrap_or(LEGACY_TICK_S);
         let fps = 1.0 / tick;
         let whole = fps.round();
         if !(tick > 0.0 && tick.is_finite()) || (fps - whole).abs() > 1e-9 * whole || whole < 1.0 {
@@ -146,14 +149,9 @@ mod tests {
         };
         assert_eq!(with(Some(0.1)).fps(file).ok(), Some(10));
         assert_eq!(with(Some(0.02)).fps(file).ok(), Some(50));
-        for bad in [
-            None,
-            Some(0.3),
-            Some(0.0),
-            Some(-0.1),
-            Some(f64::NAN),
-            Some(3.0),
-        ] {
+        // Sessions written before the tick was recorded.
+        assert_eq!(with(None).fps(file).ok(), Some(10));
+        for bad in [Some(0.3), Some(0.0), Some(-0.1), Some(f64::NAN), Some(3.0)] {
             let e = with(bad)
                 .fps(file)
                 .err()

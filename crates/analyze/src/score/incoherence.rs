@@ -108,7 +108,7 @@ impl NodeSums {
     /// The references under `som`, the map whose BMUs were summed.
     pub fn references(self, som: &Som) -> References<'_> {
         References {
-            fallback: vec![None; som.nodes()],
+            fallback: HashMap::new(),
             som,
             sums: self,
         }
@@ -123,9 +123,26 @@ type Others<'s> = (f64, &'s [f64], Option<&'s [f64]>);
 pub struct References<'a> {
     som: &'a Som,
     sums: NodeSums,
-    /// Per node, the nodes by weight distance from it, built when a row first needs to look
-    /// beyond its own node (rarely: most nodes have rows of several groups).
-    fallback: Vec<Option<Vec<u32>>>,
+    /// For a (node, group) pair whose node no other group reached, the nearest node (by
+    /// weight distance, ties by index) that one did; built when first needed, which is
+    /// rare: most nodes have rows of several groups.
+    fallback: HashMap<(u32, u32), Option<u32>>,
+}
+
+/// The count of other groups' rows at `node`, with the node's sums and the group's own
+/// (none with one group: then every row counts).
+fn others(sums: &NodeSums, node: usize, group: u32) -> Option<Others<'_>> {
+    let w = sums.width();
+    let all = &sums.node[node * w..(node + 1) * w];
+    let own = if sums.groups > 1 {
+        sums.index
+            .get(&(node as u32, group))
+            .map(|&at| &sums.part[at..at + w])
+    } else {
+        None
+    };
+    let count = all[0] - own.map_or(0.0, |p| p[0]);
+    (count > 0.0).then_some((count, all, own))
 }
 
 impl References<'_> {
@@ -134,34 +151,23 @@ impl References<'_> {
         self.som
     }
 
-    /// The count of other groups' rows at `node`, with the node's sums and the group's own
-    /// (none with one group: then every row counts).
-    fn others(&self, node: usize, group: u32) -> Option<Others<'_>> {
-        let w = self.sums.width();
-        let all = &self.sums.node[node * w..(node + 1) * w];
-        let own = if self.sums.groups > 1 {
-            self.sums
-                .index
-                .get(&(node as u32, group))
-                .map(|&at| &self.sums.part[at..at + w])
-        } else {
-            None
-        };
-        let count = all[0] - own.map_or(0.0, |p| p[0]);
-        (count > 0.0).then_some((count, all, own))
-    }
-
-    fn nearest(&mut self, node: usize) -> &[u32] {
-        let som = self.som;
-        self.fallback[node].get_or_insert_with(|| {
-            let mut o: Vec<u32> = (0..som.nodes() as u32).collect();
-            o.sort_by(|&a, &b| {
-                distance(som.node(node), som.node(a as usize))
-                    .total_cmp(&distance(som.node(node), som.node(b as usize)))
-                    .then(a.cmp(&b))
+    /// The node whose others' rows stand for `node`'s, for rows of `group`.
+    fn reference_node(&mut self, node: usize, group: u32) -> Option<usize> {
+        if others(&self.sums, node, group).is_some() {
+            return Some(node);
+        }
+        let (som, sums) = (self.som, &self.sums);
+        let found = *self
+            .fallback
+            .entry((node as u32, group))
+            .or_insert_with(|| {
+                let d = |c: usize| distance(som.node(node), som.node(c));
+                (0..som.nodes())
+                    .filter(|&c| others(sums, c, group).is_some())
+                    .min_by(|&a, &b| d(a).total_cmp(&d(b)).then(a.cmp(&b)))
+                    .map(|c| c as u32)
             });
-            o
-        })
+        found.map(|c| c as usize)
     }
 
     /// The residual and state gap of a row of `group` whose sensor BMU is `node`:
@@ -173,19 +179,10 @@ impl References<'_> {
         action: &[f64],
         sensors: &[f64],
     ) -> (f64, f64) {
-        let mut at = node as usize;
-        if self.others(at, group).is_none() {
-            let found = self
-                .nearest(at)
-                .to_vec()
-                .into_iter()
-                .find(|&c| self.others(c as usize, group).is_some());
-            match found {
-                Some(c) => at = c as usize,
-                None => return (0.0, f64::INFINITY),
-            }
-        }
-        let Some((count, all, own)) = self.others(at, group) else {
+        let Some((count, all, own)) = self
+            .reference_node(node as usize, group)
+            .and_then(|at| others(&self.sums, at, group))
+        else {
             return (0.0, f64::INFINITY);
         };
         let mean = |c: usize| (all[c] - own.map_or(0.0, |p| p[c])) / count;
@@ -209,9 +206,11 @@ impl References<'_> {
 
 /// Per group, the rows, the sum of residuals and — for support — every row's state gap.
 ///
-/// The gaps are kept per group as `f32`: 4 bytes a row is the analyzer's only per-row memory
-/// when streaming, and the support decision (a gap against three times the median) does not
-/// need more than 7 digits.
+/// The gaps are kept per group as `f32`, each group's reserved at its row count: 4 bytes a
+/// row per grouping (episodes, operators), and 4 more for a moment while the median is found,
+/// are the analyzer's only per-row memory when streaming. The support decision (a gap
+/// against three times the median) does not need more than 7 digits; a finite gap beyond
+/// `f32` range is kept as `f32::MAX`, not as infinity (which means "no other group").
 #[derive(Debug, Clone)]
 pub struct GroupResiduals {
     rows: Vec<usize>,
@@ -220,12 +219,13 @@ pub struct GroupResiduals {
 }
 
 impl GroupResiduals {
-    /// Residuals of `groups` groups; `support` keeps each row's gap to decide support.
-    pub fn new(groups: usize, support: bool) -> Self {
+    /// Residuals of groups with `rows[g]` rows each; `support` keeps each row's gap to
+    /// decide support.
+    pub fn new(rows: &[usize], support: bool) -> Self {
         Self {
-            rows: vec![0; groups],
-            sum: vec![0.0; groups],
-            gaps: support.then(|| vec![Vec::new(); groups]),
+            rows: vec![0; rows.len()],
+            sum: vec![0.0; rows.len()],
+            gaps: support.then(|| rows.iter().map(|&n| Vec::with_capacity(n)).collect()),
         }
     }
 
@@ -235,7 +235,12 @@ impl GroupResiduals {
         self.rows[g] += 1;
         self.sum[g] += residual;
         if let Some(gaps) = self.gaps.as_mut() {
-            gaps[g].push(gap as f32);
+            let narrow = gap as f32;
+            gaps[g].push(if gap.is_finite() && narrow.is_infinite() {
+                f32::MAX
+            } else {
+                narrow
+            });
         }
     }
 
@@ -290,5 +295,31 @@ pub fn spread_of(sum: f64, rows: usize) -> f64 {
         spread
     } else {
         1.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn support_counts_gaps_against_three_medians_and_keeps_huge_finite_gaps() {
+        let mut r = GroupResiduals::new(&[4, 1], true);
+        for (g, gap) in [(0, 1.0), (0, 1.0), (0, 2.0), (0, 4.0), (1, 3.5)] {
+            r.add(g, (2.0, gap));
+        }
+        // Median 2: gaps up to 6 are supported.
+        assert_eq!(r.finish(2.0), vec![(4, 1.0, 1.0), (1, 1.0, 1.0)]);
+        let mut r = GroupResiduals::new(&[1, 2], true);
+        for (g, gap) in [(0, 1.0), (1, 1e300), (1, 1e300)] {
+            r.add(g, (0.0, gap));
+        }
+        // Beyond f32 but finite: still in the median (kept as f32::MAX), so all supported;
+        // as infinity they would have left the median at 1 and been unsupported.
+        assert_eq!(r.finish(1.0), vec![(1, 0.0, 1.0), (2, 0.0, 1.0)]);
+        // No other group: an infinite gap, unsupported, and no part of the median.
+        let mut alone = GroupResiduals::new(&[1], true);
+        alone.add(0, (0.0, f64::INFINITY));
+        assert_eq!(alone.finish(1.0), vec![(1, 0.0, 0.0)]);
     }
 }

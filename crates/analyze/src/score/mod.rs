@@ -12,9 +12,14 @@
 //! Two ways to run. [`analyze`] holds the table and tracks the exact MQE after every row (or
 //! checkpoint), which eq. 3 needs; its cost grows with the rows already seen. [`analyze_stream`]
 //! reads the data set four times and holds none of it — statistics, training, two scoring
-//! passes — so memory stays bounded (per row only the state gap that decides support, 24
-//! bytes); the maps train on the same rows in the same order, so the scores are the same as
-//! in memory, but there is no MQE series, only each map's final MQE, and no eq. 3.
+//! passes — so memory stays bounded: per row only the state gaps that decide support (4 bytes
+//! for the episodes, 4 for the operators, and 4 more while the median is found), besides each
+//! map's sums per (node, group) pair that occurs. Every later pass must read the rows the first
+//! did (count, row numbers, episodes), or the run stops: the files changed meanwhile. The maps
+//! train on the same rows in the same order, so the scores, ranks, regions and stability are
+//! the same as in memory, bit for bit; there is no MQE series, only each map's final MQE (the
+//! same up to summation order: in memory the tracker sums per node, streamed it sums by row),
+//! and no eq. 3.
 //!
 //! The raw eq. 3 predictions are not a fair per-episode score: an episode late in the stream
 //! adds its MQE to a bigger sum (the map reshuffles more old examples as it learns), and a
@@ -254,7 +259,7 @@ pub fn analyze(
         Ok(meta.clone())
     };
     let shape = passes::shape(&mut whole)?;
-    let scaling = shape.scaling(config.normalize);
+    let scaling = shape.scaling(config.normalize)?;
     let scaled = scaling.apply(&Chunk::of(table));
     let bounds = series::checkpoints(&table.episode, config.mqe_every);
     let (sensor, action) = series::run(
@@ -291,7 +296,7 @@ pub fn analyze(
         &mut whole,
         &scaling,
         (&sensor, &action, &others),
-        shape.groups,
+        &shape.groups,
         &mut |_| {},
     )?;
     Ok(assemble(Assembly {
@@ -347,7 +352,7 @@ pub fn analyze_stream(
     })?;
     let (ds, da, n) = (shape.ds, shape.da, shape.rows);
     check_dims(n, ds, da)?;
-    let scaling = shape.scaling(config.normalize);
+    let scaling = shape.scaling(config.normalize)?;
     let of = Some(n);
     let mut maps = vec![
         (
@@ -365,7 +370,30 @@ pub fn analyze_stream(
             .into_iter()
             .map(|m| (Feeds::Sensors, m)),
     );
-    passes::train(pass, &scaling, &mut maps, &mut |rows| {
+    // Every later pass must read the rows the first one did, or the maps and the sums it
+    // sized would not fit them.
+    let changed = || {
+        AnalyzeError::Usage(
+            "the data set changed while it was read: a later pass read other rows than the \
+             first; analyse it when nothing is writing to it"
+                .into(),
+        )
+    };
+    let mut checked = |sink: Sink<'_>| -> Result<Table, AnalyzeError> {
+        let mut seen = passes::Fingerprint::default();
+        let meta = pass(&mut |c: Chunk<'_>| {
+            if c.ds != ds || c.da != da || !shape.groups.covers(&c) {
+                return Err(changed());
+            }
+            seen.add(&c);
+            sink(c)
+        })?;
+        if seen != shape.fingerprint {
+            return Err(changed());
+        }
+        Ok(meta)
+    };
+    passes::train(&mut checked, &scaling, &mut maps, &mut |rows| {
         progress(StreamProgress { pass: 2, rows, of })
     })?;
     let mut maps = maps.into_iter().map(|m| m.1);
@@ -377,13 +405,13 @@ pub fn analyze_stream(
     let mut meta = None;
     let scored = passes::score(
         &mut |sink: Sink<'_>| {
-            let m = pass(sink)?;
+            let m = checked(sink)?;
             meta = Some(m.clone());
             Ok(m)
         },
         &scaling,
         (&sensor, &action, &others),
-        shape.groups,
+        &shape.groups,
         &mut |rows| {
             progress(StreamProgress {
                 pass: scoring,

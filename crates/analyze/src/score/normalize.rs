@@ -55,27 +55,39 @@ impl ColumnStats {
         }
     }
 
-    /// Per-column scaling `(offset, scale)`: `x' = (x − offset) · scale`.
-    pub fn scaling(&self, how: Normalize) -> Vec<(f64, f64)> {
+    /// Per-column scaling `(offset, scale)`: `x' = (x − offset) · scale`; the first column
+    /// whose values cannot be scaled in floating point (a range or a variance beyond the
+    /// largest `f64`, which would turn finite values into NaN) is the error, with its
+    /// smallest and largest value.
+    pub fn scaling(&self, how: Normalize) -> Result<Vec<(f64, f64)>, (usize, f64, f64)> {
         (0..self.dim)
-            .map(|c| match how {
-                Normalize::None => (0.0, 1.0),
-                Normalize::Minmax => {
-                    let (lo, hi) = (self.lo[c], self.hi[c]);
-                    if hi > lo {
-                        (lo, 1.0 / (hi - lo))
-                    } else {
-                        (lo - 0.5, 1.0)
+            .map(|c| {
+                let s = match how {
+                    Normalize::None => (0.0, 1.0),
+                    Normalize::Minmax => {
+                        let (lo, hi) = (self.lo[c], self.hi[c]);
+                        if hi > lo {
+                            (lo, 1.0 / (hi - lo))
+                        } else {
+                            (lo - 0.5, 1.0)
+                        }
                     }
-                }
-                Normalize::Zscore => {
-                    let mean = self.mean[c];
-                    let sd = (self.m2[c] / self.rows.max(1) as f64).sqrt();
-                    if sd > 0.0 {
-                        (mean - 0.5 * 4.0 * sd, 1.0 / (4.0 * sd))
-                    } else {
-                        (mean - 0.5, 1.0)
+                    Normalize::Zscore => {
+                        let mean = self.mean[c];
+                        let sd = (self.m2[c] / self.rows.max(1) as f64).sqrt();
+                        if sd > 0.0 {
+                            (mean - 0.5 * 4.0 * sd, 1.0 / (4.0 * sd))
+                        } else {
+                            (mean - 0.5, 1.0)
+                        }
                     }
+                };
+                let ends = [self.lo[c], self.hi[c]].map(|v| (v - s.0) * s.1);
+                let usable = s.1 > 0.0 && ends.iter().all(|v| v.is_finite());
+                if usable || self.rows == 0 {
+                    Ok(s)
+                } else {
+                    Err((c, self.lo[c], self.hi[c]))
                 }
             })
             .collect()
@@ -83,7 +95,11 @@ impl ColumnStats {
 }
 
 /// Per-column scaling `(offset, scale)` of row-major `values`: `x' = (x − offset) · scale`.
-pub fn scaling(values: &[f64], dim: usize, how: Normalize) -> Vec<(f64, f64)> {
+pub fn scaling(
+    values: &[f64],
+    dim: usize,
+    how: Normalize,
+) -> Result<Vec<(f64, f64)>, (usize, f64, f64)> {
     let mut stats = ColumnStats::new(dim);
     stats.add(values);
     stats.scaling(how)

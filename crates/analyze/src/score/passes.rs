@@ -83,10 +83,13 @@ pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 }
 
 /// Work for one thread, and its name for the error if it panics.
-pub type Task<'s> = (&'static str, Box<dyn FnOnce() + Send + 's>);
+pub type Task<'s> = (
+    &'static str,
+    Box<dyn FnOnce() -> Result<(), AnalyzeError> + Send + 's>,
+);
 
-/// Runs every task on its own thread and waits for all; a panic is an internal error
-/// naming the task.
+/// Runs every task on its own thread and waits for all; returns the first error, a panic
+/// being an internal error naming the task.
 pub fn run_all(tasks: Vec<Task<'_>>) -> Result<(), AnalyzeError> {
     std::thread::scope(|scope| {
         let handles: Vec<_> = tasks
@@ -95,13 +98,14 @@ pub fn run_all(tasks: Vec<Task<'_>>) -> Result<(), AnalyzeError> {
             .collect();
         let mut first = Ok(());
         for (name, h) in handles {
-            if let Err(p) = h.join() {
-                if first.is_ok() {
-                    first = Err(AnalyzeError::Internal(format!(
-                        "the {name} thread panicked: {}",
-                        panic_message(p.as_ref())
-                    )));
-                }
+            let done = h.join().unwrap_or_else(|p| {
+                Err(AnalyzeError::Internal(format!(
+                    "the {name} thread panicked: {}",
+                    panic_message(p.as_ref())
+                )))
+            });
+            if first.is_ok() {
+                first = done;
             }
         }
         first
@@ -121,16 +125,54 @@ pub struct Shape {
     pub groups: Groups,
     /// Episode of the last row.
     pub last_episode: u32,
+    /// The table's names (no rows), as the pass returned them.
+    pub names: Table,
+    /// What identifies the rows this pass read.
+    pub fingerprint: Fingerprint,
     sensors: ColumnStats,
     actions: ColumnStats,
 }
 
 impl Shape {
-    /// The scaling `how` asks for.
-    pub fn scaling(&self, how: super::Normalize) -> Scaling {
-        Scaling {
-            sensors: self.sensors.scaling(how),
-            actions: self.actions.scaling(how),
+    /// The scaling `how` asks for; a column that cannot be scaled is a usage error naming it.
+    pub fn scaling(&self, how: super::Normalize) -> Result<Scaling, AnalyzeError> {
+        let named = |names: &[String], (c, lo, hi): (usize, f64, f64)| {
+            let name = names.get(c).map_or("?", String::as_str);
+            AnalyzeError::Usage(format!(
+                "column '{name}': its values, from {lo} to {hi}, are too far apart to scale in \
+                 floating point; rescale the column"
+            ))
+        };
+        Ok(Scaling {
+            sensors: self
+                .sensors
+                .scaling(how)
+                .map_err(|e| named(&self.names.sensor_names, e))?,
+            actions: self
+                .actions
+                .scaling(how)
+                .map_err(|e| named(&self.names.action_names, e))?,
+        })
+    }
+}
+
+/// What identifies the rows of a pass: how many, and the sums of their data-row numbers and
+/// episodes. A later pass that reads other rows (files changed while they were read) shows
+/// a different one.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Fingerprint {
+    rows: usize,
+    source_rows: u64,
+    episodes: u64,
+}
+
+impl Fingerprint {
+    /// Adds the rows of `c`.
+    pub fn add(&mut self, c: &Chunk<'_>) {
+        self.rows += c.len();
+        for (&r, &e) in c.source_row.iter().zip(c.episode) {
+            self.source_rows = self.source_rows.wrapping_add(r as u64);
+            self.episodes = self.episodes.wrapping_add(u64::from(e));
         }
     }
 }
@@ -138,31 +180,33 @@ impl Shape {
 /// Counts the rows and gathers the column statistics.
 pub fn shape(pass: Pass<'_>) -> Result<Shape, AnalyzeError> {
     let mut shape: Option<Shape> = None;
-    pass(&mut |c: Chunk<'_>| {
+    let names = pass(&mut |c: Chunk<'_>| {
         let s = shape.get_or_insert_with(|| Shape {
             rows: 0,
             ds: c.ds,
             da: c.da,
             groups: Groups {
-                episodes: 0,
-                operators: c.operator.map(|_| 0),
+                episodes: Vec::new(),
+                operators: c.operator.map(|_| Vec::new()),
             },
             last_episode: 0,
+            names: Table::default(),
+            fingerprint: Fingerprint::default(),
             sensors: ColumnStats::new(c.ds),
             actions: ColumnStats::new(c.da),
         });
         s.rows += c.len();
-        let most = |v: &[u32]| v.iter().max().map_or(0, |&m| m as usize + 1);
-        s.groups.episodes = s.groups.episodes.max(most(c.episode));
-        if let (Some(o), Some(op)) = (s.groups.operators.as_mut(), c.operator) {
-            *o = (*o).max(most(op));
-        }
+        s.fingerprint.add(&c);
+        s.groups.count(&c);
         s.last_episode = c.episode.last().copied().unwrap_or(s.last_episode);
         s.sensors.add(c.sensors);
         s.actions.add(c.actions);
         Ok(())
     })?;
-    shape.ok_or_else(|| AnalyzeError::Usage("nothing to analyse: no rows".into()))
+    let mut shape =
+        shape.ok_or_else(|| AnalyzeError::Usage("nothing to analyse: no rows".into()))?;
+    shape.names = names;
+    Ok(shape)
 }
 
 /// Which map a [`train`] task feeds: the sensors or the actions.
@@ -192,14 +236,14 @@ pub fn train(
                     Feeds::Sensors => (xs, c.ds),
                     Feeds::Actions => (xa, c.da),
                 };
-                let task: Box<dyn FnOnce() + Send + '_> = Box::new(move || {
-                    let mut moved = Vec::new();
-                    for x in rows.chunks_exact(dim) {
-                        // The rows were checked finite when read and the map was built for
-                        // this dimension, so training cannot fail.
-                        let _ = som.train(x, &mut moved);
-                    }
-                });
+                let task: Box<dyn FnOnce() -> Result<(), AnalyzeError> + Send + '_> =
+                    Box::new(move || {
+                        let mut moved = Vec::new();
+                        for x in rows.chunks_exact(dim) {
+                            som.train(x, &mut moved)?;
+                        }
+                        Ok(())
+                    });
                 ("map-training", task)
             })
             .collect();
@@ -208,13 +252,44 @@ pub fn train(
     .map(|_| ())
 }
 
-/// The groups rows are scored against: episodes, and operators if there are any.
-#[derive(Debug, Clone, Copy)]
+/// The groups rows are scored against: episodes, and operators if there are any, with the
+/// rows of each.
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Groups {
-    /// Episodes.
-    pub episodes: usize,
-    /// Operators (none without an operator column).
-    pub operators: Option<usize>,
+    /// Rows of each episode.
+    pub episodes: Vec<usize>,
+    /// Rows of each operator (none without an operator column).
+    pub operators: Option<Vec<usize>>,
+}
+
+impl Groups {
+    /// Counts the rows of `c` under their groups.
+    fn count(&mut self, c: &Chunk<'_>) {
+        let add = |rows: &mut Vec<usize>, ids: &[u32]| {
+            for &g in ids {
+                let g = g as usize;
+                if g >= rows.len() {
+                    rows.resize(g + 1, 0);
+                }
+                rows[g] += 1;
+            }
+        };
+        add(&mut self.episodes, c.episode);
+        if let (Some(rows), Some(ids)) = (self.operators.as_mut(), c.operator) {
+            add(rows, ids);
+        }
+    }
+
+    /// Whether every row of `c` belongs to a group counted here.
+    pub fn covers(&self, c: &Chunk<'_>) -> bool {
+        let within = |ids: &[u32], n: usize| ids.iter().all(|&g| (g as usize) < n);
+        within(c.episode, self.episodes.len())
+            && match (&self.operators, c.operator) {
+                (Some(rows), Some(ids)) => within(ids, rows.len()),
+                (None, None) => true,
+                _ => false,
+            }
+    }
 }
 
 /// What the scoring passes find.
@@ -251,21 +326,25 @@ pub fn score(
     pass: Pass<'_>,
     scaling: &Scaling,
     (sensor, action, others): (&Som, &Som, &[Som]),
-    groups: Groups,
+    groups: &Groups,
     progress: &mut dyn FnMut(usize),
 ) -> Result<Scored, AnalyzeError> {
+    let ne = groups.episodes.len();
     let (u, ds, da) = (sensor.nodes(), sensor.dim(), action.dim());
     let mut main = Main {
-        episodes: NodeSums::new(u, groups.episodes, da, ds),
-        operators: groups.operators.map(|o| NodeSums::new(u, o, da, ds)),
+        episodes: NodeSums::new(u, ne, da, ds),
+        operators: groups
+            .operators
+            .as_ref()
+            .map(|o| NodeSums::new(u, o.len(), da, ds)),
         regions: RegionStats::new(u, da, REGION_ROWS),
-        first_operator: vec![None; groups.episodes],
+        first_operator: vec![None; ne],
         distance: 0.0,
     };
     let mut action_distance = 0.0;
     let mut other_sums: Vec<NodeSums> = others
         .iter()
-        .map(|m| NodeSums::new(m.nodes(), groups.episodes, da, 0))
+        .map(|m| NodeSums::new(m.nodes(), ne, da, 0))
         .collect();
     let mut done = 0;
     pass(&mut |c: Chunk<'_>| {
@@ -288,6 +367,7 @@ pub fn score(
                     }
                     m.regions.count(b, c.source_row[r], a);
                 }
+                Ok(())
             }),
         ));
         let ad = &mut action_distance;
@@ -297,6 +377,7 @@ pub fn score(
                 for r in 0..c.len() {
                     *ad += action.bmu(row(r).1).1;
                 }
+                Ok(())
             }),
         ));
         for (som, sums) in others.iter().zip(other_sums.iter_mut()) {
@@ -307,6 +388,7 @@ pub fn score(
                         let (s, a) = row(r);
                         sums.add(som.bmu(s).0 as u32, c.episode[r], a, &[]);
                     }
+                    Ok(())
                 }),
             ));
         }
@@ -323,11 +405,14 @@ pub fn score(
         .zip(others)
         .map(|(s, som)| s.references(som))
         .collect();
-    let mut ep_res = GroupResiduals::new(groups.episodes, true);
-    let mut op_res = groups.operators.map(|o| GroupResiduals::new(o, true));
+    let mut ep_res = GroupResiduals::new(&groups.episodes, true);
+    let mut op_res = groups
+        .operators
+        .as_ref()
+        .map(|o| GroupResiduals::new(o, true));
     let mut other_res: Vec<GroupResiduals> = others
         .iter()
-        .map(|_| GroupResiduals::new(groups.episodes, false))
+        .map(|_| GroupResiduals::new(&groups.episodes, false))
         .collect();
     let mut regions = main.regions;
     let mut spread_sum = 0.0;
@@ -354,6 +439,7 @@ pub fn score(
                     regions.deviate(b as usize, a, region_means);
                     *spread_sum += coherence_som::distance(a, mean_action);
                 }
+                Ok(())
             }),
         ));
         for (refs, res) in other_refs.iter_mut().zip(other_res.iter_mut()) {
@@ -365,6 +451,7 @@ pub fn score(
                         let b = refs.som().bmu(s).0 as u32;
                         res.add(c.episode[r], refs.residual(b, c.episode[r], a, s));
                     }
+                    Ok(())
                 }),
             ));
         }
