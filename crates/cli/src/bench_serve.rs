@@ -11,9 +11,12 @@ use std::io::{BufRead, BufReader, Read};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use futures_util::{SinkExt, StreamExt};
 use tokio_tungstenite::tungstenite::Message;
+
+use crate::flags::UsageError;
+use crate::io::ScratchDir;
 
 /// What one client saw.
 #[derive(Default)]
@@ -110,10 +113,20 @@ fn cpu_seconds(pid: u32) -> Option<f64> {
 
 /// Runs the load test.
 pub fn run(clients: usize, seconds: f64) -> Result<serde_json::Value> {
-    if clients == 0 || !(seconds > 0.0 && seconds <= 3600.0) {
-        bail!("--clients must be positive and --seconds in (0, 3600]");
+    if clients == 0 {
+        return Err(UsageError::new("--clients", clients, "expected at least 1 client").into());
     }
-    let record = std::env::temp_dir().join(format!("coherence-bench-serve-{}", std::process::id()));
+    if !(seconds > 0.0 && seconds <= 3600.0) {
+        return Err(UsageError::new(
+            "--seconds",
+            seconds,
+            "expected more than 0 and at most 3600",
+        )
+        .into());
+    }
+    // The server records into a private scratch folder, removed however the bench ends.
+    let scratch = ScratchDir::new("coherence-bench-serve")?;
+    let record = scratch.path().join("recordings");
     let exe = std::env::current_exe().context("locating the coherence binary")?;
     let mut child = Command::new(exe)
         .args([
@@ -209,7 +222,6 @@ pub fn run(clients: usize, seconds: f64) -> Result<serde_json::Value> {
         .args(["-TERM", &pid.to_string()])
         .status();
     let _ = child.wait();
-    let _ = std::fs::remove_dir_all(&record);
     // The server's own count of what it dropped, refused and disconnected, as it says it.
     let mut rest = String::new();
     if let Some(out) = out.as_mut() {
