@@ -22,8 +22,11 @@ export HF_HUB_OFFLINE=1 # a missing local file must fail, not send the loader to
 find_python() {
     if [[ -n "${PYTHON:-}" ]]; then echo "$PYTHON"; return; fi
     local p
+    # A pyenv shim exists for every installed version but runs only the active one: try it.
     for p in python3.13 python3.12; do
-        if command -v "$p" >/dev/null 2>&1; then command -v "$p"; return; fi
+        if command -v "$p" >/dev/null 2>&1 && "$p" -c '' 2>/dev/null; then
+            command -v "$p"; return
+        fi
     done
     if command -v pyenv >/dev/null 2>&1; then
         for v in $(pyenv versions --bare 2>/dev/null | grep -E '^3\.(1[2-9])' | sort -V -r); do
