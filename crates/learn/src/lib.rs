@@ -45,4 +45,4 @@ pub use learner::{
 };
 pub use monitor::{stop_lap, Monitor, MqePoint, Prediction};
 pub use noise::{Noise, NoiseCase, NoiseParams};
-pub use regions::{regions, regions_of, Region, RegionStats};
+pub use regions::{regions, Region, RegionStats};

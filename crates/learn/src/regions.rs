@@ -116,7 +116,7 @@ impl RegionStats {
 /// For every sensor node with at least one example, the spread of its examples' actions,
 /// widest first (ties by node). `bmus[k]` is example k's sensor node and `actions` holds the
 /// examples' actions row-major, `dim` values each.
-pub fn regions_of(nodes: usize, bmus: &[u32], actions: &[f64], dim: usize) -> Vec<Region> {
+fn regions_of(nodes: usize, bmus: &[u32], actions: &[f64], dim: usize) -> Vec<Region> {
     let mut stats = RegionStats::new(nodes, dim, usize::MAX);
     let row = |k: usize| &actions[k * dim..(k + 1) * dim];
     for (k, &b) in bmus.iter().enumerate() {

@@ -94,17 +94,6 @@ impl ColumnStats {
     }
 }
 
-/// Per-column scaling `(offset, scale)` of row-major `values`: `x' = (x − offset) · scale`.
-pub fn scaling(
-    values: &[f64],
-    dim: usize,
-    how: Normalize,
-) -> Result<Vec<(f64, f64)>, (usize, f64, f64)> {
-    let mut stats = ColumnStats::new(dim);
-    stats.add(values);
-    stats.scaling(how)
-}
-
 /// `values` scaled by `s`.
 pub fn apply(values: &[f64], dim: usize, s: &[(f64, f64)]) -> Vec<f64> {
     values
