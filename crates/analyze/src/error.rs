@@ -110,6 +110,12 @@ pub enum AnalyzeError {
     /// A map parameter is invalid.
     #[error("{0}")]
     Map(#[from] coherence_som::SomError),
+    /// An output file could not be written.
+    #[error(transparent)]
+    File(#[from] coherence_files::FileError),
+    /// A figure could not be drawn or written.
+    #[error(transparent)]
+    Plot(#[from] coherence_plot::PlotError),
     /// A bug: a worker thread panicked.
     #[error("internal error (a bug, please report it): {0}")]
     Internal(String),

@@ -18,28 +18,13 @@
 //! series, which eq. 3 needs; [`analyze_stream`] reads the files four times and holds none of
 //! the rows, with the same scores, ranks and stability bit for bit but only the final MQE.
 //!
-//! # Speed (`coherence bench analyze`: the real command, as its own process)
-//!
-//! The bench writes a synthetic LeRobot v3.0 data set (8 state + 2 action elements, episodes
-//! of 500 frames, 7 operators named in the tasks, 1 M frames per data file) and runs
-//! `coherence analyze DATASET --operator-col task` on it: reading the Parquet data, both maps,
-//! the scores, the 4 extra stability maps and every output file. The peak memory is the
-//! analyze process's own (`VmHWM`, which it writes into `summary.json`). Measured on a 2-core
-//! virtual machine (Intel Xeon), one run each, nothing else running but the load average's
-//! tail of earlier jobs (1.2–1.4 at the start of each run):
-//!
-//! | frames | mode | command | seconds | peak memory |
-//! |---|---|---|---|---|
-//! | 1 000 000 | `--stream` | `bench analyze --rows 1000000 --stream` | 5.8 | 108 MiB |
-//! | 10 000 000 | `--stream` | `bench analyze --rows 10000000 --stream` | 56.6 | 741 MiB |
-//! | 1 000 000 | in memory, exact MQE every 1000 rows | `bench analyze --rows 1000000 --mqe-every 1000` | 42.1 | 360 MiB |
+//! # Speed
 //!
 //! In memory the exact MQE tracker is nearly all of the time: each episode end refreshes
-//! every row's distance (eq. 2 sums them all), so the cost grows with episodes × rows. Streamed,
-//! memory is 8 bytes a row with an operator column (the state gaps that decide support, for
-//! episodes and for operators; 4 more while their median is found) plus each map's sums per
-//! (node, episode) pair that occurs — at 10 M frames in 20 000 episodes, with 5 sensor maps,
-//! most of the 741 MiB.
+//! every row's distance (eq. 2 sums them all), so the cost grows with episodes × rows.
+//! Streamed, memory is 8 bytes a row with an operator column plus each map's sums per
+//! (node, episode) pair that occurs. `coherence bench analyze` measures the real command;
+//! the figures of one machine are in `docs/benchmarks.md`.
 //!
 //! ```
 //! use coherence_analyze::{analyze, AnalyzeConfig, Table};

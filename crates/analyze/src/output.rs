@@ -1,7 +1,11 @@
-//! The analyzer's output files, written to any writer: `mqe.csv`, `episodes.csv`,
-//! `operators.csv`, `regions.csv` and `summary.json`.
+//! The analyzer's output files: `mqe.csv`, `episodes.csv`, `operators.csv`, `regions.csv`,
+//! both maps' weights, the figures and `summary.json`. [`write_dir`] decides which files an
+//! analysis writes into its folder; each table also has a writer to any `Write`.
 
 use std::io::Write;
+use std::path::Path;
+
+use coherence_files::write_atomic;
 
 use serde::Serialize;
 
@@ -14,6 +18,36 @@ fn csv_err(file: &str) -> impl Fn(csv::Error) -> AnalyzeError + '_ {
         file: file.to_string(),
         message: e.to_string(),
     }
+}
+
+/// Writes every output file of `a` over `table` into `dir` but `summary.json` (whose
+/// timings include this writing: [`write_summary`]), each whole or not at all.
+pub fn write_dir(dir: &Path, a: &Analysis, table: &Table) -> Result<(), AnalyzeError> {
+    write_atomic(&dir.join("mqe.csv"), |w| write_mqe(a, w))?;
+    write_atomic(&dir.join("episodes.csv"), |w| write_episodes(a, w))?;
+    if !a.operators.is_empty() {
+        write_atomic(&dir.join("operators.csv"), |w| write_operators(a, w))?;
+    }
+    write_atomic(&dir.join("regions.csv"), |w| write_regions(a, table, w))?;
+    write_atomic(&dir.join("sensor_map.json"), |w| {
+        w.write_all(a.sensor_map.to_json().as_bytes())
+    })?;
+    write_atomic(&dir.join("action_map.json"), |w| {
+        w.write_all(a.action_map.to_json().as_bytes())
+    })?;
+    for (name, fig) in crate::figures::figures(a) {
+        for ext in ["png", "svg"] {
+            coherence_plot::save(&fig, &dir.join(format!("{name}.{ext}")))?;
+        }
+    }
+    Ok(())
+}
+
+/// Writes `summary.json` into `dir`.
+pub fn write_summary(dir: &Path, summary: &Summary) -> Result<(), AnalyzeError> {
+    Ok(write_atomic(&dir.join("summary.json"), |w| {
+        serde_json::to_writer_pretty(w, summary)
+    })?)
 }
 
 /// Writes `mqe.csv`: `p, episode, mqe_sensor, mqe_action`.

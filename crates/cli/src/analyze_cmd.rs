@@ -1,6 +1,6 @@
 //! `coherence analyze` and `coherence export`.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
@@ -10,10 +10,10 @@ use coherence_analyze::{
     analyze, analyze_stream, export, input, output, Analysis, AnalyzeConfig, AnalyzeError,
     Normalize, Request, StreamProgress, Table,
 };
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 
 use crate::flags::{parse_map_size, UsageError};
-use crate::io::{write_atomic, OutputDir};
+use crate::io::{bar_style, OutputDir};
 
 /// Flags of `coherence analyze`.
 #[derive(Args)]
@@ -200,22 +200,14 @@ pub fn execute(args: &AnalyzeArgs, progress: bool) -> Result<output::Summary> {
         .collect::<Vec<_>>()
         .join(", ");
     let t_write = Instant::now();
-    write_all(out.path(), &analysis, &table)?;
+    output::write_dir(out.path(), &analysis, &table)?;
     seconds.write = t_write.elapsed().as_secs_f64();
     seconds.total = t.elapsed().as_secs_f64();
     let mut summary = output::summary(&analysis, &table, &input, seconds);
-    summary.peak_rss_mib = crate::bench_cmd::peak_rss_mib("self");
-    write_atomic(&out.path().join("summary.json"), |w| {
-        serde_json::to_writer_pretty(w, &summary)
-    })?;
+    summary.peak_rss_mib = crate::sysinfo::peak_rss_mib("self");
+    output::write_summary(out.path(), &summary)?;
     out.commit("analyze")?;
     Ok(summary)
-}
-
-fn bar_style(template: &str) -> ProgressStyle {
-    ProgressStyle::with_template(template)
-        .unwrap_or_else(|_| ProgressStyle::default_bar())
-        .progress_chars("=> ")
 }
 
 /// The table held in memory, with the MQE series.
@@ -286,32 +278,6 @@ fn stream(
     Ok(done)
 }
 
-/// Every output file but `summary.json`.
-fn write_all(dir: &Path, a: &Analysis, table: &Table) -> Result<()> {
-    write_atomic(&dir.join("mqe.csv"), |w| output::write_mqe(a, w))?;
-    write_atomic(&dir.join("episodes.csv"), |w| output::write_episodes(a, w))?;
-    if !a.operators.is_empty() {
-        write_atomic(&dir.join("operators.csv"), |w| {
-            output::write_operators(a, w)
-        })?;
-    }
-    write_atomic(&dir.join("regions.csv"), |w| {
-        output::write_regions(a, table, w)
-    })?;
-    write_atomic(&dir.join("sensor_map.json"), |w| {
-        w.write_all(a.sensor_map.to_json().as_bytes())
-    })?;
-    write_atomic(&dir.join("action_map.json"), |w| {
-        w.write_all(a.action_map.to_json().as_bytes())
-    })?;
-    for (name, fig) in coherence_analyze::figures::figures(a) {
-        for ext in ["png", "svg"] {
-            coherence_plot::save(&fig, &dir.join(format!("{name}.{ext}")))?;
-        }
-    }
-    Ok(())
-}
-
 /// Flags of `coherence export`.
 #[derive(Args)]
 pub struct ExportArgs {
@@ -343,7 +309,7 @@ pub fn export(args: ExportArgs) -> Result<()> {
     let frames = export::session_frames(&args.session, &request)
         .with_context(|| format!("exporting {}", args.session.display()))?;
     let out = OutputDir::create(&args.out)?;
-    export::lerobot::write(&frames, out.path(), FRAMES_PER_FILE)?;
+    export::lerobot::write(&frames, out.path(), export::lerobot::FRAMES_PER_FILE)?;
     out.commit("export")?;
     println!(
         "wrote {}: LeRobot {} data set, {} episodes, {} frames, {} examples (frames under \
@@ -356,6 +322,3 @@ pub fn export(args: ExportArgs) -> Result<()> {
     );
     Ok(())
 }
-
-/// Frames per data file: about LeRobot's 100 MB default at 8 state and 2 action elements.
-pub const FRAMES_PER_FILE: usize = 1_000_000;

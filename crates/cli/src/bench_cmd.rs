@@ -9,6 +9,7 @@ use coherence_som::SomParams;
 
 use crate::flags::{parse_map_size, UsageError};
 use crate::io::ScratchDir;
+use crate::sysinfo;
 
 #[derive(Subcommand)]
 pub enum BenchCommand {
@@ -73,8 +74,7 @@ pub fn run(c: BenchCommand) -> Result<()> {
         BenchCommand::Sim { steps, arena } => {
             let arena = Arena::by_name_or_path(&arena)?;
             let report = coherence_sim::bench::run(&arena, &SimParams::default(), steps, 64);
-            let json =
-                serde_json::json!({ "bench": "sim", "machine": machine(), "result": report });
+            let json = serde_json::json!({ "bench": "sim", "machine": sysinfo::machine(), "result": report });
             println!("{}", serde_json::to_string_pretty(&json)?);
             Ok(())
         }
@@ -109,9 +109,9 @@ pub fn run(c: BenchCommand) -> Result<()> {
             crate::analyze_cmd::check_command_line(&command)?;
             let t = std::time::Instant::now();
             coherence_analyze::export::lerobot::write(
-                &synthetic_frames(rows),
+                &coherence_analyze::export::synthetic::frames(rows),
                 &data,
-                crate::analyze_cmd::FRAMES_PER_FILE,
+                coherence_analyze::export::lerobot::FRAMES_PER_FILE,
             )?;
             let write_seconds = t.elapsed().as_secs_f64();
             let result = time_analyze(&command);
@@ -120,7 +120,7 @@ pub fn run(c: BenchCommand) -> Result<()> {
             let core = summary["seconds"]["analyze"].as_f64().unwrap_or(f64::NAN);
             let json = serde_json::json!({
                 "bench": "analyze",
-                "machine": machine(),
+                "machine": sysinfo::machine(),
                 "command": "coherence analyze DATASET --operator-col task",
                 "rows": rows,
                 "mqe_every": (!stream).then_some(mqe_every),
@@ -160,7 +160,7 @@ pub fn run(c: BenchCommand) -> Result<()> {
             let rows = coherence_som::bench::run(config, 8, &n, seed)?;
             let json = serde_json::json!({
                 "bench": "mqe",
-                "machine": machine(),
+                "machine": sysinfo::machine(),
                 "map": map,
                 "dim": 8,
                 "data": "sensor-like 2-D manifold in 8-D, i.i.d. order",
@@ -170,24 +170,6 @@ pub fn run(c: BenchCommand) -> Result<()> {
             Ok(())
         }
     }
-}
-
-/// What the numbers were measured on.
-pub fn machine() -> serde_json::Value {
-    let cpu = std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|t| {
-            t.lines()
-                .find(|l| l.starts_with("model name"))
-                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
-        })
-        .unwrap_or_else(|| "unknown".to_string());
-    serde_json::json!({
-        "cpu": cpu,
-        "logical_cores": std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
-        "os": std::env::consts::OS,
-        "arch": std::env::consts::ARCH,
-    })
 }
 
 /// Runs `coherence` with `command` (an `analyze` command line) as its own process, as a
@@ -210,58 +192,4 @@ fn time_analyze(command: &[OsString]) -> Result<(f64, serde_json::Value)> {
     let summary = serde_json::from_slice(&done.stdout)
         .context("reading the summary coherence analyze printed")?;
     Ok((seconds, summary))
-}
-
-/// Sensor-like frames with actions that follow them, in episodes of 500 frames; seven
-/// operators take turns, each with its own amount of action noise.
-fn synthetic_frames(rows: usize) -> coherence_analyze::export::Frames {
-    let sensors = coherence_som::bench::sensor_like_stream(8, rows, 3);
-    let episodes = rows.div_ceil(500);
-    let operators = 7;
-    let action: Vec<f32> = sensors
-        .chunks_exact(8)
-        .enumerate()
-        .flat_map(|(r, s)| {
-            // Deterministic noise: a hash of the row, scaled by the operator's level.
-            let op = (r / 500) % operators;
-            let h = |k: u64| {
-                let x = (r as u64 * 2 + k).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-                (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-            };
-            let noise = 0.05 * op as f64;
-            [
-                (0.5 + 0.4 * (s[0] - s[5]) + noise * h(0)) as f32,
-                (0.5 + 0.4 * (s[2] - s[3]) + noise * h(1)) as f32,
-            ]
-        })
-        .collect();
-    let mut episode_len = vec![500; episodes];
-    if let Some(last) = episode_len.last_mut() {
-        *last = rows - 500 * (episodes - 1);
-    }
-    coherence_analyze::export::Frames {
-        fps: 10,
-        robot_type: Some("synthetic".into()),
-        state_names: (1..=8).map(|i| format!("s{i}")).collect(),
-        action_names: vec!["a1".into(), "a2".into()],
-        state: sensors.iter().map(|&v| v as f32).collect(),
-        action,
-        under_control: None,
-        episode_task: (0..episodes).map(|e| e % operators).collect(),
-        episode_len,
-        tasks: (0..operators).map(|o| format!("operator {o}")).collect(),
-    }
-}
-
-/// Peak resident memory so far of process `pid` (`self`: this one; Linux), MiB.
-pub fn peak_rss_mib(pid: &str) -> Option<f64> {
-    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
-    let kb: f64 = status
-        .lines()
-        .find(|l| l.starts_with("VmHWM:"))?
-        .split_whitespace()
-        .nth(1)?
-        .parse()
-        .ok()?;
-    Some(kb / 1024.0)
 }

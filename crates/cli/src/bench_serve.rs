@@ -12,11 +12,13 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
+use coherence_learn::stats::quantile_sorted;
 use futures_util::{SinkExt, StreamExt};
 use tokio_tungstenite::tungstenite::Message;
 
 use crate::flags::UsageError;
 use crate::io::ScratchDir;
+use crate::sysinfo;
 
 /// What one client saw.
 #[derive(Default)]
@@ -92,25 +94,6 @@ async fn client(url: String, seconds: f64, phase: f64) -> ClientReport {
     rep
 }
 
-fn percentile(sorted: &[f64], q: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    let i = ((sorted.len() - 1) as f64 * q).round() as usize;
-    sorted[i]
-}
-
-/// CPU seconds (user + system) of process `pid` so far (Linux).
-fn cpu_seconds(pid: u32) -> Option<f64> {
-    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
-    // Fields after the command name (which is in parentheses and may hold spaces).
-    let rest = stat.rsplit_once(')')?.1;
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let (utime, stime): (f64, f64) = (f.get(11)?.parse().ok()?, f.get(12)?.parse().ok()?);
-    // Linux reports these in clock ticks of 1/100 s on every mainstream configuration.
-    Some((utime + stime) / 100.0)
-}
-
 /// Runs the load test.
 pub fn run(clients: usize, seconds: f64) -> Result<serde_json::Value> {
     if clients == 0 {
@@ -163,7 +146,7 @@ pub fn run(clients: usize, seconds: f64) -> Result<serde_json::Value> {
             .enable_all()
             .build()
             .context("runtime")?;
-        let cpu0 = cpu_seconds(pid);
+        let cpu0 = sysinfo::cpu_seconds(pid);
         let t0 = Instant::now();
         let reports = runtime.block_on(async {
             let tasks: Vec<_> = (0..clients)
@@ -185,11 +168,11 @@ pub fn run(clients: usize, seconds: f64) -> Result<serde_json::Value> {
             out
         });
         let wall = t0.elapsed().as_secs_f64();
-        let cpu = match (cpu0, cpu_seconds(pid)) {
+        let cpu = match (cpu0, sysinfo::cpu_seconds(pid)) {
             (Some(a), Some(b)) => Some((b - a) / wall),
             _ => None,
         };
-        let peak = crate::bench_cmd::peak_rss_mib(&pid.to_string());
+        let peak = sysinfo::peak_rss_mib(&pid.to_string());
         let mut intervals: Vec<f64> = reports
             .iter()
             .flat_map(|r| r.intervals_ms.iter().copied())
@@ -200,13 +183,13 @@ pub fn run(clients: usize, seconds: f64) -> Result<serde_json::Value> {
         let sent: u64 = reports.iter().map(|r| r.sent).sum();
         Ok(serde_json::json!({
             "bench": "serve",
-            "machine": crate::bench_cmd::machine(),
+            "machine": sysinfo::machine(),
             "clients": clients,
             "seconds": wall,
             "tick_interval_ms": {
                 "nominal": 100.0,
-                "p50": percentile(&intervals, 0.5),
-                "p99": percentile(&intervals, 0.99),
+                "p50": quantile_sorted(&intervals, 0.5),
+                "p99": quantile_sorted(&intervals, 0.99),
                 "max": intervals.last().copied().unwrap_or(f64::NAN),
                 "count": intervals.len(),
             },

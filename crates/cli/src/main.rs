@@ -9,6 +9,7 @@ mod io;
 mod recording_inputs;
 mod serve_cmd;
 mod study_cmd;
+mod sysinfo;
 mod teach_cmd;
 
 use std::process::ExitCode;

@@ -1,20 +1,17 @@
 //! `coherence study`, `coherence merge` and `coherence evolve`.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use clap::Args;
+use coherence_eval::{EvalSettings, Reference};
 use coherence_sim::{Arena, SimParams};
-use coherence_study::{
-    analysis, figures, performance::EvalSettings, report, tables, EvolveConfig, Reference,
-    StudyConfig, StudyError, StudyResults,
-};
+use coherence_study::{output, tables, EvolveConfig, StudyConfig, StudyError};
 use coherence_teach::Behavior;
-use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::flags::UsageError;
-use crate::io::{write_atomic, OutputDir};
+use crate::io::{bar, OutputDir};
 
 /// Flags of `coherence study`.
 #[derive(Args)]
@@ -111,23 +108,14 @@ fn parse_shard(text: &str) -> std::result::Result<(usize, usize), String> {
     ))
 }
 
-fn load_reference(path: Option<&Path>) -> Result<Reference> {
-    match path {
-        None => Reference::builtin().context("the built-in reference controller is invalid"),
-        Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .with_context(|| format!("{}: cannot read reference file", p.display()))?;
-            Reference::from_json(&text)
-                .with_context(|| format!("{}: not a reference controller file", p.display()))
-        }
-    }
-}
-
 impl TryFrom<&StudyArgs> for StudyConfig {
     type Error = anyhow::Error;
 
     fn try_from(args: &StudyArgs) -> Result<Self> {
-        let reference = load_reference(args.reference.as_deref())?;
+        let reference = match &args.reference {
+            None => Reference::builtin()?,
+            Some(p) => Reference::from_file(p)?,
+        };
         let mut config = if args.quick {
             StudyConfig::quick(reference, args.seed)
         } else {
@@ -175,18 +163,9 @@ fn refused(e: StudyError, flags: &[(&str, &'static str)]) -> anyhow::Error {
 
 pub fn run(args: StudyArgs) -> Result<()> {
     let config = StudyConfig::try_from(&args)?;
-    let jobs = (0..config.subjects)
-        .filter(|i| config.shard.is_none_or(|(k, n)| i % n == k))
-        .count()
-        * config.behaviors.len()
-        * 4;
-    let bar = ProgressBar::new(jobs as u64);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "study [{bar:30}] {pos}/{len} sessions, {elapsed} elapsed, ~{eta} left",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar())
-        .progress_chars("=> "),
+    let bar = bar(
+        config.sessions(),
+        "study [{bar:30}] {pos}/{len} sessions, {elapsed} elapsed, ~{eta} left",
     );
     let out = OutputDir::create(&args.out)?;
     let t = Instant::now();
@@ -198,12 +177,11 @@ pub fn run(args: StudyArgs) -> Result<()> {
         None
     };
     let info = tables::StudyInfo::of(&config, t.elapsed().as_secs_f64());
-    write_outputs(
+    output::write_dir(
         out.path(),
         &info,
         &results,
         &config.arena,
-        config.shard.is_none(),
         robustness.as_deref(),
     )?;
     out.commit("study")?;
@@ -214,111 +192,15 @@ pub fn run(args: StudyArgs) -> Result<()> {
 /// Runs the robustness grid around `config` with a progress bar; its markdown table.
 fn sweep(config: &StudyConfig) -> Result<String> {
     let grid = coherence_study::sweep::default_grid(config);
-    let bar = ProgressBar::new(coherence_study::sweep::sessions(&grid) as u64);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "sweep [{bar:30}] {pos}/{len} sessions, {elapsed} elapsed, ~{eta} left {msg}",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar())
-        .progress_chars("=> "),
+    let bar = bar(
+        coherence_study::sweep::sessions(&grid),
+        "sweep [{bar:30}] {pos}/{len} sessions, {elapsed} elapsed, ~{eta} left {msg}",
     );
     let rows = coherence_study::sweep::run_grid(&grid, &|| bar.inc(1), &|name| {
         bar.set_message(format!("(done: {name})"))
     })?;
     bar.finish_and_clear();
     Ok(coherence_study::sweep::markdown(&rows))
-}
-
-/// Writes the raw tables, and (for a whole study) Table II, figures and the report, with the
-/// robustness table if a sweep ran.
-fn write_outputs(
-    dir: &Path,
-    info: &tables::StudyInfo,
-    results: &StudyResults,
-    arena: &Arena,
-    complete: bool,
-    robustness: Option<&str>,
-) -> Result<()> {
-    write_atomic(&dir.join("study.json"), |w| {
-        serde_json::to_writer_pretty(w, info)
-    })?;
-    write_atomic(&dir.join("sessions.csv"), |w| {
-        tables::write_sessions(results, w)
-    })?;
-    write_atomic(&dir.join("mqe.csv"), |w| tables::write_mqe(results, w))?;
-    write_atomic(&dir.join("paths.csv"), |w| tables::write_paths(results, w))?;
-    if !complete {
-        return Ok(());
-    }
-    let outcomes = analysis::stop_outcomes(results);
-    let table = analysis::table2(&outcomes);
-    let findings = analysis::findings(results);
-    let strategies = coherence_study::stopping::compare(results, info.seed);
-    write_atomic(&dir.join("table2.csv"), |w| write_table2_csv(&table, w))?;
-    write_atomic(&dir.join("table2.md"), |w| {
-        w.write_all(report::table2_markdown(&table).as_bytes())
-    })?;
-    write_atomic(&dir.join("findings.json"), |w| {
-        serde_json::to_writer_pretty(w, &findings)
-    })?;
-    let figs = figures::all(results, arena);
-    for (name, fig) in &figs {
-        for ext in ["png", "svg"] {
-            coherence_plot::save(fig, &dir.join(format!("{name}.{ext}")))?;
-        }
-    }
-    let names: Vec<String> = figs.iter().map(|(n, _)| n.clone()).collect();
-    write_atomic(&dir.join("report.md"), |w| {
-        w.write_all(
-            report::report(info, &table, &findings, &strategies, robustness, &names).as_bytes(),
-        )
-    })?;
-    Ok(())
-}
-
-fn write_table2_csv(table: &[analysis::Table2Row], w: &mut dyn std::io::Write) -> csv::Result<()> {
-    let mut out = csv::Writer::from_writer(w);
-    out.write_record([
-        "case",
-        "stop_lap_median",
-        "stop_lap_q1",
-        "stop_lap_q3",
-        "performance_median",
-        "performance_q1",
-        "performance_q3",
-        "performance_lost_pct_median",
-        "performance_lost_pct_q1",
-        "performance_lost_pct_q3",
-        "examples_saved_pct_median",
-        "examples_saved_pct_q1",
-        "examples_saved_pct_q3",
-        "subjects",
-        "paper_laps",
-        "paper_performance",
-        "paper_performance_lost_pct",
-        "paper_examples_saved_pct",
-    ])?;
-    for t in table {
-        let p = analysis::PAPER_TABLE2
-            .iter()
-            .find(|p| p.0 == t.case)
-            .copied()
-            .unwrap_or((t.case, f64::NAN, f64::NAN, f64::NAN, f64::NAN));
-        let mut row = vec![t.case.to_string()];
-        for s in [
-            &t.stop_lap,
-            &t.performance,
-            &t.performance_lost_pct,
-            &t.examples_saved_pct,
-        ] {
-            row.extend([s.median, s.q1, s.q3].map(|v| v.to_string()));
-        }
-        row.push(t.stop_lap.n.to_string());
-        row.extend([p.1, p.2, p.3, p.4].map(|v| v.to_string()));
-        out.write_record(&row)?;
-    }
-    out.flush()?;
-    Ok(())
 }
 
 /// Flags of `coherence merge`.
@@ -333,32 +215,15 @@ pub struct MergeArgs {
 }
 
 pub fn merge(args: MergeArgs) -> Result<()> {
-    let mut parts = Vec::new();
-    for dir in &args.shards {
-        let open = |f: &str| {
-            std::fs::File::open(dir.join(f))
-                .with_context(|| format!("{}: cannot open", dir.join(f).display()))
-        };
-        let info: tables::StudyInfo =
-            serde_json::from_reader(open("study.json")?).with_context(|| {
-                format!(
-                    "{}: not a study description",
-                    dir.join("study.json").display()
-                )
-            })?;
-        let name = |f: &str| dir.join(f).display().to_string();
-        let results = tables::read_results(
-            open("sessions.csv")?,
-            open("mqe.csv")?,
-            open("paths.csv")?,
-            &name,
-        )?;
-        parts.push((info, results));
-    }
+    let parts = args
+        .shards
+        .iter()
+        .map(|dir| output::read_dir(dir))
+        .collect::<Result<Vec<_>, _>>()?;
     let (info, results) = tables::merge(parts)?;
     let arena = Arena::by_name_or_path(&info.arena)?;
     let out = OutputDir::create(&args.out)?;
-    write_outputs(out.path(), &info, &results, &arena, true, None)?;
+    output::write_dir(out.path(), &info, &results, &arena, None)?;
     out.commit("merge")?;
     println!(
         "merged {} shards into {}",
@@ -424,18 +289,16 @@ impl TryFrom<&EvolveArgs> for EvolveConfig {
 
 pub fn evolve(args: EvolveArgs) -> Result<()> {
     let config = EvolveConfig::try_from(&args)?;
-    let bar = ProgressBar::new(u64::from(args.generations));
-    bar.set_style(
-        ProgressStyle::with_template("evolve [{bar:30}] generation {pos}/{len} {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
+    let bar = bar(
+        args.generations as usize,
+        "evolve [{bar:30}] generation {pos}/{len} {msg}",
     );
     let reference = coherence_study::evolve(&config, &|g, best| {
         bar.set_position(u64::from(g));
         bar.set_message(format!("best cost {best:.3}"));
     });
     bar.finish_and_clear();
-    write_atomic(&args.out, |w| serde_json::to_writer_pretty(w, &reference))?;
+    coherence_files::write_atomic(&args.out, |w| serde_json::to_writer_pretty(w, &reference))?;
     println!(
         "wrote {}: d_ref = {:.2} mm, t_ref = {:.2} s, {}/{} laps finished",
         args.out.display(),

@@ -1,6 +1,17 @@
-//! Rank statistics that both the study (eq. 3 against eq. 4) and the analyzer (ranking
-//! stability over map seeds) use: they live here, in the lowest crate both depend on, so there
-//! is one copy.
+//! Statistics that both the study (eq. 3 against eq. 4, Table II) and the analyzer (ranking
+//! stability over map seeds, the LeRobot export's quantiles) use: they live here, in the
+//! lowest crate both depend on, so there is one copy.
+
+/// The `q`-quantile (`q` in 0..=1) of ascending `sorted` values by linear interpolation
+/// between order statistics (numpy's default); NaN when empty.
+pub fn quantile_sorted(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let pos = q.clamp(0.0, 1.0) * (sorted.len() - 1) as f64;
+    let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+    sorted[lo] + (sorted[hi] - sorted[lo]) * (pos - lo as f64)
+}
 
 /// Ranks from 1, ties sharing their mean rank.
 fn ranks(v: &[f64]) -> Vec<f64> {
@@ -42,6 +53,17 @@ pub fn spearman(x: &[f64], y: &[f64]) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn quantiles_interpolate_between_order_statistics() {
+        // numpy.quantile([1, 2, 3, 4], [0, 0.1, 0.5, 1]) = [1, 1.3, 2.5, 4]
+        let v = [1.0, 2.0, 3.0, 4.0];
+        assert_eq!(quantile_sorted(&v, 0.0), 1.0);
+        assert!((quantile_sorted(&v, 0.1) - 1.3).abs() < 1e-12);
+        assert_eq!(quantile_sorted(&v, 0.5), 2.5);
+        assert_eq!(quantile_sorted(&v, 1.0), 4.0);
+        assert!(quantile_sorted(&[], 0.5).is_nan());
+    }
 
     #[test]
     fn spearman_of_monotone_and_reversed_data() {

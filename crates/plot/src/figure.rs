@@ -67,7 +67,10 @@ pub enum PlotError {
         /// The backend's message.
         message: String,
     },
-    /// Writing or renaming the file failed.
+    /// Moving the finished file into place failed.
+    #[error(transparent)]
+    File(#[from] coherence_files::FileError),
+    /// Writing the file failed.
     #[error("{path}: {source}")]
     Io {
         /// Output file.
@@ -135,11 +138,7 @@ pub fn save(fig: &Figure, path: &FsPath) -> Result<(), PlotError> {
         .and_then(|e| e.to_str())
         .unwrap_or("")
         .to_ascii_lowercase();
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.{}.partial.{ext}", std::process::id()));
+    let tmp = coherence_files::temp_path(path);
     let io = |source| PlotError::Io {
         path: shown.clone(),
         source,
@@ -168,8 +167,5 @@ pub fn save(fig: &Figure, path: &FsPath) -> Result<(), PlotError> {
         }
         _ => return Err(PlotError::Format(shown)),
     }
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(e)
-    })
+    Ok(coherence_files::commit(&tmp, path)?)
 }

@@ -174,6 +174,9 @@ pub async fn serve(
     config: ServerConfig,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<Served> {
+    // eq. 4's weights are the built-in reference's: a broken one stops the server here
+    // rather than showing every solo lap without its score.
+    coherence_eval::Reference::builtin().map_err(std::io::Error::other)?;
     let shared = Arc::new(Shared::new(config));
     let (tx, rx) = watch::channel(false);
     tokio::spawn(async move {

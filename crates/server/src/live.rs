@@ -18,10 +18,9 @@ use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
+use coherence_eval::{evaluate, EvalSettings, Reference};
 use coherence_learn::{regions, stop_lap, NoiseCase};
 use coherence_sim::{Arena, BODY_RADIUS_MM, MOUNTS};
-use coherence_study::performance::{evaluate, EvalSettings};
-use coherence_study::Reference;
 use coherence_teach::{Behavior, Joystick, SessionConfig, SessionRun, Step, TeachError};
 use tokio::sync::Notify;
 

@@ -46,6 +46,6 @@ pub use arena::{builtin_names, Arena};
 pub use error::ArenaError;
 pub use geometry::{Segment, Vec2};
 pub use laps::{Direction, LapCounter};
-pub use params::{SensorParams, SimParams, MAX_RAYS};
+pub use params::{SensorParams, SimParamError, SimParams, MAX_RAYS, MAX_SUBSTEPS};
 pub use robot::{Pose, Robot, TickReport, WheelCommand, BODY_RADIUS_MM};
 pub use sensors::{Readings, MOUNTS, SENSOR_COUNT};

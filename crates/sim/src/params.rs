@@ -1,4 +1,5 @@
-//! Simulation parameters: one plain, serde-able struct whose fields state their units.
+//! Simulation parameters: one plain, serde-able struct whose fields state their units, and
+//! the check every configuration that carries them runs before a robot moves.
 
 use serde::{Deserialize, Serialize};
 
@@ -44,6 +45,86 @@ pub struct SensorParams {
 /// Most rays a sensor cone may cast.
 pub const MAX_RAYS: u32 = 9;
 
+/// Most physics sub-steps per tick: a thousand already resolves motion far below a
+/// millimetre; more only costs time.
+pub const MAX_SUBSTEPS: u32 = 1000;
+
+/// A simulator parameter out of its range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field} = {value}: expected {expected}")]
+pub struct SimParamError {
+    /// The parameter as a configuration holding the parameters as `sim` names it
+    /// (`sim.dt_s`, `sim.sensor.rays`).
+    pub field: &'static str,
+    /// Its value.
+    pub value: String,
+    /// What it must be.
+    pub expected: &'static str,
+}
+
+impl SimParams {
+    /// Checks every parameter, naming the first one out of range: the simulator itself
+    /// neither clamps nor guards them.
+    pub fn validate(&self) -> Result<(), SimParamError> {
+        let s = &self.sensor;
+        let positive =
+            |field, v: f64| check(field, v, v.is_finite() && v > 0.0, "a finite number > 0");
+        positive("sim.dt_s", self.dt_s)?;
+        check(
+            "sim.substeps",
+            self.substeps,
+            (1..=MAX_SUBSTEPS).contains(&self.substeps),
+            "1 to 1000 sub-steps per tick",
+        )?;
+        positive("sim.wheel_base_mm", self.wheel_base_mm)?;
+        positive("sim.speed_unit_mm_s", self.speed_unit_mm_s)?;
+        positive("sim.max_speed_units", self.max_speed_units)?;
+        positive("sim.sensor.range_mm", s.range_mm)?;
+        positive("sim.sensor.decay_mm", s.decay_mm)?;
+        check(
+            "sim.sensor.rays",
+            s.rays,
+            (1..=MAX_RAYS).contains(&s.rays),
+            "1 to 9 rays per sensor",
+        )?;
+        check(
+            "sim.sensor.cone_half_angle_deg",
+            s.cone_half_angle_deg,
+            (0.0..90.0).contains(&s.cone_half_angle_deg),
+            "an angle in [0, 90) degrees",
+        )?;
+        check(
+            "sim.sensor.distance_noise",
+            s.distance_noise,
+            (0.0..1.0).contains(&s.distance_noise),
+            "a fraction in [0, 1)",
+        )?;
+        check(
+            "sim.sensor.reading_noise_sd",
+            s.reading_noise_sd,
+            s.reading_noise_sd.is_finite() && s.reading_noise_sd >= 0.0,
+            "a finite number ≥ 0",
+        )
+    }
+}
+
+fn check(
+    field: &'static str,
+    value: impl ToString,
+    ok: bool,
+    expected: &'static str,
+) -> Result<(), SimParamError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(SimParamError {
+            field,
+            value: value.to_string(),
+            expected,
+        })
+    }
+}
+
 impl Default for SimParams {
     fn default() -> Self {
         Self {
@@ -78,5 +159,30 @@ impl SensorParams {
             reading_noise_sd: 0.0,
             ..self
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_defaults_pass_and_each_bad_value_is_named() {
+        assert_eq!(SimParams::default().validate(), Ok(()));
+        let field = |edit: fn(&mut SimParams)| {
+            let mut p = SimParams::default();
+            edit(&mut p);
+            p.validate().err().map(|e| e.field)
+        };
+        assert_eq!(field(|p| p.substeps = 0), Some("sim.substeps"));
+        assert_eq!(field(|p| p.dt_s = f64::NAN), Some("sim.dt_s"));
+        assert_eq!(
+            field(|p| p.sensor.rays = MAX_RAYS + 1),
+            Some("sim.sensor.rays")
+        );
+        assert_eq!(
+            field(|p| p.sensor.reading_noise_sd = -1.0),
+            Some("sim.sensor.reading_noise_sd")
+        );
     }
 }

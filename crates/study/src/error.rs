@@ -35,14 +35,15 @@ pub enum StudyError {
         /// What is wrong (with the row where known).
         message: String,
     },
-    /// A reference controller file that does not hold together.
-    #[error("reference {field}: expected {expected}")]
-    Reference {
-        /// The field (or `file` when it does not parse).
-        field: String,
-        /// What it must be.
-        expected: String,
-    },
+    /// Evaluation settings out of range, or a reference that does not hold together.
+    #[error(transparent)]
+    Eval(#[from] coherence_eval::EvalError),
+    /// An output file could not be written.
+    #[error(transparent)]
+    File(#[from] coherence_files::FileError),
+    /// A figure could not be drawn or written.
+    #[error(transparent)]
+    Plot(#[from] coherence_plot::PlotError),
     /// Shards that do not belong together.
     #[error("cannot merge: {0}")]
     Merge(String),

@@ -1,5 +1,6 @@
 //! The paper's figures, built from the raw results (so a merge of shards draws the same).
 
+use coherence_learn::NoiseCase;
 use coherence_plot::{Bar, Chart, Figure, Panel, Path, Scene, Series, SeriesStyle};
 use coherence_sim::Arena;
 use coherence_teach::Behavior;
@@ -15,7 +16,7 @@ fn walls(arena: &Arena) -> Vec<[(f64, f64); 2]> {
         .collect()
 }
 
-fn case_series(table: &[(u8, Vec<(u32, Summary)>)], from_lap: u32) -> Vec<Series> {
+fn case_series(table: &[(NoiseCase, Vec<(u32, Summary)>)], from_lap: u32) -> Vec<Series> {
     table
         .iter()
         .map(|(case, laps)| {
@@ -25,7 +26,7 @@ fn case_series(table: &[(u8, Vec<(u32, Summary)>)], from_lap: u32) -> Vec<Series
                 .copied()
                 .collect();
             Series::line(
-                &format!("case {case}"),
+                &format!("case {}", case.number()),
                 pts.iter().map(|(l, s)| (f64::from(*l), s.median)).collect(),
             )
             .with_band(
@@ -34,9 +35,14 @@ fn case_series(table: &[(u8, Vec<(u32, Summary)>)], from_lap: u32) -> Vec<Series
                     .collect(),
             )
             .styled(SeriesStyle::LineWithPoints)
-            .colored(usize::from(*case) - 1)
+            .colored(case_color(*case))
         })
         .collect()
+}
+
+/// Each case's colour, the same in every figure.
+fn case_color(case: NoiseCase) -> usize {
+    usize::from(case.number()) - 1
 }
 
 fn lap_chart(title: &str, y: &str, series: Vec<Series>) -> Chart {
@@ -53,14 +59,14 @@ fn lap_chart(title: &str, y: &str, series: Vec<Series>) -> Chart {
 pub fn all(results: &StudyResults, arena: &Arena) -> Vec<(String, Figure)> {
     let mut out = Vec::new();
     let wf = Behavior::WallFollowing;
-    let has = |b: Behavior| results.laps.iter().any(|r| r.behavior == b.name());
+    let has = |b: Behavior| results.laps.iter().any(|r| r.behavior == b);
     if has(wf) {
         let iv = per_lap(results, wf, |r| Some(f64::from(r.interventions)));
         let teleop: Vec<Bar> = iv
             .iter()
             .filter_map(|(case, laps)| {
                 laps.iter().find(|(l, _)| *l == 0).map(|(_, s)| Bar {
-                    group: format!("case {case}"),
+                    group: format!("case {}", case.number()),
                     value: s.median,
                     range: Some((s.q1, s.q3)),
                 })
@@ -130,11 +136,11 @@ pub fn all(results: &StudyResults, arena: &Arena) -> Vec<(String, Figure)> {
     out
 }
 
-fn mqe_panels(results: &StudyResults, behavior: Behavior, case: u8) -> [Panel; 2] {
+fn mqe_panels(results: &StudyResults, behavior: Behavior, case: NoiseCase) -> [Panel; 2] {
     let rows: Vec<_> = results
         .mqe
         .iter()
-        .filter(|m| m.behavior == behavior.name() && m.case == case)
+        .filter(|m| m.behavior == behavior && m.case == case)
         .collect();
     let boundaries: Vec<f64> = rows
         .windows(2)
@@ -143,7 +149,7 @@ fn mqe_panels(results: &StudyResults, behavior: Behavior, case: u8) -> [Panel; 2
         .collect();
     let chart = |map: &str, pick: &dyn Fn(&crate::protocol::MqeRow) -> f64, color: usize| {
         Panel::Chart(Chart {
-            title: format!("case {case} — {map} map"),
+            title: format!("case {} — {map} map", case.number()),
             x_label: "example p".into(),
             y_label: "MQE (eq. 2, unit-scaled)".into(),
             series: vec![
@@ -162,7 +168,8 @@ fn mqe_panels(results: &StudyResults, behavior: Behavior, case: u8) -> [Panel; 2
 }
 
 fn mqe_figure(results: &StudyResults, behavior: Behavior, title: &str) -> Figure {
-    let panels: Vec<Panel> = (1..=4u8)
+    let panels: Vec<Panel> = NoiseCase::ALL
+        .into_iter()
         .flat_map(|c| mqe_panels(results, behavior, c))
         .collect();
     let mut f = Figure::grid(title, panels, 2);
@@ -170,11 +177,16 @@ fn mqe_figure(results: &StudyResults, behavior: Behavior, title: &str) -> Figure
     f
 }
 
-fn path_of(results: &StudyResults, behavior: Behavior, case: u8, kind: &str) -> Vec<(f64, f64)> {
+fn path_of(
+    results: &StudyResults,
+    behavior: Behavior,
+    case: NoiseCase,
+    kind: &str,
+) -> Vec<(f64, f64)> {
     results
         .paths
         .iter()
-        .filter(|p| p.behavior == behavior.name() && p.case == case && p.kind == kind)
+        .filter(|p| p.behavior == behavior && p.case == case && p.kind == kind)
         .map(|p| (p.x, p.y))
         .collect()
 }
@@ -186,21 +198,21 @@ fn paths_figure(results: &StudyResults, arena: &Arena) -> Figure {
         walls: walls(arena),
         paths: vec![Path {
             label: String::new(),
-            points: path_of(results, wf, 1, "teacher"),
+            points: path_of(results, wf, NoiseCase::Case1, "teacher"),
             color: 6,
             marks: Vec::new(),
         }],
         ..Scene::default()
     })];
-    for case in 1..=4u8 {
+    for case in NoiseCase::ALL {
         panels.push(Panel::Scene(Scene {
-            title: format!("learned, case {case}"),
+            title: format!("learned, case {}", case.number()),
             note: "alone after the last lap".into(),
             walls: walls(arena),
             paths: vec![Path {
                 label: String::new(),
                 points: path_of(results, wf, case, "learned"),
-                color: usize::from(case) - 1,
+                color: case_color(case),
                 marks: Vec::new(),
             }],
             ..Scene::default()
@@ -217,7 +229,7 @@ fn paths_figure(results: &StudyResults, arena: &Arena) -> Figure {
 
 fn wandering_figure(results: &StudyResults, arena: &Arena) -> Figure {
     let wa = Behavior::Wandering;
-    let [s, a] = mqe_panels(results, wa, 1);
+    let [s, a] = mqe_panels(results, wa, NoiseCase::Case1);
     let pred = per_lap(results, wa, |r: &LapRow| Some(r.prediction()));
     let learned = Panel::Scene(Scene {
         title: "learned wandering, case 1".into(),
@@ -225,7 +237,7 @@ fn wandering_figure(results: &StudyResults, arena: &Arena) -> Figure {
         walls: walls(arena),
         paths: vec![Path {
             label: String::new(),
-            points: path_of(results, wa, 1, "learned"),
+            points: path_of(results, wa, NoiseCase::Case1, "learned"),
             // Case 1's colour, as in Fig. 8 and the charts.
             color: 0,
             marks: Vec::new(),

@@ -3,7 +3,7 @@
 
 use std::fmt::Write;
 
-use crate::analysis::{Finding, Table2Row, PAPER_TABLE2};
+use crate::analysis::{table2::paper_row, Finding, Table2Row};
 use crate::stats::Summary;
 use crate::stopping::StrategyOutcome;
 use crate::tables::StudyInfo;
@@ -18,22 +18,19 @@ pub fn table2_markdown(table: &[Table2Row]) -> String {
         "| case | #laps (ours) | #laps (paper) | performance (ours) | (paper) | % performance lost (ours) | (paper) | % examples saved (ours) | (paper) |\n|---|---|---|---|---|---|---|---|---|\n",
     );
     for t in table {
-        let p = PAPER_TABLE2.iter().find(|p| p.0 == t.case);
-        let paper = |f: fn(&(u8, f64, f64, f64, f64)) -> f64| {
-            p.map(|p| format!("{}", f(p))).unwrap_or_default()
-        };
+        let p = paper_row(t.case);
         let _ = writeln!(
             out,
             "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-            t.case,
+            t.case.number(),
             s(&t.stop_lap, 1),
-            paper(|p| p.1),
+            p.stop_lap,
             s(&t.performance, 2),
-            paper(|p| p.2),
+            p.performance,
             s(&t.performance_lost_pct, 1),
-            paper(|p| p.3),
+            p.performance_lost_pct,
             s(&t.examples_saved_pct, 1),
-            paper(|p| p.4),
+            p.examples_saved_pct,
         );
     }
     out

@@ -4,6 +4,7 @@
 use rand::rngs::SmallRng;
 use rand::{RngExt, SeedableRng};
 
+use coherence_learn::stats::quantile_sorted;
 pub use coherence_learn::stats::spearman;
 
 /// The `q`-quantile (0..=1) of `values` by linear interpolation between order statistics;
@@ -14,9 +15,7 @@ pub fn quantile(values: &[f64], q: f64) -> Option<f64> {
         return None;
     }
     v.sort_by(f64::total_cmp);
-    let pos = q.clamp(0.0, 1.0) * (v.len() - 1) as f64;
-    let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
-    Some(v[lo] + (v[hi] - v[lo]) * (pos - lo as f64))
+    Some(quantile_sorted(&v, q))
 }
 
 /// Median, first and third quartile.

@@ -4,7 +4,8 @@
 //! examples it needed to see: the paper's rule decides at lap `j` only after lap `j + 1`
 //! (it compares `prediction_j` with `prediction_{j+1}`), so it pays for lap `j + 1` too.
 //! Strategies:
-//! - `paper rule`: first `j > 1` with `prediction_j − prediction_{j+1} < 0`, else the last lap;
+//! - `paper rule`: first `j > 1` with `prediction_j − prediction_{j+1} < 0`, else the last lap
+//!   (the learner's own rule, [`coherence_learn::stop_lap`]);
 //! - `fixed lap 2`, `fixed lap 3`: always stop there;
 //! - `random`: a lap drawn uniformly from 2..L−1 with a seed per session;
 //! - `shuffled`: the paper's rule on the session's predictions in a random lap order — what
@@ -18,6 +19,7 @@
 //! For each: the median over sessions of the performance lost, `(perf_j − perf_L)/perf_L`,
 //! and of the examples saved, `(E_L − E_paid)/E_paid`, both in percent.
 
+use coherence_learn::{stop_lap, Prediction};
 use coherence_teach::Behavior;
 use rand::rngs::SmallRng;
 use rand::seq::SliceRandom;
@@ -27,92 +29,134 @@ use serde::Serialize;
 use crate::protocol::{LapRow, StudyResults};
 use crate::stats::{self, Summary};
 
-/// One session's laps 1..L in order.
+/// The wall-following sessions every strategy is judged on: laps 1..L in order, at least 3
+/// of them, each with its eq. 4.
 pub(crate) fn sessions(results: &StudyResults) -> Vec<Vec<&LapRow>> {
-    let name = Behavior::WallFollowing.name();
-    let mut keys: Vec<(usize, u8)> = results
-        .laps
-        .iter()
-        .filter(|r| r.behavior == name)
-        .map(|r| (r.subject, r.case))
-        .collect();
-    keys.sort_unstable();
-    keys.dedup();
-    keys.into_iter()
-        .map(|(s, c)| {
-            let mut rows: Vec<&LapRow> = results
-                .laps
-                .iter()
-                .filter(|r| r.behavior == name && r.subject == s && r.case == c && r.lap >= 1)
-                .collect();
-            rows.sort_by_key(|r| r.lap);
-            rows
-        })
+    results
+        .sessions(Behavior::WallFollowing)
+        .into_iter()
         .filter(|rows| rows.len() >= 3 && rows.iter().all(|r| r.performance.is_some()))
         .collect()
 }
 
-/// The paper's rule over predictions of laps 1..L (index 0 = lap 1): (stop lap, laps paid).
+/// The paper's rule ([`coherence_learn::stop_lap`]) over predictions of laps 1..L (index
+/// 0 = lap 1): (stop lap, laps paid). Stopping at `j` before the last lap has cost lap
+/// `j + 1`, the lap the rule compares it with.
 fn paper_rule(pred: &[f64]) -> (usize, usize) {
+    let laps: Vec<Prediction> = pred
+        .iter()
+        .zip(1..)
+        .map(|(&sensor, lap)| Prediction {
+            lap,
+            sensor,
+            ..Prediction::default()
+        })
+        .collect();
     let last = pred.len();
-    (2..last)
-        .find(|&j| pred[j - 1] - pred[j] < 0.0)
-        .map_or((last, last), |j| (j, j + 1))
+    let j = stop_lap(&laps).map_or(last, |j| j as usize);
+    (j, (j + 1).min(last))
 }
 
-/// A stopping strategy by name.
-pub const STRATEGIES: [&str; 7] = [
-    "paper rule",
-    "fixed lap 2",
-    "fixed lap 3",
-    "random",
-    "shuffled",
-    "oracle",
-    "settled coherence",
-];
+/// A way to choose a session's stop lap.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Strategy {
+    /// The first `j > 1` with `prediction_j − prediction_{j+1} < 0`, else the last lap.
+    #[serde(rename = "paper rule")]
+    PaperRule,
+    /// Always lap 2.
+    #[serde(rename = "fixed lap 2")]
+    FixedLap2,
+    /// Always lap 3.
+    #[serde(rename = "fixed lap 3")]
+    FixedLap3,
+    /// A lap drawn uniformly from 2..L−1, seeded per session.
+    #[serde(rename = "random")]
+    Random,
+    /// The paper's rule on the predictions in a random lap order.
+    #[serde(rename = "shuffled")]
+    Shuffled,
+    /// The lap with the best measured performance.
+    #[serde(rename = "oracle")]
+    Oracle,
+    /// Ours: the first `j ≥ 2` whose prediction is under half of lap 1's, else the last lap.
+    #[serde(rename = "settled coherence")]
+    SettledCoherence,
+}
 
-/// `strategy`'s (stop lap, laps paid) for one session.
-fn choose(strategy: &str, rows: &[&LapRow], seed: u64) -> (usize, usize) {
-    let last = rows.len();
-    let pred: Vec<f64> = rows.iter().map(|r| r.prediction()).collect();
-    let mut rng = SmallRng::seed_from_u64(seed);
-    match strategy {
-        "paper rule" => paper_rule(&pred),
-        "fixed lap 2" => (2.min(last), 2.min(last)),
-        "fixed lap 3" => (3.min(last), 3.min(last)),
-        "random" => {
-            let j = rng.random_range(2..last.max(3));
-            (j.min(last), j.min(last))
+impl Strategy {
+    /// Every strategy, in the order of the report.
+    pub const ALL: [Strategy; 7] = [
+        Strategy::PaperRule,
+        Strategy::FixedLap2,
+        Strategy::FixedLap3,
+        Strategy::Random,
+        Strategy::Shuffled,
+        Strategy::Oracle,
+        Strategy::SettledCoherence,
+    ];
+
+    /// The name the report gives it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Strategy::PaperRule => "paper rule",
+            Strategy::FixedLap2 => "fixed lap 2",
+            Strategy::FixedLap3 => "fixed lap 3",
+            Strategy::Random => "random",
+            Strategy::Shuffled => "shuffled",
+            Strategy::Oracle => "oracle",
+            Strategy::SettledCoherence => "settled coherence",
         }
-        "shuffled" => {
-            let mut order: Vec<usize> = (0..last).collect();
-            order.shuffle(&mut rng);
-            let shuffled: Vec<f64> = order.iter().map(|&i| pred[i]).collect();
-            paper_rule(&shuffled)
+    }
+
+    /// This strategy's (stop lap, laps paid) for one session.
+    fn choose(self, rows: &[&LapRow], seed: u64) -> (usize, usize) {
+        let last = rows.len();
+        let pred: Vec<f64> = rows.iter().map(|r| r.prediction()).collect();
+        let mut rng = SmallRng::seed_from_u64(seed);
+        match self {
+            Strategy::PaperRule => paper_rule(&pred),
+            Strategy::FixedLap2 => (2.min(last), 2.min(last)),
+            Strategy::FixedLap3 => (3.min(last), 3.min(last)),
+            Strategy::Random => {
+                let j = rng.random_range(2..last.max(3));
+                (j.min(last), j.min(last))
+            }
+            Strategy::Shuffled => {
+                let mut order: Vec<usize> = (0..last).collect();
+                order.shuffle(&mut rng);
+                let shuffled: Vec<f64> = order.iter().map(|&i| pred[i]).collect();
+                paper_rule(&shuffled)
+            }
+            Strategy::Oracle => {
+                let j = (1..=last)
+                    .min_by(|&a, &b| {
+                        let p = |j: usize| rows[j - 1].performance.unwrap_or(f64::INFINITY);
+                        p(a).total_cmp(&p(b))
+                    })
+                    .unwrap_or(last);
+                (j, j)
+            }
+            Strategy::SettledCoherence => {
+                let j = (2..=last)
+                    .find(|&j| pred[j - 1] < 0.5 * pred[0])
+                    .unwrap_or(last);
+                (j, j)
+            }
         }
-        "oracle" => {
-            let j = (1..=last)
-                .min_by(|&a, &b| {
-                    let p = |j: usize| rows[j - 1].performance.unwrap_or(f64::INFINITY);
-                    p(a).total_cmp(&p(b))
-                })
-                .unwrap_or(last);
-            (j, j)
-        }
-        _ => {
-            let j = (2..=last)
-                .find(|&j| pred[j - 1] < 0.5 * pred[0])
-                .unwrap_or(last);
-            (j, j)
-        }
+    }
+}
+
+impl std::fmt::Display for Strategy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
 /// One strategy over all sessions.
 #[derive(Debug, Clone, Serialize)]
 pub struct StrategyOutcome {
-    /// Strategy name.
-    pub strategy: String,
+    /// The strategy.
+    pub strategy: Strategy,
     /// Stop lap.
     pub stop_lap: Summary,
     /// % performance lost against the last lap, per session.
@@ -133,15 +177,16 @@ impl StrategyOutcome {
 }
 
 /// Every strategy over the wall-following sessions of `results` (in the order of
-/// [`STRATEGIES`]); `seed` draws the random and shuffled strategies.
+/// [`Strategy::ALL`]); `seed` draws the random and shuffled strategies.
 pub fn compare(results: &StudyResults, seed: u64) -> Vec<StrategyOutcome> {
     let sessions = sessions(results);
-    STRATEGIES
-        .iter()
-        .map(|&name| {
+    Strategy::ALL
+        .into_iter()
+        .map(|strategy| {
             let (mut laps, mut lost, mut saved) = (Vec::new(), Vec::new(), Vec::new());
             for (i, rows) in sessions.iter().enumerate() {
-                let (j, paid) = choose(name, rows, seed.wrapping_mul(7919).wrapping_add(i as u64));
+                let (j, paid) =
+                    strategy.choose(rows, seed.wrapping_mul(7919).wrapping_add(i as u64));
                 let perf = |k: usize| rows[k - 1].performance.unwrap_or(f64::NAN);
                 let last = rows.len();
                 let examples =
@@ -151,7 +196,7 @@ pub fn compare(results: &StudyResults, seed: u64) -> Vec<StrategyOutcome> {
                 saved.push(100.0 * (examples(last) - examples(paid)) / examples(paid).max(1.0));
             }
             StrategyOutcome {
-                strategy: name.to_string(),
+                strategy,
                 stop_lap: stats::summary(&laps).unwrap_or(Summary {
                     median: f64::NAN,
                     q1: f64::NAN,

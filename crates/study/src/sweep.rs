@@ -102,9 +102,7 @@ pub fn run_grid(
 
 /// Sessions the grid runs (for a progress bar).
 pub fn sessions(grid: &[Setting]) -> usize {
-    grid.iter()
-        .map(|s| s.config.subjects * s.config.behaviors.len() * 4)
-        .sum()
+    grid.iter().map(|s| s.config.sessions()).sum()
 }
 
 /// The robustness table: one row per finding, one column per setting, ✓ where it holds.
@@ -137,7 +135,7 @@ pub fn markdown(rows: &[SweepRow]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Reference;
+    use coherence_eval::Reference;
 
     #[test]
     fn the_grid_varies_one_thing_at_a_time_and_the_table_has_a_column_per_setting() {

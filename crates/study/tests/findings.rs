@@ -1,9 +1,11 @@
 //! `findings()` on constructed studies: with the paper's effects built in, each finding
 //! must hold; with them absent, each must fail.
 
+use coherence_learn::NoiseCase;
 use coherence_study::analysis::{findings, Finding};
 use coherence_study::protocol::LapRow;
 use coherence_study::StudyResults;
+use coherence_teach::Behavior;
 
 const SUBJECTS: usize = 12;
 const LAPS: u32 = 6;
@@ -25,10 +27,10 @@ fn wiggle(s: usize, c: u8, l: u32) -> f64 {
 fn study(effect: bool) -> StudyResults {
     let mut laps = Vec::new();
     for subject in 0..SUBJECTS {
-        for case in 1..=4u8 {
-            let noisy = case == 2 || case == 4;
+        for case in NoiseCase::ALL {
+            let noisy = case.sensor_noise();
             for lap in 0..=LAPS {
-                let w = wiggle(subject, case, lap);
+                let w = wiggle(subject, case.number(), lap);
                 let (iv, perf) = if effect {
                     let base = if noisy { 6.0 } else { 0.0 };
                     let iv = if lap == 0 {
@@ -45,14 +47,14 @@ fn study(effect: bool) -> StudyResults {
                 };
                 // Examples wiggle independently of the lap's performance, so eq. 3 carries
                 // information beyond them only when it follows performance.
-                let examples = 300.0 + 50.0 * wiggle(subject + 100, case, lap);
+                let examples = 300.0 + 50.0 * wiggle(subject + 100, case.number(), lap);
                 let prediction = if effect {
                     perf / 10.0
                 } else {
-                    0.3 + 0.1 * wiggle(subject + 200, case, lap)
+                    0.3 + 0.1 * wiggle(subject + 200, case.number(), lap)
                 };
                 laps.push(LapRow {
-                    behavior: "wall-following".into(),
+                    behavior: Behavior::WallFollowing,
                     subject,
                     expertise: 0.5,
                     case,
@@ -60,7 +62,12 @@ fn study(effect: bool) -> StudyResults {
                     interventions: iv.round() as u32,
                     examples: examples.round() as u32,
                     prediction_sensor: prediction * if noisy || !effect { 1.0 } else { 0.5 },
-                    prediction_action: prediction * if case >= 3 || !effect { 1.0 } else { 0.5 },
+                    prediction_action: prediction
+                        * if case.actuator_noise() || !effect {
+                            1.0
+                        } else {
+                            0.5
+                        },
                     lap_time_s: 40.0,
                     mean_wall_distance_mm: 20.0,
                     collisions: 0,

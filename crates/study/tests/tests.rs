@@ -1,20 +1,22 @@
 //! Table II and merging on hand-made results whose answers are known.
 
 mod findings;
+use coherence_learn::NoiseCase;
 use coherence_study::protocol::LapRow;
 use coherence_study::tables::{merge, StudyInfo};
 use coherence_study::{analysis, StudyResults};
+use coherence_teach::Behavior;
 
 fn row(
     subject: usize,
-    case: u8,
+    case: NoiseCase,
     lap: u32,
     examples: u32,
     prediction: f64,
     performance: f64,
 ) -> LapRow {
     LapRow {
-        behavior: "wall-following".into(),
+        behavior: Behavior::WallFollowing,
         subject,
         expertise: 0.5,
         case,
@@ -37,7 +39,7 @@ fn row(
 /// Predictions 5, 3, 2, 4, 1: the rule stops at lap 3 (2 − 4 < 0).
 fn results() -> StudyResults {
     let mut laps = Vec::new();
-    for case in 1..=4u8 {
+    for case in NoiseCase::ALL {
         laps.push(row(0, case, 0, 100, 0.0, 0.0));
         for (lap, pred) in [(1, 5.0), (2, 3.0), (3, 2.0), (4, 4.0), (5, 1.0)] {
             laps.push(row(

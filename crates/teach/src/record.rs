@@ -10,7 +10,7 @@
 //!   `coherence teach`, `coherence serve` and the session folders `coherence analyze` makes
 //!   of recordings).
 
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::Path;
 
 use crate::error::TeachError;
@@ -117,33 +117,15 @@ pub fn lap_table(laps: &[LapRecord]) -> String {
     out
 }
 
-/// Writes `path` through `fill` into a temporary file beside it, renamed into place only when
-/// `fill` succeeds: an interrupted or failed run leaves no half-written file.
+/// [`coherence_files::write_atomic`] with the session crate's error.
 pub fn write_atomic<E: std::fmt::Display>(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> Result<(), E>,
 ) -> Result<(), TeachError> {
-    let fail = |message: String| TeachError::File {
-        path: path.display().to_string(),
-        message,
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.{}.partial", std::process::id()));
-    let file = std::fs::File::create(&tmp)
-        .map_err(|e| fail(format!("cannot create {}: {e}", tmp.display())))?;
-    let mut w = BufWriter::new(file);
-    let result = fill(&mut w)
-        .map_err(|e| fail(e.to_string()))
-        .and_then(|()| w.flush().map_err(|e| fail(e.to_string())));
-    drop(w);
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e);
-    }
-    std::fs::rename(&tmp, path).map_err(|e| fail(format!("cannot move into place: {e}")))
+    coherence_files::write_atomic(path, fill).map_err(|e| TeachError::File {
+        path: e.path,
+        message: e.message,
+    })
 }
 
 /// Writes `examples.csv`, `mqe.csv` and `laps.csv` of `session` into the folder `dir`, each

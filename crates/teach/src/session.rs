@@ -82,13 +82,9 @@ impl SessionConfig {
                 "a positive number of seconds",
             ));
         }
-        if !positive(self.sim.dt_s) {
-            return Err(bad(
-                "sim.dt_s",
-                self.sim.dt_s.to_string(),
-                "a positive number of seconds",
-            ));
-        }
+        self.sim
+            .validate()
+            .map_err(|e| bad(e.field, e.value, e.expected))?;
         if self.start_pose().is_none() {
             return Err(TeachError::NoStart {
                 index: self.start,

@@ -307,6 +307,9 @@ fn episodes_batch(
     RecordBatch::try_new(Arc::new(Schema::new(fields)), columns).map_err(|e| e.to_string())
 }
 
+/// Frames per data file: about LeRobot's 100 MB default at 8 state and 2 action elements.
+pub const FRAMES_PER_FILE: usize = 1_000_000;
+
 /// Writes `frames` as a LeRobot v3.0 data set into the folder `dir` (created if missing;
 /// the caller stages and commits it), starting a new data file after `frames_per_file`
 /// frames at the next episode end.

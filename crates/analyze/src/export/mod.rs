@@ -13,6 +13,7 @@
 
 pub mod lerobot;
 pub mod stats;
+pub mod synthetic;
 
 use std::path::Path;
 

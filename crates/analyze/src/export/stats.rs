@@ -5,6 +5,7 @@
 //! interpolation between order statistics, numpy's default); LeRobot's own are read off a
 //! histogram, so they may differ in the last digits.
 
+use coherence_learn::stats::quantile_sorted;
 use serde_json::{json, Value};
 
 /// The quantiles LeRobot 0.6 records, and their names.
@@ -33,13 +34,6 @@ pub struct FeatureStats {
     pub quantiles: [Vec<f64>; 5],
 }
 
-fn quantile(sorted: &[f64], q: f64) -> f64 {
-    let pos = q * (sorted.len() - 1) as f64;
-    let (lo, frac) = (pos.floor() as usize, pos - pos.floor());
-    let hi = (lo + 1).min(sorted.len() - 1);
-    sorted[lo] + frac * (sorted[hi] - sorted[lo])
-}
-
 impl FeatureStats {
     /// The statistics of `rows` values of `dim` elements, `value(row, element)`; `rows` > 0.
     pub fn of(rows: usize, dim: usize, value: impl Fn(usize, usize) -> f64) -> Self {
@@ -63,7 +57,7 @@ impl FeatureStats {
             s.mean.push(mean);
             s.std.push(var.sqrt());
             for (q, (_, p)) in s.quantiles.iter_mut().zip(QUANTILES) {
-                q.push(quantile(&col, p));
+                q.push(quantile_sorted(&col, p));
             }
         }
         s

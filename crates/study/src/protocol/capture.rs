@@ -18,12 +18,11 @@ pub(super) fn figure_rows(
     out: &mut StudyResults,
 ) {
     let sim = SimParams::default();
-    let name = behavior.name().to_string();
     for pt in session.monitor.points() {
         out.mqe.push(MqeRow {
-            behavior: name.clone(),
+            behavior,
             subject,
-            case: noise.case().number(),
+            case: noise.case(),
             p: pt.p,
             lap: pt.lap,
             mqe_sensor: pt.mqe_sensor,
@@ -31,8 +30,8 @@ pub(super) fn figure_rows(
         });
     }
     let row = |kind: &str, x: f64, y: f64| PathRow {
-        behavior: name.clone(),
-        case: noise.case().number(),
+        behavior,
+        case: noise.case(),
         kind: kind.to_string(),
         x,
         y,

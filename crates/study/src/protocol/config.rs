@@ -1,5 +1,6 @@
 //! The study's configuration, the subjects' expertise and every session's seed.
 
+use coherence_eval::{EvalSettings, Reference};
 use coherence_learn::{LearnerConfig, NoiseCase};
 use coherence_sim::Arena;
 use coherence_teach::{Behavior, TeacherParams};
@@ -7,8 +8,6 @@ use rand::rngs::SmallRng;
 use rand::{RngExt, SeedableRng};
 
 use crate::error::StudyError;
-use crate::performance::EvalSettings;
-use crate::reference::Reference;
 
 /// Most subjects a study may have: 10 000 subjects × 2 behaviours × 4 cases is already a day
 /// on 2 cores.
@@ -80,6 +79,14 @@ impl StudyConfig {
         c.eval.starts = 2;
         c
     }
+    /// Sessions this run (or shard) teaches: its subjects × behaviours × the four cases.
+    pub fn sessions(&self) -> usize {
+        let subjects = (0..self.subjects)
+            .filter(|i| self.shard.is_none_or(|(k, n)| i % n == k))
+            .count();
+        subjects * self.behaviors.len() * NoiseCase::ALL.len()
+    }
+
     /// Checks every setting, naming the first one out of range. [`crate::run`] calls it;
     /// callers that turn flags into a configuration call it before any work starts.
     pub fn validate(&self) -> Result<(), StudyError> {

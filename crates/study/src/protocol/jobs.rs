@@ -1,5 +1,6 @@
 //! Running the study's sessions in parallel, each evaluated lap by lap with eq. 4.
 
+use coherence_eval::evaluate;
 use coherence_learn::{Learner, Noise, NoiseCase};
 use coherence_sim::SimParams;
 use coherence_teach::{run_session_with, Behavior, SessionConfig, SyntheticTeacher, TeachError};
@@ -8,7 +9,6 @@ use rayon::prelude::*;
 use super::capture;
 use super::{LapRow, StudyConfig, StudyResults};
 use crate::error::StudyError;
-use crate::performance::evaluate;
 
 struct Job {
     subject: usize,
@@ -128,10 +128,10 @@ fn run_job(
             .and_then(Option::as_ref)
             .and_then(|l| next_lap_error(l, &session.ticks, rec.lap + 1));
         out.laps.push(LapRow {
-            behavior: job.behavior.name().to_string(),
+            behavior: job.behavior,
             subject: job.subject,
             expertise,
-            case: job.case.number(),
+            case: job.case,
             lap: rec.lap,
             interventions: rec.interventions,
             examples: rec.examples,

@@ -23,4 +23,5 @@ mod rows;
 
 pub use config::{StudyConfig, MAX_LAPS, MAX_SUBJECTS, MIN_LAPS};
 pub use jobs::run;
+pub(crate) use rows::case_number;
 pub use rows::{per_lap, LapRow, MqeRow, PathRow, StudyResults};

@@ -1,21 +1,40 @@
 //! The raw results: one row per lap, per example of the figure subject, per path point.
 
+use coherence_learn::NoiseCase;
 use coherence_teach::Behavior;
 use serde::{Deserialize, Serialize};
 
 use crate::stats;
 
+/// The `case` columns hold the case's number 1–4, as the paper numbers them.
+pub(crate) mod case_number {
+    use coherence_learn::NoiseCase;
+    use serde::de::Error as _;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(case: &NoiseCase, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_u8(case.number())
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<NoiseCase, D::Error> {
+        let n = u8::deserialize(d)?;
+        NoiseCase::from_number(n)
+            .ok_or_else(|| D::Error::custom(format!("case {n}: expected 1 to 4")))
+    }
+}
+
 /// One lap of one session: a row of `sessions.csv`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LapRow {
-    /// Behaviour name.
-    pub behavior: String,
+    /// Behaviour.
+    pub behavior: Behavior,
     /// Subject index.
     pub subject: usize,
     /// Subject's expertise.
     pub expertise: f64,
-    /// Case 1–4.
-    pub case: u8,
+    /// Case.
+    #[serde(with = "case_number")]
+    pub case: NoiseCase,
     /// Lap (0 = teleoperation).
     pub lap: u32,
     /// Interventions in the lap.
@@ -55,12 +74,13 @@ impl LapRow {
 /// The MQE after one example of the figure subject: a row of `mqe.csv`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MqeRow {
-    /// Behaviour name.
-    pub behavior: String,
+    /// Behaviour.
+    pub behavior: Behavior,
     /// Subject.
     pub subject: usize,
     /// Case.
-    pub case: u8,
+    #[serde(with = "case_number")]
+    pub case: NoiseCase,
     /// Example index from 1.
     pub p: usize,
     /// Lap.
@@ -74,10 +94,11 @@ pub struct MqeRow {
 /// A point of a path drawn in the figures: a row of `paths.csv`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PathRow {
-    /// Behaviour name.
-    pub behavior: String,
+    /// Behaviour.
+    pub behavior: Behavior,
     /// Case.
-    pub case: u8,
+    #[serde(with = "case_number")]
+    pub case: NoiseCase,
     /// `teacher` (the teleoperation lap) or `learned` (the learned behaviour alone after the
     /// last lap, from the first start).
     pub kind: String,
@@ -102,11 +123,76 @@ impl StudyResults {
     /// Puts the rows in their canonical order (behaviour, subject, case, lap / example), so a
     /// study and the merge of its shards write the same tables. Paths keep their order.
     pub fn sort(&mut self) {
+        // By name, as the tables have always been ordered, whatever the enums' order.
         self.laps.sort_by(|a, b| {
-            (&a.behavior, a.subject, a.case, a.lap).cmp(&(&b.behavior, b.subject, b.case, b.lap))
+            (a.behavior.name(), a.subject, a.case, a.lap).cmp(&(
+                b.behavior.name(),
+                b.subject,
+                b.case,
+                b.lap,
+            ))
         });
-        self.mqe
-            .sort_by(|a, b| (&a.behavior, a.case, a.p).cmp(&(&b.behavior, b.case, b.p)));
+        self.mqe.sort_by(|a, b| {
+            (a.behavior.name(), a.case, a.p).cmp(&(b.behavior.name(), b.case, b.p))
+        });
+    }
+}
+
+/// The one place that groups the lap rows into sessions.
+impl StudyResults {
+    /// The subjects that taught `behavior`, ascending.
+    pub fn subjects(&self, behavior: Behavior) -> Vec<usize> {
+        let mut s: Vec<usize> = self
+            .laps
+            .iter()
+            .filter(|r| r.behavior == behavior)
+            .map(|r| r.subject)
+            .collect();
+        s.sort_unstable();
+        s.dedup();
+        s
+    }
+
+    /// One session's rows with laps in `laps`, by lap.
+    pub fn session(
+        &self,
+        behavior: Behavior,
+        subject: usize,
+        case: NoiseCase,
+        laps: std::ops::RangeFrom<u32>,
+    ) -> Vec<&LapRow> {
+        let mut rows: Vec<&LapRow> = self
+            .laps
+            .iter()
+            .filter(|r| {
+                r.behavior == behavior
+                    && r.subject == subject
+                    && r.case == case
+                    && laps.contains(&r.lap)
+            })
+            .collect();
+        rows.sort_by_key(|r| r.lap);
+        rows
+    }
+
+    /// The interactive laps (1..L) of every session of `behavior`, by subject and case;
+    /// sessions without rows are left out.
+    pub fn sessions(&self, behavior: Behavior) -> Vec<Vec<&LapRow>> {
+        self.subjects(behavior)
+            .into_iter()
+            .flat_map(|s| NoiseCase::ALL.map(|c| self.session(behavior, s, c, 1..)))
+            .filter(|rows| !rows.is_empty())
+            .collect()
+    }
+
+    /// The last lap of any `behavior` session (1 when there is none).
+    pub fn last_lap(&self, behavior: Behavior) -> u32 {
+        self.laps
+            .iter()
+            .filter(|r| r.behavior == behavior)
+            .map(|r| r.lap)
+            .max()
+            .unwrap_or(1)
     }
 }
 
@@ -115,23 +201,23 @@ pub fn per_lap<F: Fn(&LapRow) -> Option<f64>>(
     results: &StudyResults,
     behavior: Behavior,
     value: F,
-) -> Vec<(u8, Vec<(u32, stats::Summary)>)> {
-    let name = behavior.name();
+) -> Vec<(NoiseCase, Vec<(u32, stats::Summary)>)> {
     let max_lap = results
         .laps
         .iter()
-        .filter(|r| r.behavior == name)
+        .filter(|r| r.behavior == behavior)
         .map(|r| r.lap)
         .max()
         .unwrap_or(0);
-    (1..=4u8)
+    NoiseCase::ALL
+        .into_iter()
         .map(|case| {
             let laps = (0..=max_lap)
                 .filter_map(|lap| {
                     let v: Vec<f64> = results
                         .laps
                         .iter()
-                        .filter(|r| r.behavior == name && r.case == case && r.lap == lap)
+                        .filter(|r| r.behavior == behavior && r.case == case && r.lap == lap)
                         .filter_map(&value)
                         .collect();
                     stats::summary(&v).map(|s| (lap, s))

@@ -1,4 +1,4 @@
-//! Performance (eq. 4): `performance = α1·d + α2·t`, smaller is better.
+//! Evaluation laps: a controller run alone and scored by eq. 4.
 //!
 //! `d` is the mean distance from the robot's body to the nearest wall over a lap and `t` the
 //! lap time; `α1 = 1/d_ref`, `α2 = 1/t_ref` come from the reference controller, which
@@ -18,7 +18,7 @@ use coherence_sim::{Arena, SimParams};
 use coherence_teach::{solo_run, Behavior, SoloRun};
 use serde::{Deserialize, Serialize};
 
-use crate::error::StudyError;
+use crate::error::EvalError;
 use crate::reference::Reference;
 
 /// How evaluation laps are run and scored.
@@ -49,23 +49,23 @@ impl Default for EvalSettings {
 
 impl EvalSettings {
     /// Checks the settings (an arena with fewer start poses than `starts` uses them all).
-    pub fn validate(&self) -> Result<(), StudyError> {
+    pub fn validate(&self) -> Result<(), EvalError> {
         if self.starts == 0 {
-            return Err(StudyError::config(
+            return Err(EvalError::config(
                 "eval.starts",
                 self.starts,
                 "at least 1 start pose",
             ));
         }
         if !(self.limit_s.is_finite() && self.limit_s > 0.0) {
-            return Err(StudyError::config(
+            return Err(EvalError::config(
                 "eval.limit_s",
                 self.limit_s,
                 "a positive number of seconds",
             ));
         }
         if !(self.cap_factor.is_finite() && self.cap_factor >= 1.0) {
-            return Err(StudyError::config(
+            return Err(EvalError::config(
                 "eval.cap_factor",
                 self.cap_factor,
                 "a finite number ≥ 1 (times the limit)",
@@ -117,8 +117,9 @@ impl Evaluation {
         self.runs
             .iter()
             .map(|r| {
-                reference.alpha1 * r.mean_wall_distance_mm
-                    + reference.alpha2 * settings.scored_time(r)
+                reference
+                    .weights
+                    .score(r.mean_wall_distance_mm, settings.scored_time(r))
             })
             .collect()
     }
