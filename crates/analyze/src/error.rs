@@ -23,6 +23,16 @@ impl fmt::Display for Location {
     }
 }
 
+/// An output file that could not be written is an [`AnalyzeError::Io`] naming it.
+impl From<coherence_files::FileError> for AnalyzeError {
+    fn from(e: coherence_files::FileError) -> Self {
+        AnalyzeError::Io {
+            file: e.path,
+            message: e.message,
+        }
+    }
+}
+
 /// What went wrong.
 #[derive(Debug, thiserror::Error)]
 pub enum AnalyzeError {
@@ -110,9 +120,6 @@ pub enum AnalyzeError {
     /// A map parameter is invalid.
     #[error("{0}")]
     Map(#[from] coherence_som::SomError),
-    /// An output file could not be written.
-    #[error(transparent)]
-    File(#[from] coherence_files::FileError),
     /// A figure could not be drawn or written.
     #[error(transparent)]
     Plot(#[from] coherence_plot::PlotError),

@@ -49,16 +49,15 @@ pub const MAX_RAYS: u32 = 9;
 /// millimetre; more only costs time.
 pub const MAX_SUBSTEPS: u32 = 1000;
 
-/// A simulator parameter out of its range.
+/// A simulator parameter out of its range: `field` as a configuration holding the
+/// parameters as `sim` names it (`sim.dt_s`, `sim.sensor.rays`), its `value`, and what it
+/// was `expected` to be.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{field} = {value}: expected {expected}")]
+#[allow(missing_docs)]
 pub struct SimParamError {
-    /// The parameter as a configuration holding the parameters as `sim` names it
-    /// (`sim.dt_s`, `sim.sensor.rays`).
     pub field: &'static str,
-    /// Its value.
     pub value: String,
-    /// What it must be.
     pub expected: &'static str,
 }
 
@@ -67,97 +66,88 @@ impl SimParams {
     /// neither clamps nor guards them.
     pub fn validate(&self) -> Result<(), SimParamError> {
         let s = &self.sensor;
-        let positive =
-            |field, v: f64| check(field, v, v.is_finite() && v > 0.0, "a finite number > 0");
-        positive("sim.dt_s", self.dt_s)?;
-        check(
-            "sim.substeps",
+        let (steps, rays, angle, jitter) = (
             self.substeps,
-            (1..=MAX_SUBSTEPS).contains(&self.substeps),
-            "1 to 1000 sub-steps per tick",
-        )?;
-        positive("sim.wheel_base_mm", self.wheel_base_mm)?;
-        positive("sim.speed_unit_mm_s", self.speed_unit_mm_s)?;
-        positive("sim.max_speed_units", self.max_speed_units)?;
-        positive("sim.sensor.range_mm", s.range_mm)?;
-        positive("sim.sensor.decay_mm", s.decay_mm)?;
-        check(
-            "sim.sensor.rays",
             s.rays,
-            (1..=MAX_RAYS).contains(&s.rays),
-            "1 to 9 rays per sensor",
-        )?;
-        check(
-            "sim.sensor.cone_half_angle_deg",
             s.cone_half_angle_deg,
-            (0.0..90.0).contains(&s.cone_half_angle_deg),
-            "an angle in [0, 90) degrees",
-        )?;
-        check(
-            "sim.sensor.distance_noise",
             s.distance_noise,
-            (0.0..1.0).contains(&s.distance_noise),
-            "a fraction in [0, 1)",
-        )?;
-        check(
-            "sim.sensor.reading_noise_sd",
-            s.reading_noise_sd,
-            s.reading_noise_sd.is_finite() && s.reading_noise_sd >= 0.0,
-            "a finite number ≥ 0",
-        )
-    }
-}
-
-fn check(
-    field: &'static str,
-    value: impl ToString,
-    ok: bool,
-    expected: &'static str,
-) -> Result<(), SimParamError> {
-    if ok {
-        Ok(())
-    } else {
-        Err(SimParamError {
-            field,
-            value: value.to_string(),
-            expected,
-        })
-    }
-}
-
-impl Default for SimParams {
-    fn default() -> Self {
-        Self {
-            dt_s: khepera::TICK_S,
-            substeps: 4,
-            wheel_base_mm: khepera::WHEEL_BASE_MM,
-            speed_unit_mm_s: khepera::SPEED_UNIT_MM_S,
-            max_speed_units: khepera::MAX_SPEED_UNITS,
-            sensor: SensorParams::default(),
-        }
-    }
-}
-
-impl Default for SensorParams {
-    fn default() -> Self {
-        Self {
-            range_mm: 50.0,
-            decay_mm: 25.0,
-            rays: 3,
-            cone_half_angle_deg: 15.0,
-            distance_noise: 0.03,
-            reading_noise_sd: 4.0,
-        }
-    }
-}
-
-impl SensorParams {
-    /// The same sensors without any noise, for tests and for the reference geometry.
-    pub fn noiseless(self) -> Self {
-        Self {
-            distance_noise: 0.0,
-            reading_noise_sd: 0.0,
-            ..self
+        );
+        let positive = "a finite number > 0";
+        let checks: [(&'static str, f64, bool, &'static str); 11] = [
+            ("sim.dt_s", self.dt_s, self.dt_s > 0.0, positive),
+            (
+                "sim.substeps",
+                steps.into(),
+                (1..=MAX_SUBSTEPS).contains(&steps),
+                "1 to 1000",
+            ),
+            (
+                "sim.wheel_base_mm",
+                self.wheel_base_mm,
+                self.wheel_base_mm > 0.0,
+                positive,
+            ),
+            (
+                "sim.speed_unit_mm_s",
+                self.speed_unit_mm_s,
+                self.speed_unit_mm_s > 0.0,
+                positive,
+            ),
+            (
+                "sim.max_speed_units",
+                self.max_speed_units,
+                self.max_speed_units > 0.0,
+                positive,
+            ),
+            (
+                "sim.sensor.range_mm",
+                s.range_mm,
+                s.range_mm > 0.0,
+                positive,
+            ),
+            (
+                "sim.sensor.decay_mm",
+                s.decay_mm,
+                s.decay_mm > 0.0,
+                positive,
+            ),
+            (
+                "sim.sensor.rays",
+                rays.into(),
+                (1..=MAX_RAYS).contains(&rays),
+                "1 to 9 rays",
+            ),
+            (
+                "sim.sensor.cone_half_angle_deg",
+                angle,
+                (0.0..90.0).contains(&angle),
+                "0 to < 90°",
+            ),
+            (
+                "sim.sensor.distance_noise",
+                jitter,
+                (0.0..1.0).contains(&jitter),
+                "0 to < 1",
+            ),
+            (
+                "sim.sensor.reading_noise_sd",
+                s.reading_noise_sd,
+                s.reading_noise_sd >= 0.0,
+                "≥ 0",
+            ),
+        ];
+        // Every value must be finite too: NaN fails every comparison above, but infinity
+        // passes `> 0`.
+        match checks
+            .into_iter()
+            .find(|&(_, v, ok, _)| !(ok && v.is_finite()))
+        {
+            Some((field, value, _, expected)) => Err(SimParamError {
+                field,
+                value: value.to_string(),
+                expected,
+            }),
+            None => Ok(()),
         }
     }
 }

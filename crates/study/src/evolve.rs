@@ -21,20 +21,16 @@ use rayon::prelude::*;
 
 use crate::error::StudyError;
 
-/// Settings of the search.
+/// Settings of the search: the arena and simulator the candidates drive in, the population
+/// size and generations of the GA, its seed, and how laps are scored.
 #[derive(Debug, Clone)]
+#[allow(missing_docs)]
 pub struct EvolveConfig {
-    /// Arena.
     pub arena: Arena,
-    /// Simulator parameters.
     pub sim: SimParams,
-    /// Population size.
     pub population: usize,
-    /// Generations.
     pub generations: u32,
-    /// Seed.
     pub seed: u64,
-    /// How laps are scored.
     pub eval: EvalSettings,
 }
 

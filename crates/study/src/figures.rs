@@ -55,6 +55,14 @@ fn lap_chart(title: &str, y: &str, series: Vec<Series>) -> Chart {
     }
 }
 
+/// A one-chart figure of per-lap series, with its file stem.
+fn lap_figure(name: &str, title: &str, y: &str, series: Vec<Series>) -> (String, Figure) {
+    (
+        name.into(),
+        Figure::single(Panel::Chart(lap_chart(title, y, series))),
+    )
+}
+
 /// Every figure with its file stem.
 pub fn all(results: &StudyResults, arena: &Arena) -> Vec<(String, Figure)> {
     let mut out = Vec::new();
@@ -84,13 +92,11 @@ pub fn all(results: &StudyResults, arena: &Arena) -> Vec<(String, Figure)> {
                 ..Chart::default()
             })),
         ));
-        out.push((
-            "fig5".into(),
-            Figure::single(Panel::Chart(lap_chart(
-                "Fig. 5 — interventions vs laps (median, IQR band; lap 0 = teleoperation)",
-                "interventions per lap",
-                case_series(&iv, 0),
-            ))),
+        out.push(lap_figure(
+            "fig5",
+            "Fig. 5 — interventions vs laps (median, IQR band; lap 0 = teleoperation)",
+            "interventions per lap",
+            case_series(&iv, 0),
         ));
         let perf = per_lap(results, wf, |r| r.performance);
         let mut series = case_series(&perf, 1);
@@ -107,22 +113,18 @@ pub fn all(results: &StudyResults, arena: &Arena) -> Vec<(String, Figure)> {
             .styled(SeriesStyle::Dashed)
             .colored(6),
         );
-        out.push((
-            "fig6".into(),
-            Figure::single(Panel::Chart(lap_chart(
-                "Fig. 6 — performance vs laps (eq. 4, smaller is better)",
-                "performance α1·d + α2·t",
-                series,
-            ))),
+        out.push(lap_figure(
+            "fig6",
+            "Fig. 6 — performance vs laps (eq. 4, smaller is better)",
+            "performance α1·d + α2·t",
+            series,
         ));
         let pred = per_lap(results, wf, |r| Some(r.prediction()));
-        out.push((
-            "fig9".into(),
-            Figure::single(Panel::Chart(lap_chart(
-                "Fig. 9 — predicted performance vs laps (eq. 3, both maps)",
-                "Σ positive MQE increments in the lap",
-                case_series(&pred, 1),
-            ))),
+        out.push(lap_figure(
+            "fig9",
+            "Fig. 9 — predicted performance vs laps (eq. 3, both maps)",
+            "Σ positive MQE increments in the lap",
+            case_series(&pred, 1),
         ));
         out.push((
             "fig7".into(),

@@ -5,7 +5,6 @@ use coherence_learn::NoiseCase;
 use coherence_study::analysis::{findings, Finding};
 use coherence_study::protocol::LapRow;
 use coherence_study::StudyResults;
-use coherence_teach::Behavior;
 
 const SUBJECTS: usize = 12;
 const LAPS: u32 = 6;
@@ -53,29 +52,16 @@ fn study(effect: bool) -> StudyResults {
                 } else {
                     0.3 + 0.1 * wiggle(subject + 200, case.number(), lap)
                 };
+                let clean = |noise: bool| if noise || !effect { 1.0 } else { 0.5 };
                 laps.push(LapRow {
-                    behavior: Behavior::WallFollowing,
-                    subject,
-                    expertise: 0.5,
-                    case,
-                    lap,
                     interventions: iv.round() as u32,
                     examples: examples.round() as u32,
-                    prediction_sensor: prediction * if noisy || !effect { 1.0 } else { 0.5 },
-                    prediction_action: prediction
-                        * if case.actuator_noise() || !effect {
-                            1.0
-                        } else {
-                            0.5
-                        },
+                    prediction_sensor: prediction * clean(noisy),
+                    prediction_action: prediction * clean(case.actuator_noise()),
                     lap_time_s: 40.0,
-                    mean_wall_distance_mm: 20.0,
-                    collisions: 0,
-                    finished: true,
                     performance: (lap > 0).then_some(perf),
                     performance_sd: (lap > 0).then_some(0.1),
-                    solo_finished: (lap > 0).then_some(5),
-                    next_lap_action_error: None,
+                    ..super::lap_row(subject, case, lap)
                 });
             }
         }

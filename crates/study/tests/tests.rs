@@ -7,6 +7,30 @@ use coherence_study::tables::{merge, StudyInfo};
 use coherence_study::{analysis, StudyResults};
 use coherence_teach::Behavior;
 
+/// A finished wall-following lap of an expertise-0.5 subject, 10 interventions, 60 s at
+/// 20 mm from the wall, no predictions or performance yet.
+fn lap_row(subject: usize, case: NoiseCase, lap: u32) -> LapRow {
+    LapRow {
+        behavior: Behavior::WallFollowing,
+        subject,
+        expertise: 0.5,
+        case,
+        lap,
+        interventions: 10,
+        examples: 0,
+        prediction_sensor: 0.0,
+        prediction_action: 0.0,
+        lap_time_s: 60.0,
+        mean_wall_distance_mm: 20.0,
+        collisions: 0,
+        finished: true,
+        performance: None,
+        performance_sd: None,
+        solo_finished: (lap > 0).then_some(5),
+        next_lap_action_error: None,
+    }
+}
+
 fn row(
     subject: usize,
     case: NoiseCase,
@@ -16,23 +40,11 @@ fn row(
     performance: f64,
 ) -> LapRow {
     LapRow {
-        behavior: Behavior::WallFollowing,
-        subject,
-        expertise: 0.5,
-        case,
-        lap,
-        interventions: 10,
         examples,
         prediction_sensor: prediction,
-        prediction_action: 0.0,
-        lap_time_s: 60.0,
-        mean_wall_distance_mm: 20.0,
-        collisions: 0,
-        finished: true,
         performance: (lap > 0).then_some(performance),
         performance_sd: (lap > 0).then_some(0.0),
-        solo_finished: (lap > 0).then_some(5),
-        next_lap_action_error: None,
+        ..lap_row(subject, case, lap)
     }
 }
 

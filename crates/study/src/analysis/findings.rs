@@ -14,18 +14,7 @@ use crate::protocol::{per_lap, LapRow, StudyResults};
 use crate::stats::{self, spearman, Summary};
 use crate::stopping::{self, Strategy, StrategyOutcome};
 
-/// A claim of the paper checked against the study.
-#[derive(Debug, Clone, Serialize)]
-pub struct Finding {
-    /// The claim.
-    pub claim: String,
-    /// Whether the study reproduces it.
-    pub holds: bool,
-    /// The numbers it rests on: statistic, spread, test.
-    pub evidence: String,
-    /// What it means, in plain words.
-    pub reading: String,
-}
+use NoiseCase::{Case1, Case2, Case3, Case4};
 
 /// A "small" loss of performance for the stopping rule, %: the paper calls its case-1 loss
 /// of 9.18 % satisfactory, so 10 % is the most a rule may lose to count as saving cheaply.
@@ -34,7 +23,16 @@ pub const SMALL_LOSS_PCT: f64 = 10.0;
 /// conventional floor of a strong rank correlation.
 pub const CURVE_RHO: f64 = 0.5;
 
-use NoiseCase::{Case1, Case2, Case3, Case4};
+/// A `claim` of the paper checked against the study: whether it `holds`, the `evidence`
+/// it rests on (statistic, spread, test) and its `reading` in plain words.
+#[derive(Debug, Clone, Serialize)]
+#[allow(missing_docs)]
+pub struct Finding {
+    pub claim: String,
+    pub holds: bool,
+    pub evidence: String,
+    pub reading: String,
+}
 
 fn interventions(r: &LapRow) -> Option<f64> {
     Some(f64::from(r.interventions))

@@ -71,40 +71,32 @@ impl LapRow {
     }
 }
 
-/// The MQE after one example of the figure subject: a row of `mqe.csv`.
+/// The MQE of both maps after example `p` (from 1) of the figure subject's session, in
+/// lap `lap`: a row of `mqe.csv`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[allow(missing_docs)]
 pub struct MqeRow {
-    /// Behaviour.
     pub behavior: Behavior,
-    /// Subject.
     pub subject: usize,
-    /// Case.
     #[serde(with = "case_number")]
     pub case: NoiseCase,
-    /// Example index from 1.
     pub p: usize,
-    /// Lap.
     pub lap: u32,
-    /// Sensor-map MQE.
     pub mqe_sensor: f64,
-    /// Action-map MQE.
     pub mqe_action: f64,
 }
 
-/// A point of a path drawn in the figures: a row of `paths.csv`.
+/// A point (mm) of a path drawn in the figures: a row of `paths.csv`. `kind` is `teacher`
+/// (the teleoperation lap) or `learned` (the learned behaviour alone after the last lap,
+/// from the first start).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[allow(missing_docs)]
 pub struct PathRow {
-    /// Behaviour.
     pub behavior: Behavior,
-    /// Case.
     #[serde(with = "case_number")]
     pub case: NoiseCase,
-    /// `teacher` (the teleoperation lap) or `learned` (the learned behaviour alone after the
-    /// last lap, from the first start).
     pub kind: String,
-    /// x, mm.
     pub x: f64,
-    /// y, mm.
     pub y: f64,
 }
 
