@@ -152,6 +152,43 @@ impl SimParams {
     }
 }
 
+impl Default for SimParams {
+    fn default() -> Self {
+        Self {
+            dt_s: khepera::TICK_S,
+            substeps: 4,
+            wheel_base_mm: khepera::WHEEL_BASE_MM,
+            speed_unit_mm_s: khepera::SPEED_UNIT_MM_S,
+            max_speed_units: khepera::MAX_SPEED_UNITS,
+            sensor: SensorParams::default(),
+        }
+    }
+}
+
+impl Default for SensorParams {
+    fn default() -> Self {
+        Self {
+            range_mm: 50.0,
+            decay_mm: 25.0,
+            rays: 3,
+            cone_half_angle_deg: 15.0,
+            distance_noise: 0.03,
+            reading_noise_sd: 4.0,
+        }
+    }
+}
+
+impl SensorParams {
+    /// The same sensors without any noise, for tests and for the reference geometry.
+    pub fn noiseless(self) -> Self {
+        Self {
+            distance_noise: 0.0,
+            reading_noise_sd: 0.0,
+            ..self
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
