@@ -179,6 +179,7 @@ mod tests {
     fn field_of(c: &StudyConfig) -> &'static str {
         match c.validate() {
             Err(StudyError::Config { field, .. }) => field,
+            Err(StudyError::Eval(coherence_eval::EvalError::Config { field, .. })) => field,
             other => panic!("{other:?}"),
         }
     }
