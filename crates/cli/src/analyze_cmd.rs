@@ -169,14 +169,12 @@ pub fn execute(args: &AnalyzeArgs, progress: bool) -> Result<output::Summary> {
     let config = AnalyzeConfig::try_from(args)?;
     // The inputs are read before the output folder is claimed, so that a missing input is
     // the first error after a bad flag.
-    // A `coherence serve` recording reads as the session folder it belongs to.
-    let inputs = crate::recording_inputs::replace_recordings(&args.inputs)?;
     let request = Request::from(args);
     let held = if args.stream {
-        input::check_inputs(&inputs.paths)?;
+        input::check_inputs(&args.inputs)?;
         None
     } else {
-        Some(input::open(&inputs.paths, &request)?)
+        Some(input::open(&args.inputs, &request)?)
     };
     let out = OutputDir::create(&args.out)?;
     let mut seconds = output::Timings {
@@ -184,15 +182,11 @@ pub fn execute(args: &AnalyzeArgs, progress: bool) -> Result<output::Summary> {
         ..Default::default()
     };
     let t_analyze = Instant::now();
-    let (analysis, mut table) = match held {
+    let (analysis, table) = match held {
         Some(table) => (in_memory(&table, &config, progress)?, table),
-        None => stream(&inputs.paths, &request, &config, progress)?,
+        None => stream(&args.inputs, &request, &config, progress)?,
     };
     seconds.analyze = t_analyze.elapsed().as_secs_f64();
-    for f in &mut table.files {
-        *f = inputs.original(f);
-    }
-    drop(inputs);
     let input = args
         .inputs
         .iter()

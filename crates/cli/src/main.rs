@@ -6,7 +6,6 @@ mod bench_cmd;
 mod bench_serve;
 mod flags;
 mod io;
-mod recording_inputs;
 mod serve_cmd;
 mod study_cmd;
 mod teach_cmd;

@@ -6,6 +6,7 @@ use anyhow::Result;
 use clap::Args;
 use coherence_learn::NoiseCase;
 use coherence_plot::{Figure, Panel, Path as PlotPath, Scene};
+use coherence_record::SessionDir;
 use coherence_sim::Arena;
 use coherence_teach::{
     preset, record, run_session, Behavior, Session, SessionConfig, SyntheticTeacher, TeachError,
@@ -139,7 +140,7 @@ pub fn run(args: TeachArgs) -> Result<()> {
 pub fn write_session(session: &Session, dir: &Path) -> Result<()> {
     ensure_dir(dir)?;
     record::write_csv_files(session, dir)?;
-    coherence_plot::save(&path_figure(session), &dir.join("path.png"))?;
+    coherence_plot::save(&path_figure(session), &SessionDir::new(dir).path_figure())?;
     Ok(())
 }
 

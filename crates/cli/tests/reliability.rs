@@ -240,34 +240,9 @@ fn entries(dir: &Path) -> Vec<String> {
 }
 
 #[test]
-fn an_interrupted_analysis_of_recordings_leaves_no_scratch_folder() {
-    // Regression: the session folders made of `session.mcap` inputs had predictable names in
-    // the temporary folder and stayed there after Ctrl-C.
-    for signal in ["-INT", "-TERM"] {
-        let dir = scratch(&format!("rel-int-mcap{signal}"));
-        let tmp = dir.join("tmp");
-        std::fs::create_dir_all(&tmp).expect("tmp");
-        write_recording(&dir.join("session.mcap"), 2);
-        // Many copies: the scratch folder lives while they are all converted and read.
-        let mut args = vec!["analyze"];
-        args.extend(std::iter::repeat_n("session.mcap", 40));
-        args.extend(["--out", "out"]);
-        let env = [("TMPDIR", tmp.as_path())];
-        let (code, err) = interrupt_when(&dir, &args, &env, signal, &|_| {
-            entries(&tmp)
-                .iter()
-                .any(|n| n.starts_with("coherence-recordings-"))
-        });
-        assert_eq!(code, Some(130), "{signal}: {err}");
-        assert_eq!(
-            entries(&tmp),
-            Vec::<String>::new(),
-            "{signal}: scratch left"
-        );
-        assert!(!dir.join("out").exists(), "{signal}");
-        assert_eq!(hidden_leftovers(&dir), Vec::<String>::new(), "{signal}");
-    }
-    // A whole run leaves nothing behind either, and its summary names the recording.
+fn an_analysis_of_a_recording_leaves_nothing_behind_and_names_it() {
+    // A recording is read where it lies: no session folder is made of it in the temporary
+    // folder (an earlier version did, and left it there after Ctrl-C).
     let dir = scratch("rel-mcap-whole");
     let tmp = dir.join("tmp");
     std::fs::create_dir_all(&tmp).expect("tmp");

@@ -26,6 +26,8 @@
 //! ```
 #![deny(missing_docs)]
 
+mod admission;
+mod advice;
 mod assets;
 mod config;
 mod http;
@@ -34,6 +36,7 @@ mod live;
 mod outbox;
 mod protocol;
 mod recording;
+mod settings;
 mod words;
 mod ws;
 

@@ -12,26 +12,32 @@
 //! lap runs on the session's own thread (a few milliseconds for a 120 s lap), so at most one
 //! runs per session; one more within [`SOLO_EVERY`] is refused with a message.
 
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
-use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender};
+use std::sync::atomic::{AtomicU64, AtomicUsize};
+use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::sync::Arc;
-use std::thread::JoinHandle;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
-use coherence_learn::{regions, stop_lap, NoiseCase};
-use coherence_sim::{Arena, BODY_RADIUS_MM, MOUNTS};
+use coherence_learn::{regions, NoiseCase};
+use coherence_sim::khepera::MAX_READING;
+use coherence_sim::{BODY_RADIUS_MM, MOUNTS};
 use coherence_study::performance::{evaluate, EvalSettings};
 use coherence_study::Reference;
-use coherence_teach::{Behavior, Joystick, SessionConfig, SessionRun, Step, TeachError};
+use coherence_teach::{
+    Behavior, Joystick, SessionConfig, SessionRun, Step, TeachError, DEAD_ZONE,
+};
 use tokio::sync::Notify;
 
+use crate::advice::stop_advice;
 use crate::config::ServerConfig;
-use crate::outbox::{self, Inbox, Outbox, Traffic, WeakOutbox};
+use crate::outbox::{Outbox, Traffic};
 use crate::protocol::{
-    ClientMsg, Hello, LapMsg, RegionMsg, ServerMsg, Settings, SoloMsg, StartMode, StopAdvice,
-    TickMsg,
+    ClientMsg, Hello, LapMsg, RegionMsg, ServerMsg, Settings, SoloMsg, StartMode, TickMsg,
 };
 use crate::recording::Recording;
+use crate::settings::{
+    behavior_choices, case_choices, fresh_run, session_config, session_seed, slug,
+    TEACHER_NAME_MAX,
+};
 use crate::words;
 
 /// Regions are recomputed after this many new examples (2 s of teaching at 10 Hz).
@@ -39,15 +45,9 @@ const REGIONS_EVERY: usize = 20;
 /// Regions shown, widest spread first; a region needs this many examples to be judged.
 const REGIONS_SHOWN: usize = 3;
 const REGION_MIN_EXAMPLES: usize = 5;
-/// Longest teacher name kept in a folder name.
-const NAME_CHARS: usize = 40;
 /// At most one solo lap per session this often: a teacher looks at the path for a while
 /// before asking again, and each answer is a path of about 45 kB.
 pub const SOLO_EVERY: Duration = Duration::from_secs(2);
-/// Client messages waiting for the session thread, at most. The thread takes them within a
-/// tick; this is more than the default rate limit lets through in two seconds (a burst of
-/// 100, then 50 a second).
-const INPUT_QUEUE: usize = 256;
 
 /// What every session shares.
 pub struct Shared {
@@ -81,84 +81,6 @@ impl Shared {
         }
     }
 
-    /// Takes a session slot, or says why not.
-    pub fn admit(&self) -> Result<(), String> {
-        let max = self.config.max_sessions;
-        self.live
-            .fetch_update(Ordering::SeqCst, Ordering::SeqCst, |n| {
-                (n < max).then_some(n + 1)
-            })
-            .map(|_| ())
-            .map_err(|n| {
-                format!(
-                    "the server is full: {n} sessions are running (at most {max}); try again later"
-                )
-            })
-    }
-}
-
-/// The tab's side of a running session.
-pub struct Handle {
-    /// Client messages to the session (at most [`INPUT_QUEUE`] waiting); dropping it ends
-    /// the session.
-    pub input: SyncSender<ClientMsg>,
-    /// What the session reports.
-    pub output: Inbox,
-    /// For the socket's own replies, in order with the session's.
-    pub replies: WeakOutbox,
-    /// The session's thread.
-    pub thread: JoinHandle<()>,
-}
-
-/// Starts a session in a slot taken with [`Shared::admit`]; the slot is given back when it
-/// ends.
-pub fn spawn(shared: Arc<Shared>) -> std::io::Result<Handle> {
-    let (input, rx) = std::sync::mpsc::sync_channel(INPUT_QUEUE);
-    let (tx, output) = outbox::channel(Arc::clone(&shared.traffic));
-    let replies = tx.downgrade();
-    let id = shared.started.fetch_add(1, Ordering::SeqCst) + 1;
-    let thread_shared = Arc::clone(&shared);
-    let spawned = std::thread::Builder::new()
-        .name(format!("session-{id}"))
-        .spawn(move || {
-            let _slot = Slot(Arc::clone(&thread_shared));
-            let settings = default_settings(&thread_shared.config);
-            Live::new(thread_shared, id, settings, tx).run(rx);
-        });
-    match spawned {
-        Ok(thread) => Ok(Handle {
-            input,
-            output,
-            replies,
-            thread,
-        }),
-        Err(e) => {
-            shared.live.fetch_sub(1, Ordering::SeqCst);
-            Err(e)
-        }
-    }
-}
-
-/// Gives a session's slot back when its thread ends, even by a panic.
-struct Slot(Arc<Shared>);
-
-impl Drop for Slot {
-    fn drop(&mut self) {
-        self.0.live.fetch_sub(1, Ordering::SeqCst);
-        self.0.ended.notify_waiters();
-    }
-}
-
-fn default_settings(config: &ServerConfig) -> Settings {
-    Settings {
-        behavior: Behavior::WallFollowing.name().into(),
-        case: 1,
-        arena: config
-            .arenas
-            .first()
-            .map_or_else(|| "paper".into(), |a| a.name().to_string()),
-        teacher: "anonymous".into(),
-    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -191,7 +113,7 @@ enum Record {
     Finished,
 }
 
-struct Live {
+pub(crate) struct Live {
     shared: Arc<Shared>,
     id: u64,
     number: u64,
@@ -208,21 +130,8 @@ struct Live {
     out: Outbox,
 }
 
-fn slug(name: &str) -> String {
-    let s: String = name
-        .chars()
-        .filter(|c| c.is_ascii_alphanumeric() || *c == '-' || *c == '_')
-        .take(NAME_CHARS)
-        .collect();
-    if s.is_empty() {
-        "anonymous".into()
-    } else {
-        s
-    }
-}
-
 impl Live {
-    fn new(shared: Arc<Shared>, id: u64, settings: Settings, out: Outbox) -> Self {
+    pub(crate) fn new(shared: Arc<Shared>, id: u64, settings: Settings, out: Outbox) -> Self {
         let seed = session_seed(id, 0);
         let config = session_config(&shared.config, &settings, seed).unwrap_or_else(|_| {
             SessionConfig::new(Behavior::WallFollowing, NoiseCase::Case1, seed)
@@ -286,8 +195,13 @@ impl Live {
                 [p.x, p.y, p.heading]
             },
             laps: config.laps,
-            dt_s: config.sim.dt_s,
+            tick_s: config.sim.dt_s,
             sensor_angles: MOUNTS.map(|m| m.direction_deg.to_radians()),
+            sensor_max: MAX_READING,
+            dead_zone: DEAD_ZONE,
+            behaviors: behavior_choices(),
+            cases: case_choices(),
+            teacher_max: TEACHER_NAME_MAX,
             body_radius_mm: BODY_RADIUS_MM,
             recording: self.folder.clone(),
         };
@@ -295,7 +209,7 @@ impl Live {
         self.send_state();
     }
 
-    fn run(&mut self, rx: Receiver<ClientMsg>) {
+    pub(crate) fn run(&mut self, rx: Receiver<ClientMsg>) {
         let tick = self.shared.config.tick;
         let mut next = Instant::now() + tick;
         loop {
@@ -476,43 +390,13 @@ impl Live {
     fn lap_ended(&mut self, rec: coherence_teach::LapRecord) {
         let ended = rec.lap;
         let examples = self.run.learner().len();
-        let stop = self.stop_advice(ended);
+        let stop = stop_advice(&self.run, ended);
         self.send(ServerMsg::Lap(Box::new(LapMsg {
             record: rec,
             examples,
             stop,
         })));
         self.send_regions();
-    }
-
-    /// The stopping rule over the interactive laps ended so far; it can fire at lap j only
-    /// once lap j + 1 has ended.
-    fn stop_advice(&self, last: u32) -> Option<StopAdvice> {
-        if last < 3 {
-            return None;
-        }
-        let predictions = self.run.monitor().predictions(1, last);
-        let j = stop_lap(&predictions)?;
-        if j >= last {
-            return None;
-        }
-        let laps = self.run.laps();
-        let examples_of = |range: std::ops::RangeInclusive<u32>| -> usize {
-            laps.iter()
-                .filter(|l| range.contains(&l.lap))
-                .map(|l| l.examples as usize)
-                .sum()
-        };
-        let at_stop = examples_of(1..=j);
-        let total = self.run.config().laps;
-        let rate = examples_of(1..=last) as f64 / f64::from(last);
-        let left = total.saturating_sub(j);
-        Some(StopAdvice {
-            lap: j,
-            examples_at_stop: at_stop,
-            laps_left: left,
-            examples_saved_estimate: (rate * f64::from(left)).round() as usize,
-        })
     }
 
     fn send_regions(&mut self) {
@@ -603,62 +487,4 @@ impl Live {
             self.recording_failed("finishing the recording", &e);
         }
     }
-}
-
-fn fresh_run(config: &SessionConfig) -> SessionRun {
-    // The server's arenas all have start poses and the default learner is valid; should that
-    // ever fail, the first built-in session stands in.
-    SessionRun::new(config).unwrap_or_else(|_| {
-        SessionRun::new(&SessionConfig::new(
-            Behavior::WallFollowing,
-            NoiseCase::Case1,
-            config.seed,
-        ))
-        .unwrap_or_else(|_| unreachable!("the default session is valid"))
-    })
-}
-
-/// The seed of a connection's `reset`-th session: distinct for every pair, so a server's
-/// sessions are reproducible from the order they were opened and reset in and no two share
-/// their noise.
-fn session_seed(connection: u64, reset: u64) -> u64 {
-    (connection << 32) | (reset & 0xFFFF_FFFF)
-}
-
-/// The session configuration for `settings`, checked against what the server offers.
-pub fn session_config(
-    server: &ServerConfig,
-    settings: &Settings,
-    seed: u64,
-) -> Result<SessionConfig, String> {
-    let behavior = Behavior::from_name(&settings.behavior).ok_or_else(|| {
-        format!(
-            "behavior '{}': expected {}",
-            settings.behavior,
-            Behavior::expected()
-        )
-    })?;
-    let case = NoiseCase::from_number(settings.case)
-        .ok_or_else(|| format!("case {}: expected 1, 2, 3 or 4", settings.case))?;
-    let arena: &Arena = server
-        .arenas
-        .iter()
-        .find(|a| a.name() == settings.arena)
-        .ok_or_else(|| {
-            let names: Vec<&str> = server.arenas.iter().map(Arena::name).collect();
-            format!(
-                "arena '{}': expected one of {}",
-                settings.arena,
-                names.join(", ")
-            )
-        })?;
-    if arena.starts().is_empty() {
-        return Err(format!("arena '{}' has no start pose", arena.name()));
-    }
-    if settings.teacher.chars().count() > 200 {
-        return Err("teacher name: at most 200 characters".into());
-    }
-    let mut config = SessionConfig::new(behavior, case, seed);
-    config.arena = arena.clone();
-    Ok(config)
 }

@@ -130,14 +130,33 @@ pub struct Hello {
     pub start: [f64; 3],
     /// Interactive laps of the protocol.
     pub laps: u32,
-    /// Tick length, s.
-    pub dt_s: f64,
-    /// Sensor directions from the heading, rad (1–8).
+    /// The control tick, s.
+    pub tick_s: f64,
+    /// Sensor directions from the heading, rad (1–8); the page draws one bar per sensor.
     pub sensor_angles: [f64; 8],
+    /// Highest IR reading (a reading over it is a full bar).
+    pub sensor_max: f64,
+    /// A stick closer to its centre than this on both axes is released.
+    pub dead_zone: f64,
+    /// Behaviours on offer, as the settings name them.
+    pub behaviors: Vec<Choice>,
+    /// Noise cases on offer (Table I).
+    pub cases: Vec<Choice>,
+    /// Longest teacher name a session takes, in characters.
+    pub teacher_max: usize,
     /// Body radius, mm.
     pub body_radius_mm: f64,
     /// Where the session is recorded (folder name under the record dir).
     pub recording: String,
+}
+
+/// One choice of a setting: the value sent back in `reset`, and what the page shows.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Choice {
+    /// The value (a behaviour's name, a case's number).
+    pub value: serde_json::Value,
+    /// The words shown.
+    pub label: String,
 }
 
 /// One tick as the page draws it.

@@ -13,12 +13,13 @@ use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
+use coherence_record::SessionDir;
 use coherence_teach::mcap_record::{session_info, McapRecorder};
 use coherence_teach::{record, Joystick, LapRecord, Session, SessionConfig, Step, TeachError};
 
 /// An open recording.
 pub struct Recording {
-    dir: PathBuf,
+    dir: SessionDir,
     mcap: McapRecorder<BufWriter<File>>,
     teacher: String,
 }
@@ -34,7 +35,8 @@ impl Recording {
     /// Creates `dir` and starts `session.mcap` in it.
     pub fn open(dir: PathBuf, config: &SessionConfig, teacher: &str) -> Result<Self, TeachError> {
         std::fs::create_dir_all(&dir).map_err(|e| file_err(&dir, e))?;
-        let path = dir.join("session.mcap");
+        let dir = SessionDir::new(dir);
+        let path = dir.mcap();
         let file = File::create(&path).map_err(|e| file_err(&path, e))?;
         let start_ns = SystemTime::now()
             .duration_since(UNIX_EPOCH)
@@ -43,7 +45,6 @@ impl Recording {
             BufWriter::new(file),
             &session_info(config, teacher),
             start_ns,
-            config.sim.dt_s,
         )?;
         Ok(Self {
             dir,
@@ -65,16 +66,15 @@ impl Recording {
     /// Finishes the MCAP file and writes the CSV files and `session.json` of `session`.
     pub fn finish(self, session: &Session) -> Result<PathBuf, TeachError> {
         let mut inner = self.mcap.finish()?;
-        let path = self.dir.join("session.mcap");
-        std::io::Write::flush(&mut inner).map_err(|e| file_err(&path, e))?;
-        record::write_csv_files(session, &self.dir)?;
+        std::io::Write::flush(&mut inner).map_err(|e| file_err(&self.dir.mcap(), e))?;
+        record::write_csv_files(session, self.dir.path())?;
         record::write_session_json(
-            &self.dir,
+            self.dir.path(),
             &session.config,
             record::TaughtBy::Person {
                 name: &self.teacher,
             },
         )?;
-        Ok(self.dir)
+        Ok(self.dir.path().to_path_buf())
     }
 }

@@ -22,7 +22,8 @@ use futures_util::{Sink, SinkExt, Stream, StreamExt};
 use tokio::sync::{mpsc, oneshot, watch};
 
 use crate::limits::RateLimit;
-use crate::live::{self, Shared};
+use crate::admission;
+use crate::live::Shared;
 use crate::outbox::OUTBOX;
 use crate::protocol::{self, ServerMsg};
 
@@ -123,7 +124,7 @@ pub async fn session<S, R, E>(
 {
     let config = &shared.config;
     let admitted = shared.admit().and_then(|()| {
-        live::spawn(Arc::clone(&shared)).map_err(|e| format!("cannot start a session: {e}"))
+        admission::spawn(Arc::clone(&shared)).map_err(|e| format!("cannot start a session: {e}"))
     });
     let handle = match admitted {
         Ok(h) => h,
@@ -139,7 +140,7 @@ pub async fn session<S, R, E>(
             return;
         }
     };
-    let live::Handle {
+    let admission::Handle {
         input,
         output,
         replies,

@@ -1,26 +1,44 @@
 // The teaching page: one WebSocket = one session. Sends the stick at 20 Hz while it is out
 // of its dead zone (and once more, centred, on release); draws what the server reports.
+// Every constant and list of the session (the dead zone, the sensors and their range, the
+// tick, behaviours, cases, the name limit) comes from the server's `hello`. A closed socket
+// is reopened after a pause that doubles each time, up to RETRY_MAX_MS; the new socket is a
+// new session (the server recorded the old one when it closed).
 
 import { Input } from "./input.js";
 import { ArenaView } from "./view.js";
 import { MqeChart, LapBars } from "./charts.js";
 
 const $ = (id) => document.getElementById(id);
-const DEAD = 0.05;
 const SEND_MS = 50;
+const RETRY_FIRST_MS = 500;
+const RETRY_MAX_MS = 8000;
 
 const view = new ArenaView($("arena"));
 const mqe = new MqeChart($("mqe"));
 const interventions = new LapBars($("interventions"), [["interventions", "#d9480f"]], 1);
 const eq3 = new LapBars($("eq3"), [["sensor", "#7048e8"], ["action", "#0c8599"]], 1e-6);
 const input = new Input($("stick"), $("knob"));
-const sensorFills = [];
-for (let i = 0; i < 8; i++) {
-  const d = document.createElement("div");
-  d.className = "sensor";
-  d.innerHTML = `<div class="bar"><div class="fill"></div></div><span>${i + 1}</span>`;
-  $("sensors").append(d);
-  sensorFills.push(d.querySelector(".fill"));
+let sensorFills = [];
+// The facts of the session in force (its `hello`).
+let hello = null;
+
+/// One bar per sensor the server reports.
+function buildSensors(count) {
+  if (sensorFills.length === count) return;
+  sensorFills = [];
+  $("sensors").replaceChildren();
+  for (let i = 0; i < count; i++) {
+    const d = document.createElement("div");
+    d.className = "sensor";
+    d.innerHTML = `<div class="bar"><div class="fill"></div></div><span>${i + 1}</span>`;
+    $("sensors").append(d);
+    sensorFills.push(d.querySelector(".fill"));
+  }
+}
+
+function fillSelect(id, choices) {
+  $(id).replaceChildren(...choices.map((c) => new Option(c.label, String(c.value))));
 }
 
 // What the end-to-end test and the screenshots read.
@@ -28,8 +46,9 @@ const status = { mode: "connecting", ticks: 0, teacherTicks: 0, examples: 0, err
   sources: new Set(), lastTick: null, lastLap: null, stop: null, regions: 0, solo: null, closed: false };
 window.coherence = status;
 
-const ws = new WebSocket(`${location.protocol === "https:" ? "wss" : "ws"}://${location.host}/ws`);
-const send = (msg) => { if (ws.readyState === WebSocket.OPEN) ws.send(JSON.stringify(msg)); };
+let ws = null;
+let retryMs = RETRY_FIRST_MS;
+const send = (msg) => { if (ws && ws.readyState === WebSocket.OPEN) ws.send(JSON.stringify(msg)); };
 
 function showError(text) {
   status.errors.push(text);
@@ -46,6 +65,12 @@ function settings() {
 }
 
 function onHello(h) {
+  hello = h;
+  retryMs = RETRY_FIRST_MS;
+  buildSensors(h.sensor_angles.length);
+  fillSelect("behavior", h.behaviors);
+  fillSelect("case", h.cases);
+  $("teacher").maxLength = h.teacher_max;
   view.setArena(h);
   mqe.reset(); interventions.reset(); eq3.reset();
   status.examples = 0; status.stop = null; status.solo = null;
@@ -68,7 +93,7 @@ function onTick(t) {
   if (t.teacher) status.teacherTicks++;
   status.examples = t.examples;
   if (t.mqe) mqe.add(t.examples, t.mqe[0], t.mqe[1]);
-  t.sensors.forEach((v, i) => (sensorFills[i].style.height = `${(100 * v) / 1023}%`));
+  t.sensors.forEach((v, i) => (sensorFills[i].style.height = `${(100 * v) / hello.sensor_max}%`));
   $("control").textContent = t.teacher ? "you are driving" : "the robot drives";
   $("control").className = `pill ${t.teacher ? "teacher" : "robot"}`;
   $("lap").textContent = t.lap === 0 ? "teleoperation lap" : `interactive lap ${t.lap} of ${status.laps}`;
@@ -114,7 +139,7 @@ function onSolo(s) {
     `${s.collisions} wall contacts (blue dashed path).${perf}`;
 }
 
-ws.addEventListener("message", (e) => {
+function onMessage(e) {
   let m;
   try { m = JSON.parse(e.data); } catch { return; }
   switch (m.type) {
@@ -131,13 +156,25 @@ ws.addEventListener("message", (e) => {
     case "error": showError(m.message); break;
     case "bye": showError(m.reason); break;
   }
-});
-ws.addEventListener("close", (e) => {
+}
+
+function onClose(e) {
   status.closed = true;
+  status.reconnects = (status.reconnects ?? 0) + 1;
   // The server says why when it closes a tab that fell behind.
   if (e.reason) showError(e.reason);
-  $("mode").textContent = "disconnected";
-});
+  $("mode").textContent = `disconnected: reconnecting in ${(retryMs / 1000).toFixed(1)} s`;
+  setTimeout(connect, retryMs);
+  retryMs = Math.min(2 * retryMs, RETRY_MAX_MS);
+}
+
+function connect() {
+  ws = new WebSocket(`${location.protocol === "https:" ? "wss" : "ws"}://${location.host}/ws`);
+  ws.addEventListener("open", () => { status.closed = false; });
+  ws.addEventListener("message", onMessage);
+  ws.addEventListener("close", onClose);
+}
+connect();
 
 $("b-teleop").onclick = () => send({ type: "start", mode: "teleop" });
 $("b-interactive").onclick = () => send({ type: "start", mode: "interactive" });
@@ -150,7 +187,8 @@ $("settings").addEventListener("submit", (e) => e.preventDefault());
 let engaged = false;
 setInterval(() => {
   const s = input.read();
-  const on = Math.abs(s.forward) >= DEAD || Math.abs(s.turn) >= DEAD;
+  const dead = hello ? hello.dead_zone : Infinity;
+  const on = Math.abs(s.forward) >= dead || Math.abs(s.turn) >= dead;
   if (on) status.sources.add(input.source);
   if (on || engaged) send({ type: "stick", forward: s.forward, turn: s.turn });
   engaged = on;

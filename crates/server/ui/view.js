@@ -24,7 +24,7 @@ export class ArenaView {
     const ys = hello.walls.flatMap((w) => [w[1], w[3]]);
     this.box = [Math.min(...xs), Math.min(...ys), Math.max(...xs), Math.max(...ys)];
     // Until the first tick the robot stands at its start pose, sensors unknown.
-    this.prev = this.curr = { pose: hello.start, sensors: new Array(8).fill(0), teacher: false };
+    this.prev = this.curr = { pose: hello.start, sensors: new Array(hello.sensor_angles.length).fill(0), teacher: false };
     this.path = [];
     this.regions = [];
     this.solo = null;
@@ -50,7 +50,7 @@ export class ArenaView {
   /// Pose between the last two ticks, `dt` seconds per tick.
   pose(now) {
     if (!this.curr) return null;
-    const dt = (this.hello?.dt_s ?? 0.1) * 1000;
+    const dt = this.hello.tick_s * 1000;
     const f = Math.max(0, Math.min(1, (now - this.at) / dt));
     const [a, b] = [this.prev.pose, this.curr.pose];
     let dh = b[2] - a[2];
@@ -96,7 +96,7 @@ export class ArenaView {
     if (!p) return;
     const r = this.hello.body_radius_mm;
     this.hello.sensor_angles.forEach((ang, i) => {
-      const v = this.curr.sensors[i] / 1023;
+      const v = this.curr.sensors[i] / this.hello.sensor_max;
       const a = p[2] + ang, len = r + 8 + 50 * v;
       ctx.strokeStyle = `rgba(112, 72, 232, ${0.25 + 0.75 * v})`;
       ctx.lineWidth = 1 + 3 * v;

@@ -26,28 +26,9 @@ pub enum TeachError {
         /// Start poses available.
         count: usize,
     },
-    /// Writing a record failed.
-    #[error("writing {what}: {source}")]
-    Write {
-        /// Which record.
-        what: &'static str,
-        /// Why.
-        source: csv::Error,
-    },
-    /// Writing or reading an MCAP recording failed.
-    #[error("{what}: {source}")]
-    Mcap {
-        /// What was being done.
-        what: &'static str,
-        /// Why.
-        source: mcap::McapError,
-    },
-    /// A recording's content is not what a session records.
-    #[error("recording: {message}")]
-    Recording {
-        /// What is wrong, and where.
-        message: String,
-    },
+    /// Writing or reading the session record failed.
+    #[error(transparent)]
+    Record(#[from] coherence_record::RecordError),
     /// Writing a file failed.
     #[error("{path}: {message}")]
     File {

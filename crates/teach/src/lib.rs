@@ -10,8 +10,9 @@
 //!   its expertise ([`Style`], [`preset`]); every trait's constant lives in
 //!   [`TeacherParams`].
 //! - [`solo_run`] lets a learned behaviour drive alone, for evaluation.
-//! - [`record`] writes `examples.csv`, `mqe.csv` and `laps.csv`; [`mcap_record`] records a
-//!   session as MCAP while it runs and reads it back; [`replay`] relearns a recording.
+//! - [`record`] writes a session's folder and [`mcap_record`] records a session as MCAP while
+//!   it runs and reads it back, both through the session record's one owner,
+//!   `coherence-record`; [`replay`] relearns a recording.
 //!
 //! ```
 //! use coherence_learn::NoiseCase;
@@ -28,21 +29,26 @@
 #![deny(missing_docs)]
 
 mod behavior;
+mod config;
 mod error;
 mod joystick;
 pub mod mcap_record;
 mod params;
 mod percept;
 pub mod record;
+mod replay;
+mod run;
 mod session;
+mod solo;
 mod teacher;
 
 pub use behavior::{Behavior, WANDER_PERIOD_TICKS};
 pub use error::TeachError;
 pub use joystick::{Joystick, DEAD_ZONE, FULL_SPEED};
 pub use params::{Span, Style, TeacherParams};
-pub use session::{
-    replay, run_session, run_session_with, solo_run, LapRecord, Session, SessionConfig, SessionRun,
-    SoloRun, Step, TickRecord,
-};
+pub use config::SessionConfig;
+pub use replay::replay;
+pub use run::{run_session, run_session_with, SessionRun, Step};
+pub use session::{LapRecord, Session, TickRecord};
+pub use solo::{solo_run, SoloRun};
 pub use teacher::{preset, SyntheticTeacher, Teacher, View};

@@ -25,7 +25,7 @@ fn recorded() -> (Vec<u8>, coherence_teach::Session) {
     let mut teacher = SyntheticTeacher::new(Behavior::WallFollowing, preset::INTERMEDIATE);
     let mut run = SessionRun::new(&config).unwrap();
     let info = session_info(&config, "synthetic");
-    let mut rec = McapRecorder::new(Cursor::new(Vec::new()), &info, 0, config.sim.dt_s).unwrap();
+    let mut rec = McapRecorder::new(Cursor::new(Vec::new()), &info, 0).unwrap();
     while !run.done() {
         let stick = run.decide(&mut teacher);
         let step = run.step_marked(stick, teacher.correcting()).unwrap();

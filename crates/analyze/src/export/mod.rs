@@ -16,6 +16,8 @@ pub mod stats;
 
 use std::path::Path;
 
+use coherence_record::{columns, SessionDir};
+
 use crate::error::AnalyzeError;
 use crate::input::{self, session, Request};
 
@@ -97,18 +99,19 @@ impl Frames {
 /// [`session::teleop_included`] says), with the `under_control` flag.
 pub fn session_frames(dir: &Path, request: &Request) -> Result<Frames, AnalyzeError> {
     let about = session::about(dir)?;
-    let teleop = session::teleop_included(dir, request)?;
+    let teleop = session::teleop_included(&about, request);
     // The flag is read as a third action column so that it goes through the same checked
     // per-row path as every other value, then split off.
     let mut spec = session::spec(false, teleop);
-    spec.actions.push("under_control".into());
-    let t = input::read(&dir.join("examples.csv"), &spec)?;
+    spec.actions.push(columns::UNDER_CONTROL.into());
+    let examples = SessionDir::new(dir).examples();
+    let t = input::read(&examples, &spec)?;
     let da = t.action_dim();
     let mut episode_len = vec![0usize; t.episode_names.len()];
     for w in t.episode.windows(2) {
         if w[1] < w[0] {
             return Err(AnalyzeError::Layout {
-                file: dir.join("examples.csv").display().to_string(),
+                file: examples.display().to_string(),
                 message: "laps are not in order".into(),
             });
         }
@@ -118,7 +121,7 @@ pub fn session_frames(dir: &Path, request: &Request) -> Result<Frames, AnalyzeEr
     }
     let rows = t.len();
     Ok(Frames {
-        fps: about.fps(&dir.join("session.json"))?,
+        fps: session::fps(&about, &SessionDir::new(dir).about())?,
         robot_type: Some("khepera".into()),
         state_names: t.sensor_names.clone(),
         action_names: t.action_names[..da - 1].to_vec(),
@@ -133,6 +136,6 @@ pub fn session_frames(dir: &Path, request: &Request) -> Result<Frames, AnalyzeEr
         ),
         episode_task: vec![0; episode_len.len()],
         episode_len,
-        tasks: vec![about.task()],
+        tasks: vec![session::task(&about)],
     })
 }

@@ -1,6 +1,7 @@
 //! Reading demonstration data into one [`Table`]: CSV and Parquet files (list columns expand
 //! to their elements), several files or a folder of them as one data set, LeRobot data set
-//! folders ([`lerobot`]) and the session folders `coherence teach` writes ([`session`]).
+//! folders ([`lerobot`]), the session folders `coherence teach` writes ([`session`]) and the
+//! recordings `coherence serve` makes (`.mcap`, read as their session).
 //!
 //! [`open`] is the one entry point: it looks at each input and picks the reader. A new
 //! format adds a reader module and one arm in [`open`].
@@ -8,6 +9,7 @@
 mod csv;
 pub mod lerobot;
 mod parquet;
+mod recording;
 pub mod session;
 mod table;
 
@@ -135,16 +137,20 @@ fn read_inputs(
     sink: Option<Sink<'_>>,
 ) -> Result<Table, AnalyzeError> {
     check_inputs(inputs)?;
-    let whole = |p: &Path| p.is_dir() && (lerobot::is_dataset(p) || session::is_session(p));
+    let whole = |p: &Path| {
+        recording::is_recording(p)
+            || p.is_dir() && (lerobot::is_dataset(p) || session::is_session(p))
+    };
     match inputs {
         [] => return Err(AnalyzeError::Usage("no input given".into())),
         [one] if lerobot::is_dataset(one) => return lerobot::read(one, request, sink),
         [one] if session::is_session(one) => return session::read(one, request, sink),
+        [one] if recording::is_recording(one) => return recording::read(one, request, sink),
         _ => {}
     }
     if let Some(p) = inputs.iter().find(|p| whole(p)) {
         return Err(AnalyzeError::Usage(format!(
-            "{}: a LeRobot data set or session folder must be the only input",
+            "{}: a LeRobot data set, session folder or recording must be the only input",
             p.display()
         )));
     }

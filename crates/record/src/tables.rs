@@ -1,0 +1,158 @@
+//! The CSV tables of a session folder, written to any writer or, whole or not at all, into
+//! the folder: `examples.csv` (every tick), `mqe.csv` (MQE after every example) and
+//! `laps.csv` (one row per period, 0 = teleoperation), under the headers of
+//! [`crate::columns`].
+
+use std::io::{BufWriter, Write};
+use std::path::Path;
+
+use coherence_learn::MqePoint;
+
+use crate::columns;
+use crate::error::RecordError;
+use crate::layout::SessionDir;
+use crate::rows::{LapRecord, TickRow};
+
+fn err(what: &'static str) -> impl Fn(csv::Error) -> RecordError {
+    move |source| RecordError::Write { what, source }
+}
+
+/// A CSV writer that has written `header`; rows follow without one of their own.
+fn table<W: Write>(
+    out: W,
+    header: &[&str],
+    what: &'static str,
+) -> Result<csv::Writer<W>, RecordError> {
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(out);
+    w.write_record(header).map_err(err(what))?;
+    Ok(w)
+}
+
+/// Writes `examples.csv`.
+pub fn write_examples<W: Write>(
+    ticks: impl IntoIterator<Item = TickRow>,
+    out: W,
+) -> Result<(), RecordError> {
+    let e = err(SessionDir::EXAMPLES);
+    let mut w = table(out, &columns::EXAMPLES, SessionDir::EXAMPLES)?;
+    for t in ticks {
+        let mut row = vec![
+            t.tick.to_string(),
+            t.lap.to_string(),
+            t.x_mm.to_string(),
+            t.y_mm.to_string(),
+            t.heading_rad.to_string(),
+        ];
+        row.extend(t.sensors.iter().map(f64::to_string));
+        row.extend([
+            t.left.to_string(),
+            t.right.to_string(),
+            u8::from(t.under_control).to_string(),
+        ]);
+        w.write_record(&row).map_err(&e)?;
+    }
+    w.flush().map_err(|x| e(x.into()))
+}
+
+/// Writes `mqe.csv`.
+pub fn write_mqe<W: Write>(points: &[MqePoint], out: W) -> Result<(), RecordError> {
+    let e = err(SessionDir::MQE);
+    let mut w = table(out, &columns::MQE, SessionDir::MQE)?;
+    for p in points {
+        w.serialize(p).map_err(&e)?;
+    }
+    w.flush().map_err(|x| e(x.into()))
+}
+
+/// Writes `laps.csv`.
+pub fn write_laps<W: Write>(laps: &[LapRecord], out: W) -> Result<(), RecordError> {
+    let e = err(SessionDir::LAPS);
+    let mut w = table(out, &columns::LAPS, SessionDir::LAPS)?;
+    for l in laps {
+        w.serialize(l).map_err(&e)?;
+    }
+    w.flush().map_err(|x| e(x.into()))
+}
+
+/// Writes the three tables into `dir`, each file whole or not at all.
+pub fn write_all(
+    dir: &SessionDir,
+    ticks: impl IntoIterator<Item = TickRow>,
+    points: &[MqePoint],
+    laps: &[LapRecord],
+) -> Result<(), RecordError> {
+    write_atomic(&dir.examples(), |w| write_examples(ticks, w))?;
+    write_atomic(&dir.mqe(), |w| write_mqe(points, w))?;
+    write_atomic(&dir.laps(), |w| write_laps(laps, w))
+}
+
+/// Writes `path` through `fill` into a temporary file beside it, renamed into place only when
+/// `fill` succeeds: an interrupted or failed run leaves no half-written file.
+pub fn write_atomic<E: std::fmt::Display>(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> Result<(), E>,
+) -> Result<(), RecordError> {
+    let fail = |message: String| RecordError::File {
+        path: path.display().to_string(),
+        message,
+    };
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.{}.partial", std::process::id()));
+    let file = std::fs::File::create(&tmp)
+        .map_err(|e| fail(format!("cannot create {}: {e}", tmp.display())))?;
+    let mut w = BufWriter::new(file);
+    let result = fill(&mut w)
+        .map_err(|e| fail(e.to_string()))
+        .and_then(|()| w.flush().map_err(|e| fail(e.to_string())));
+    drop(w);
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e);
+    }
+    std::fs::rename(&tmp, path).map_err(|e| fail(format!("cannot move into place: {e}")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The header serde writes for `T`'s fields.
+    fn serde_header<T: serde::Serialize>(row: &T) -> String {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.serialize(row).unwrap();
+        let text = String::from_utf8(w.into_inner().unwrap()).unwrap();
+        text.lines().next().unwrap_or_default().to_string()
+    }
+
+    #[test]
+    fn the_column_constants_are_the_row_types_field_names() {
+        let mqe = MqePoint {
+            p: 1,
+            lap: 1,
+            mqe_sensor: 0.0,
+            mqe_action: 0.0,
+        };
+        assert_eq!(serde_header(&mqe), columns::MQE.join(","));
+        assert_eq!(
+            serde_header(&LapRecord::default()),
+            columns::LAPS.join(",")
+        );
+    }
+
+    #[test]
+    fn empty_tables_still_have_their_headers() {
+        let mut out = Vec::new();
+        write_mqe(&[], &mut out).unwrap();
+        assert_eq!(String::from_utf8(out).unwrap(), "p,lap,mqe_sensor,mqe_action\n");
+        let mut out = Vec::new();
+        write_examples([TickRow::default()], &mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        assert_eq!(text.lines().next(), Some(columns::EXAMPLES.join(",").as_str()));
+        assert_eq!(text.lines().nth(1), Some("0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0"));
+    }
+}

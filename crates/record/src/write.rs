@@ -1,0 +1,147 @@
+//! Writing a recording: one JSON message per channel and tick, and a summary section
+//! (statistics, channel and chunk indexes) written when the recording is finished.
+//!
+//! Log times are `start_ns` (chosen by the caller: wall clock for a person's session, 0 for
+//! reproducible records) plus the tick's simulated time.
+
+use std::io::{Seek, Write};
+
+use crate::channel::{Channel, ControlMsg, IrMsg, Message, PoseMsg, StickMsg};
+use crate::error::RecordError;
+use crate::info::SessionInfo;
+use crate::rows::TickRow;
+
+pub(crate) fn mcap_err(what: &'static str) -> impl Fn(mcap::McapError) -> RecordError {
+    move |source| RecordError::Mcap { what, source }
+}
+
+/// Writes a recording's messages as they happen.
+pub struct RecordWriter<W: Write + Seek> {
+    writer: mcap::Writer<W>,
+    /// The id of each channel, by [`Channel`] in [`Channel::ALL`] order.
+    channels: [u16; Channel::ALL.len()],
+    sequence: u32,
+    start_ns: u64,
+    tick_ns: u64,
+}
+
+impl<W: Write + Seek> RecordWriter<W> {
+    /// Starts a recording into `out` whose settings are `info` (in the `session` metadata and
+    /// the `/pose` channel's); log times start at `start_ns`.
+    pub fn new(out: W, info: &SessionInfo, start_ns: u64) -> Result<Self, RecordError> {
+        let e = mcap_err("starting the recording");
+        let mut writer = mcap::WriteOptions::new()
+            .compression(None)
+            .profile("")
+            .create(out)
+            .map_err(&e)?;
+        let metadata = info.to_metadata();
+        let mut channels = [0u16; Channel::ALL.len()];
+        for (slot, channel) in channels.iter_mut().zip(Channel::ALL) {
+            let id = writer
+                .add_schema(
+                    channel.schema_name(),
+                    "jsonschema",
+                    channel.schema().as_bytes(),
+                )
+                .map_err(&e)?;
+            let meta = if channel == Channel::Pose {
+                metadata.clone()
+            } else {
+                Default::default()
+            };
+            *slot = writer
+                .add_channel(id, channel.topic(), "json", &meta)
+                .map_err(&e)?;
+        }
+        writer
+            .write_metadata(&mcap::records::Metadata {
+                name: "session".into(),
+                metadata,
+            })
+            .map_err(&e)?;
+        Ok(Self {
+            writer,
+            channels,
+            sequence: 0,
+            start_ns,
+            tick_ns: (info.tick_s * 1e9).round() as u64,
+        })
+    }
+
+    /// Writes `msg` on its channel, logged at `tick`.
+    pub fn write<M: Message>(&mut self, tick: u64, msg: &M) -> Result<(), RecordError> {
+        let data = serde_json::to_vec(msg).map_err(|e| RecordError::Recording {
+            message: format!("encoding a {} message: {e}", M::CHANNEL.topic()),
+        })?;
+        let time = self.start_ns + tick * self.tick_ns;
+        self.sequence = self.sequence.wrapping_add(1);
+        self.writer
+            .write_to_known_channel(
+                &mcap::records::MessageHeader {
+                    channel_id: self.channels[M::CHANNEL as usize],
+                    sequence: self.sequence,
+                    log_time: time,
+                    publish_time: time,
+                },
+                &data,
+            )
+            .map_err(mcap_err("writing a message"))
+    }
+
+    /// Writes the four messages of one tick (`/pose`, `/ir`, `/stick`, `/control`);
+    /// `stick` is the teacher's `(forward, turn)`, zero when the stick was not held.
+    pub fn write_tick(&mut self, t: &TickRow, stick: (f64, f64)) -> Result<(), RecordError> {
+        let tick = t.tick;
+        self.write(
+            tick,
+            &PoseMsg {
+                tick,
+                lap: t.lap,
+                x_mm: t.x_mm,
+                y_mm: t.y_mm,
+                heading_rad: t.heading_rad,
+                clearance_mm: t.clearance_mm,
+                collided: t.collided,
+            },
+        )?;
+        self.write(
+            tick,
+            &IrMsg {
+                tick,
+                readings: t.sensors,
+            },
+        )?;
+        self.write(
+            tick,
+            &StickMsg {
+                tick,
+                forward: stick.0,
+                turn: stick.1,
+                left: t.left,
+                right: t.right,
+            },
+        )?;
+        self.write(
+            tick,
+            &ControlMsg {
+                tick,
+                under_control: t.under_control,
+                correcting: Some(t.correcting),
+            },
+        )
+    }
+
+    /// Closes the current chunk and writes it out, so that a crash loses nothing before it.
+    pub fn flush(&mut self) -> Result<(), RecordError> {
+        self.writer.flush().map_err(mcap_err("flushing a chunk"))
+    }
+
+    /// Writes the summary section and the footer; returns the inner writer.
+    pub fn finish(mut self) -> Result<W, RecordError> {
+        self.writer
+            .finish()
+            .map_err(mcap_err("finishing the recording"))?;
+        Ok(self.writer.into_inner())
+    }
+}
