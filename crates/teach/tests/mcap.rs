@@ -81,3 +81,14 @@ fn garbage_is_an_error_not_a_panic() {
     }
     assert!(read_recording(b"not an mcap file").is_err());
 }
+
+#[test]
+fn a_recording_of_an_arena_that_is_not_built_in_is_refused_naming_it() {
+    // Replaying needs the session's arena; another arena in its place would be a session
+    // that was never taught (an earlier version took `paper`).
+    let (bytes, _) = recorded();
+    let mut info = read_recording(&bytes).unwrap().info;
+    info.insert("arena".into(), "my-garden".into());
+    let e = config_from_info(&info).unwrap_err().to_string();
+    assert!(e.contains("arena") && e.contains("my-garden"), "{e}");
+}
