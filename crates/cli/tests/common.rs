@@ -54,8 +54,7 @@ pub fn write_recording(path: &std::path::Path, laps: u32) {
     let mut teacher = SyntheticTeacher::new(Behavior::WallFollowing, preset::EXPERT);
     let mut run = SessionRun::new(&config).expect("a valid session");
     let info = session_info(&config, "synthetic");
-    let mut rec = McapRecorder::new(std::io::Cursor::new(Vec::new()), &info, 0)
-        .expect("recorder");
+    let mut rec = McapRecorder::new(std::io::Cursor::new(Vec::new()), &info, 0).expect("recorder");
     while !run.done() {
         let stick = run.decide(&mut teacher);
         let step = run.step_marked(stick, teacher.correcting()).expect("tick");

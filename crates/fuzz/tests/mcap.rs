@@ -22,8 +22,8 @@ fn recording() -> &'static [u8] {
         let mut teacher = SyntheticTeacher::new(Behavior::WallFollowing, preset::NOVICE);
         let mut run = SessionRun::new(&config).expect("the default session is valid");
         let info = session_info(&config, "fuzz");
-        let mut rec = McapRecorder::new(Cursor::new(Vec::new()), &info, 0)
-            .expect("a recorder in memory");
+        let mut rec =
+            McapRecorder::new(Cursor::new(Vec::new()), &info, 0).expect("a recorder in memory");
         // A few hundred ticks are enough to hold every record kind and several chunks.
         for _ in 0..300 {
             if run.done() {

@@ -211,8 +211,10 @@ fn schema_of<M: Message>() -> String {
     let Value::Object(fields) = sample else {
         unreachable!("recorded messages are structs")
     };
-    let properties: serde_json::Map<String, Value> =
-        fields.iter().map(|(k, v)| (k.clone(), type_of(v))).collect();
+    let properties: serde_json::Map<String, Value> = fields
+        .iter()
+        .map(|(k, v)| (k.clone(), type_of(v)))
+        .collect();
     let required: Vec<&String> = fields.keys().collect();
     json!({
         "title": M::CHANNEL.schema_name(),

@@ -89,7 +89,12 @@ impl SessionInfo {
         let tick = info
             .get("tick_s")
             .or_else(|| info.get(LEGACY_TICK_KEY))
-            .ok_or_else(|| bad("tick_s", "a value (the recording's metadata has none)".into()))?;
+            .ok_or_else(|| {
+                bad(
+                    "tick_s",
+                    "a value (the recording's metadata has none)".into(),
+                )
+            })?;
         let tick_s = tick
             .parse::<f64>()
             .map_err(|_| bad("tick_s", format!("a number of seconds, not '{tick}'")))

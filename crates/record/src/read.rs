@@ -14,13 +14,14 @@ use crate::info::SessionInfo;
 use crate::rows::{LapRecord, TickRow};
 use crate::write::mcap_err;
 
-/// A recording read back.
+/// A recording read back, with its ticks as `T` (a crate that has its own tick type maps them
+/// with [`Recording::map_ticks`]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Recording {
+pub struct Recording<T = TickRow> {
     /// The `session` metadata as the file has it (read it with [`Recording::session`]).
     pub info: BTreeMap<String, String>,
     /// Every tick.
-    pub ticks: Vec<TickRow>,
+    pub ticks: Vec<T>,
     /// MQE after every example, as recorded.
     pub mqe: Vec<MqePoint>,
     /// Period summaries, as recorded when each ended.
@@ -30,10 +31,21 @@ pub struct Recording {
     pub complete: bool,
 }
 
-impl Recording {
+impl<T> Recording<T> {
     /// The session's settings.
     pub fn session(&self) -> Result<SessionInfo, RecordError> {
         SessionInfo::from_metadata(&self.info)
+    }
+
+    /// The same recording with every tick turned into a `U`.
+    pub fn map_ticks<U>(self, f: impl FnMut(&T) -> U) -> Recording<U> {
+        Recording {
+            info: self.info,
+            ticks: self.ticks.iter().map(f).collect(),
+            mqe: self.mqe,
+            laps: self.laps,
+            complete: self.complete,
+        }
     }
 }
 

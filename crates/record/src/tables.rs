@@ -138,21 +138,24 @@ mod tests {
             mqe_action: 0.0,
         };
         assert_eq!(serde_header(&mqe), columns::MQE.join(","));
-        assert_eq!(
-            serde_header(&LapRecord::default()),
-            columns::LAPS.join(",")
-        );
+        assert_eq!(serde_header(&LapRecord::default()), columns::LAPS.join(","));
     }
 
     #[test]
     fn empty_tables_still_have_their_headers() {
         let mut out = Vec::new();
         write_mqe(&[], &mut out).unwrap();
-        assert_eq!(String::from_utf8(out).unwrap(), "p,lap,mqe_sensor,mqe_action\n");
+        assert_eq!(
+            String::from_utf8(out).unwrap(),
+            "p,lap,mqe_sensor,mqe_action\n"
+        );
         let mut out = Vec::new();
         write_examples([TickRow::default()], &mut out).unwrap();
         let text = String::from_utf8(out).unwrap();
-        assert_eq!(text.lines().next(), Some(columns::EXAMPLES.join(",").as_str()));
+        assert_eq!(
+            text.lines().next(),
+            Some(columns::EXAMPLES.join(",").as_str())
+        );
         assert_eq!(text.lines().nth(1), Some("0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0"));
     }
 }

@@ -83,7 +83,12 @@ fn recordings_that_call_the_tick_dt_s_still_read() {
 
 #[test]
 fn bad_settings_name_their_key() {
-    for (key, value) in [("case", "5"), ("seed", "-1"), ("laps", "x"), ("learner", "{")] {
+    for (key, value) in [
+        ("case", "5"),
+        ("seed", "-1"),
+        ("laps", "x"),
+        ("learner", "{"),
+    ] {
         let mut meta = info().to_metadata();
         meta.insert(key.into(), value.into());
         match SessionInfo::from_metadata(&meta) {
@@ -121,6 +126,9 @@ fn session_json_reads_back_and_a_broken_one_is_an_error_naming_it() {
     std::fs::remove_file(dir.about()).unwrap();
     std::fs::create_dir(dir.about()).unwrap();
     let e = SessionJson::read(&dir).unwrap_err().to_string();
-    assert!(e.contains("session.json") && e.contains("cannot read"), "{e}");
+    assert!(
+        e.contains("session.json") && e.contains("cannot read"),
+        "{e}"
+    );
     let _ = std::fs::remove_dir_all(dir.path());
 }

@@ -22,9 +22,7 @@ use coherence_sim::khepera::MAX_READING;
 use coherence_sim::{BODY_RADIUS_MM, MOUNTS};
 use coherence_study::performance::{evaluate, EvalSettings};
 use coherence_study::Reference;
-use coherence_teach::{
-    Behavior, Joystick, SessionConfig, SessionRun, Step, TeachError, DEAD_ZONE,
-};
+use coherence_teach::{Behavior, Joystick, SessionConfig, SessionRun, Step, TeachError, DEAD_ZONE};
 use tokio::sync::Notify;
 
 use crate::advice::stop_advice;
@@ -35,8 +33,7 @@ use crate::protocol::{
 };
 use crate::recording::Recording;
 use crate::settings::{
-    behavior_choices, case_choices, fresh_run, session_config, session_seed, slug,
-    TEACHER_NAME_MAX,
+    behavior_choices, case_choices, fresh_run, session_config, session_seed, slug, TEACHER_NAME_MAX,
 };
 use crate::words;
 
@@ -80,7 +77,6 @@ impl Shared {
             ended: Notify::new(),
         }
     }
-
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -21,8 +21,8 @@ use axum::extract::ws::{close_code, CloseFrame, Message};
 use futures_util::{Sink, SinkExt, Stream, StreamExt};
 use tokio::sync::{mpsc, oneshot, watch};
 
-use crate::limits::RateLimit;
 use crate::admission;
+use crate::limits::RateLimit;
 use crate::live::Shared;
 use crate::outbox::OUTBOX;
 use crate::protocol::{self, ServerMsg};

@@ -143,6 +143,4 @@ mod tests {
         assert!(matches!(c.validate(), Err(TeachError::Learn(_))));
         assert!(SessionRun::new(&c).is_err(), "SessionRun::new validates");
     }
-
-    #[test]
 }

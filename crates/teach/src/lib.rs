@@ -43,10 +43,10 @@ mod solo;
 mod teacher;
 
 pub use behavior::{Behavior, WANDER_PERIOD_TICKS};
+pub use config::SessionConfig;
 pub use error::TeachError;
 pub use joystick::{Joystick, DEAD_ZONE, FULL_SPEED};
 pub use params::{Span, Style, TeacherParams};
-pub use config::SessionConfig;
 pub use replay::replay;
 pub use run::{run_session, run_session_with, SessionRun, Step};
 pub use session::{LapRecord, Session, TickRecord};

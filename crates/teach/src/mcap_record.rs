@@ -6,7 +6,7 @@
 //!
 //! Chunks are closed and flushed every [`FLUSH_TICKS`] ticks (1 s at 10 Hz), so a crash
 //! loses at most the last second: [`read_recording`] reads a file without a summary up to
-//! its last whole chunk and says so in [`Recording::complete`].
+//! its last whole chunk and says so in `Recording::complete`.
 
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
@@ -76,33 +76,13 @@ impl<W: Write + Seek> McapRecorder<W> {
     }
 }
 
-/// A recording read back.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Recording {
-    /// The `session` metadata as the file has it ([`config_from_info`] reads it).
-    pub info: BTreeMap<String, String>,
-    /// Every tick.
-    pub ticks: Vec<TickRecord>,
-    /// MQE after every example, as recorded.
-    pub mqe: Vec<MqePoint>,
-    /// Period summaries, as recorded when each ended.
-    pub laps: Vec<LapRecord>,
-    /// Whether the file ends with its summary and footer (false: the recording was cut off,
-    /// e.g. by a crash; what was read is every whole chunk before the cut).
-    pub complete: bool,
-}
+/// A recording read back, its ticks as the session's.
+pub type Recording = coherence_record::Recording<TickRecord>;
 
 /// Reads an MCAP recording written by [`McapRecorder`] (see
 /// `coherence_record::read_recording`).
 pub fn read_recording(bytes: &[u8]) -> Result<Recording, TeachError> {
-    let rec = coherence_record::read_recording(bytes)?;
-    Ok(Recording {
-        info: rec.info,
-        ticks: rec.ticks.iter().map(TickRecord::from_row).collect(),
-        mqe: rec.mqe,
-        laps: rec.laps,
-        complete: rec.complete,
-    })
+    Ok(coherence_record::read_recording(bytes)?.map_ticks(TickRecord::from_row))
 }
 
 /// The settings of a recording of `config`, taught by `teacher`.

@@ -20,7 +20,10 @@ pub fn write_examples<W: Write>(session: &Session, out: W) -> Result<(), TeachEr
 
 /// Writes `ticks` as `examples.csv` (e.g. those of a recording read back).
 pub fn write_ticks<W: Write>(ticks: &[TickRecord], out: W) -> Result<(), TeachError> {
-    Ok(tables::write_examples(ticks.iter().map(TickRecord::row), out)?)
+    Ok(tables::write_examples(
+        ticks.iter().map(TickRecord::row),
+        out,
+    )?)
 }
 
 /// Writes `mqe.csv`.

@@ -7,6 +7,9 @@ use crate::error::TeachError;
 use crate::run::summarize;
 use crate::session::{LapRecord, Session, TickRecord};
 
+/// Re-runs the examples of recorded `ticks` through a fresh learner, in order, as the session
+/// learned them: the MQE series, eq. 3 and the period summaries, rebuilt from the ticks
+/// alone. `finished` lists the recorded periods and whether each completed its lap; a
 /// period without a record (cut off) counts as unfinished.
 pub fn replay(
     config: &SessionConfig,
@@ -92,6 +95,8 @@ mod tests {
     use coherence_learn::{Action, NoiseCase};
     use coherence_sim::Pose;
 
+    #[test]
+    fn period_summaries_do_not_depend_on_tick_order() {
         // A recording whose periods come out of order still gives one summary per period,
         // in period order, each over that period's ticks in their recorded order.
         let config = SessionConfig::new(Behavior::WallFollowing, NoiseCase::Case1, 1);

@@ -353,9 +353,6 @@ pub fn run_session_with(
     Ok(run.finish())
 }
 
-/// Re-runs the examples of recorded `ticks` through a fresh learner, in order, as the session
-/// learned them: the MQE series, eq. 3 and the period summaries, rebuilt from the ticks
-
 /// Counts rising edges of a flag over ticks.
 pub(crate) fn rising_edges(ticks: &[TickRecord], flag: impl Fn(&TickRecord) -> bool) -> u32 {
     let mut prev = false;

@@ -33,7 +33,10 @@ fn records_have_their_documented_columns() {
             .unwrap_or_default()
             .to_string()
     };
-    assert_eq!(head(&examples), coherence_record::columns::EXAMPLES.join(","));
+    assert_eq!(
+        head(&examples),
+        coherence_record::columns::EXAMPLES.join(",")
+    );
     assert_eq!(head(&mqe), "p,lap,mqe_sensor,mqe_action");
     assert_eq!(
         head(&laps),

@@ -13,7 +13,10 @@ use crate::error::{AnalyzeError, Location};
 
 /// Whether `path` is a recording (by its extension, as `coherence serve` names them).
 pub fn is_recording(path: &Path) -> bool {
-    path.is_file() && path.extension().is_some_and(|e| e.eq_ignore_ascii_case("mcap"))
+    path.is_file()
+        && path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("mcap"))
 }
 
 /// A tick as the cells of an `examples.csv` row ([`columns::EXAMPLES`]).

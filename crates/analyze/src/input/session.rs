@@ -118,7 +118,11 @@ pub(crate) fn refuse_columns(input: &Path, request: &Request) -> Result<(), Anal
 pub fn read(dir: &Path, request: &Request, sink: Option<Sink<'_>>) -> Result<Table, AnalyzeError> {
     refuse_columns(dir, request)?;
     let teleop = teleop_included(&about(dir)?, request);
-    super::read_files(&[SessionDir::new(dir).examples()], &spec(true, teleop), sink)
+    super::read_files(
+        &[SessionDir::new(dir).examples()],
+        &spec(true, teleop),
+        sink,
+    )
 }
 
 #[cfg(test)]
