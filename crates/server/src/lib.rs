@@ -26,6 +26,8 @@
 //! ```
 #![deny(missing_docs)]
 
+mod admission;
+mod advice;
 mod assets;
 mod config;
 mod http;
@@ -34,6 +36,7 @@ mod live;
 mod outbox;
 mod protocol;
 mod recording;
+mod settings;
 mod words;
 mod ws;
 
@@ -174,10 +177,7 @@ pub async fn serve(
     config: ServerConfig,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<Served> {
-    // eq. 4's weights are the built-in reference's: a broken one stops the server here
-    // rather than showing every solo lap without its score.
-    coherence_eval::Reference::builtin().map_err(std::io::Error::other)?;
-    let shared = Arc::new(Shared::new(config));
+    let shared = Arc::new(Shared::new(config).map_err(std::io::Error::other)?);
     let (tx, rx) = watch::channel(false);
     tokio::spawn(async move {
         shutdown.await;

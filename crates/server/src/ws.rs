@@ -21,8 +21,9 @@ use axum::extract::ws::{close_code, CloseFrame, Message};
 use futures_util::{Sink, SinkExt, Stream, StreamExt};
 use tokio::sync::{mpsc, oneshot, watch};
 
+use crate::admission;
 use crate::limits::RateLimit;
-use crate::live::{self, Shared};
+use crate::live::Shared;
 use crate::outbox::OUTBOX;
 use crate::protocol::{self, ServerMsg};
 
@@ -123,7 +124,7 @@ pub async fn session<S, R, E>(
 {
     let config = &shared.config;
     let admitted = shared.admit().and_then(|()| {
-        live::spawn(Arc::clone(&shared)).map_err(|e| format!("cannot start a session: {e}"))
+        admission::spawn(Arc::clone(&shared)).map_err(|e| format!("cannot start a session: {e}"))
     });
     let handle = match admitted {
         Ok(h) => h,
@@ -139,7 +140,7 @@ pub async fn session<S, R, E>(
             return;
         }
     };
-    let live::Handle {
+    let admission::Handle {
         input,
         output,
         replies,
@@ -313,7 +314,9 @@ mod tests {
     fn shared(tune: impl FnOnce(&mut ServerParams)) -> Arc<Shared> {
         let mut p = ServerParams::new(0, std::env::temp_dir().join("coherence-ws-unit"));
         tune(&mut p);
-        Arc::new(Shared::new(p.validate().expect("valid test settings")))
+        Arc::new(
+            Shared::new(p.validate().expect("valid test settings")).expect("built-in reference"),
+        )
     }
 
     #[tokio::test]

@@ -10,7 +10,10 @@ use tower::ServiceExt;
 fn router() -> axum::Router {
     let dir = std::env::temp_dir().join("coherence-server-assets-test");
     let (_tx, rx) = tokio::sync::watch::channel(false);
-    app(Arc::new(Shared::new(ServerConfig::new(0, dir))), rx)
+    app(
+        Arc::new(Shared::new(ServerConfig::new(0, dir)).expect("built-in reference")),
+        rx,
+    )
 }
 
 async fn get(path: &str) -> (StatusCode, axum::http::HeaderMap, Vec<u8>) {
