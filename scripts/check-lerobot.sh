@@ -51,7 +51,7 @@ fi
 
 echo "== building coherence"
 cargo build --release -q -p coherence-cli --manifest-path "$root/Cargo.toml"
-bin="$root/target/release/coherence"
+bin="${CARGO_TARGET_DIR:-$root/target}/release/coherence"
 
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT

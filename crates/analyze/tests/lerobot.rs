@@ -19,18 +19,18 @@ use parquet::arrow::ArrowWriter;
 
 /// Written by lerobot 0.6.1 (`LeRobotDataset.create`, `add_frame`, `save_episode`,
 /// `finalize`) with `tests/fixtures/make_lerobot_fixture.py`.
-fn fixture() -> PathBuf {
+pub(crate) fn fixture() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/lerobot-v3")
 }
 
-fn scratch(name: &str) -> PathBuf {
+pub(crate) fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("coherence-lerobot-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
 
-fn by_task() -> Request {
+pub(crate) fn by_task() -> Request {
     Request {
         operator: Some("task".into()),
         ..Request::default()
@@ -108,7 +108,7 @@ fn the_dataset_lerobot_wrote_reads_with_its_names_fps_and_task_operators() {
     std::fs::remove_dir_all(&copy).ok();
 }
 
-fn copy_dir(from: &Path, to: &Path) {
+pub(crate) fn copy_dir(from: &Path, to: &Path) {
     std::fs::create_dir_all(to).unwrap();
     for e in std::fs::read_dir(from).unwrap().flatten() {
         let p = e.path();

@@ -1,5 +1,6 @@
 //! Integration tests of the analyzer.
 
+mod arrow_types;
 mod bad_input;
 mod data;
 mod known_noise;

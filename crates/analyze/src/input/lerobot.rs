@@ -11,10 +11,7 @@
 
 use std::path::{Path, PathBuf};
 
-use arrow_array::cast::AsArray;
-use arrow_array::types::Int64Type;
 use arrow_array::Array;
-use arrow_schema::DataType;
 use coherence_learn::guard::catch_quietly;
 use serde_json::Value;
 
@@ -116,7 +113,7 @@ fn parquet_files(dir: &Path) -> Result<Vec<PathBuf>, AnalyzeError> {
 }
 
 /// Task strings by task index.
-fn read_tasks(dir: &Path, version: &str) -> Result<Vec<(i64, String)>, AnalyzeError> {
+fn read_tasks(dir: &Path, version: &str) -> Result<Vec<(i128, String)>, AnalyzeError> {
     if version.starts_with("v2") {
         let path = dir.join("meta/tasks.jsonl");
         let text = std::fs::read_to_string(&path).map_err(|e| AnalyzeError::Io {
@@ -131,7 +128,7 @@ fn read_tasks(dir: &Path, version: &str) -> Result<Vec<(i64, String)>, AnalyzeEr
                 let v: Value = serde_json::from_str(l)
                     .map_err(|e| layout(&path, format!("line {}: {e}", k + 1)))?;
                 match (v["task_index"].as_i64(), v["task"].as_str()) {
-                    (Some(i), Some(t)) => Ok((i, t.to_string())),
+                    (Some(i), Some(t)) => Ok((i128::from(i), t.to_string())),
                     _ => Err(layout(
                         &path,
                         format!("line {}: expected task_index and task", k + 1),
@@ -152,15 +149,33 @@ fn read_tasks(dir: &Path, version: &str) -> Result<Vec<(i64, String)>, AnalyzeEr
         ) else {
             return Err(layout(&path, "expected columns task_index and task"));
         };
-        if index.data_type() != &DataType::Int64 || !matches!(task.data_type(), DataType::Utf8) {
-            return Err(layout(&path, "task_index must be int64 and task a string"));
-        }
-        let (index, task) = (index.as_primitive::<Int64Type>(), task.as_string::<i32>());
+        let base = out.len();
         for i in 0..batch.num_rows() {
-            out.push((index.value(i), task.value(i).to_string()));
+            let bad = |column: &str, expected: &str, array: &dyn Array| {
+                let row = base + i + 1;
+                let found = cell_kind(array, i);
+                let message = format!(
+                    "data row {row}, column '{column}': expected {expected}, found {found}"
+                );
+                layout(&path, message)
+            };
+            let k = parquet::integer(index.as_ref(), i)
+                .ok_or_else(|| bad("task_index", "an integer", index.as_ref()))?;
+            let t = parquet::string(task.as_ref(), i)
+                .ok_or_else(|| bad("task", "a string", task.as_ref()))?;
+            out.push((k, t.to_string()));
         }
     }
     Ok(out)
+}
+
+/// What a cell holds, for an error: null, or its Arrow type.
+fn cell_kind(array: &dyn Array, i: usize) -> String {
+    if array.is_null(i) {
+        "null".into()
+    } else {
+        array.data_type().to_string()
+    }
 }
 
 /// Frames per episode listed in v2.x `meta/episodes.jsonl`.

@@ -2,6 +2,13 @@
 //! row-major buffers through [`Builder::push`] and the batch is dropped, so decoded columns
 //! are never held twice. List columns (LeRobot's `observation.state`) expand to their
 //! elements.
+//!
+//! Writers store the same data in different Arrow types: pandas 3 (which LeRobot runs on)
+//! writes `large_string`, others `Utf8View` or dictionary-encoded strings, and lists come as
+//! `List`, `LargeList` or `FixedSizeList`. Every reader here takes them all, through the
+//! `AsArray` helpers: arrow's `cast` lives in `arrow-cast`, which the parquet reader does not
+//! otherwise build, and looking a cell up through a dictionary or a string view needs no
+//! conversion of the whole column.
 
 use std::fs::File;
 use std::path::Path;
@@ -16,14 +23,32 @@ use parquet::arrow::arrow_reader::{ParquetRecordBatchReader, ParquetRecordBatchR
 use super::table::{Builder, Cells};
 use crate::error::{AnalyzeError, Location};
 
-/// A numeric scalar, `None` for nulls and non-numeric types.
-fn scalar(array: &dyn Array, i: usize) -> Option<f64> {
+/// The array and row holding the value of `array` at row `i`: a dictionary's value is the
+/// entry its key points to.
+fn look_through(array: &dyn Array, i: usize) -> Option<(&dyn Array, usize)> {
+    match array.as_any_dictionary_opt() {
+        Some(d) => {
+            let key = scalar(d.keys(), i)?;
+            Some((d.values().as_ref(), key as usize))
+        }
+        None => Some((array, i)),
+    }
+}
+
+/// A numeric scalar (an integer, float or boolean, or a dictionary of them), `None` for
+/// nulls and other types.
+pub(crate) fn scalar(array: &dyn Array, i: usize) -> Option<f64> {
+    if array.is_null(i) {
+        return None;
+    }
+    let (array, i) = look_through(array, i)?;
     if array.is_null(i) {
         return None;
     }
     Some(match array.data_type() {
         DataType::Float64 => array.as_primitive::<Float64Type>().value(i),
         DataType::Float32 => f64::from(array.as_primitive::<Float32Type>().value(i)),
+        DataType::Float16 => f64::from(array.as_primitive::<Float16Type>().value(i)),
         DataType::Int64 => array.as_primitive::<Int64Type>().value(i) as f64,
         DataType::Int32 => f64::from(array.as_primitive::<Int32Type>().value(i)),
         DataType::Int16 => f64::from(array.as_primitive::<Int16Type>().value(i)),
@@ -33,6 +58,46 @@ fn scalar(array: &dyn Array, i: usize) -> Option<f64> {
         DataType::UInt16 => f64::from(array.as_primitive::<UInt16Type>().value(i)),
         DataType::UInt8 => f64::from(array.as_primitive::<UInt8Type>().value(i)),
         DataType::Boolean => f64::from(u8::from(array.as_boolean().value(i))),
+        _ => return None,
+    })
+}
+
+/// A string cell (`Utf8`, `LargeUtf8`, `Utf8View`, or a dictionary of them), `None` for
+/// nulls and other types.
+pub(crate) fn string(array: &dyn Array, i: usize) -> Option<&str> {
+    if array.is_null(i) {
+        return None;
+    }
+    let (array, i) = look_through(array, i)?;
+    if array.is_null(i) {
+        return None;
+    }
+    match array.data_type() {
+        DataType::Utf8 => Some(array.as_string::<i32>().value(i)),
+        DataType::LargeUtf8 => Some(array.as_string::<i64>().value(i)),
+        DataType::Utf8View => Some(array.as_string_view().value(i)),
+        _ => None,
+    }
+}
+
+/// An integer cell exactly (through a dictionary too), `None` for nulls and other types.
+pub(crate) fn integer(array: &dyn Array, i: usize) -> Option<i128> {
+    if array.is_null(i) {
+        return None;
+    }
+    let (array, i) = look_through(array, i)?;
+    if array.is_null(i) {
+        return None;
+    }
+    Some(match array.data_type() {
+        DataType::Int64 => i128::from(array.as_primitive::<Int64Type>().value(i)),
+        DataType::Int32 => i128::from(array.as_primitive::<Int32Type>().value(i)),
+        DataType::Int16 => i128::from(array.as_primitive::<Int16Type>().value(i)),
+        DataType::Int8 => i128::from(array.as_primitive::<Int8Type>().value(i)),
+        DataType::UInt64 => i128::from(array.as_primitive::<UInt64Type>().value(i)),
+        DataType::UInt32 => i128::from(array.as_primitive::<UInt32Type>().value(i)),
+        DataType::UInt16 => i128::from(array.as_primitive::<UInt16Type>().value(i)),
+        DataType::UInt8 => i128::from(array.as_primitive::<UInt8Type>().value(i)),
         _ => return None,
     })
 }
@@ -82,22 +147,15 @@ impl Cells for BatchRow<'_> {
     }
 
     fn text(&self, c: usize) -> String {
-        let array = self.batch.column(c);
+        let array = self.batch.column(c).as_ref();
         let i = self.i;
-        if array.is_null(i) {
-            return String::new();
+        if let Some(s) = string(array, i) {
+            return s.to_string();
         }
-        match array.data_type() {
-            DataType::Utf8 => array.as_string::<i32>().value(i).to_string(),
-            DataType::LargeUtf8 => array.as_string::<i64>().value(i).to_string(),
-            DataType::Int64 => array.as_primitive::<Int64Type>().value(i).to_string(),
-            DataType::Int32 => array.as_primitive::<Int32Type>().value(i).to_string(),
-            DataType::UInt32 => array.as_primitive::<UInt32Type>().value(i).to_string(),
-            DataType::UInt64 => array.as_primitive::<UInt64Type>().value(i).to_string(),
-            _ => scalar(array.as_ref(), i)
-                .map(|v| v.to_string())
-                .unwrap_or_default(),
+        if let Some(n) = integer(array, i) {
+            return n.to_string();
         }
+        scalar(array, i).map(|v| v.to_string()).unwrap_or_default()
     }
 }
 
