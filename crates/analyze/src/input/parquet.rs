@@ -23,72 +23,25 @@ use parquet::arrow::arrow_reader::{ParquetRecordBatchReader, ParquetRecordBatchR
 use super::table::{Builder, Cells};
 use crate::error::{AnalyzeError, Location};
 
-/// The array and row holding the value of `array` at row `i`: a dictionary's value is the
-/// entry its key points to.
-fn look_through(array: &dyn Array, i: usize) -> Option<(&dyn Array, usize)> {
-    match array.as_any_dictionary_opt() {
-        Some(d) => {
-            let key = scalar(d.keys(), i)?;
-            Some((d.values().as_ref(), key as usize))
-        }
-        None => Some((array, i)),
+/// The array and row that hold the value of `array` at row `i` (for a dictionary, the entry
+/// its key points to), none for a null.
+fn cell(array: &dyn Array, i: usize) -> Option<(&dyn Array, usize)> {
+    if array.is_null(i) {
+        return None;
     }
+    let (values, j) = match array.as_any_dictionary_opt() {
+        Some(d) => (
+            d.values().as_ref(),
+            usize::try_from(integer(d.keys(), i)?).ok()?,
+        ),
+        None => (array, i),
+    };
+    (!values.is_null(j)).then_some((values, j))
 }
 
-/// A numeric scalar (an integer, float or boolean, or a dictionary of them), `None` for
-/// nulls and other types.
-pub(crate) fn scalar(array: &dyn Array, i: usize) -> Option<f64> {
-    if array.is_null(i) {
-        return None;
-    }
-    let (array, i) = look_through(array, i)?;
-    if array.is_null(i) {
-        return None;
-    }
-    Some(match array.data_type() {
-        DataType::Float64 => array.as_primitive::<Float64Type>().value(i),
-        DataType::Float32 => f64::from(array.as_primitive::<Float32Type>().value(i)),
-        DataType::Float16 => f64::from(array.as_primitive::<Float16Type>().value(i)),
-        DataType::Int64 => array.as_primitive::<Int64Type>().value(i) as f64,
-        DataType::Int32 => f64::from(array.as_primitive::<Int32Type>().value(i)),
-        DataType::Int16 => f64::from(array.as_primitive::<Int16Type>().value(i)),
-        DataType::Int8 => f64::from(array.as_primitive::<Int8Type>().value(i)),
-        DataType::UInt64 => array.as_primitive::<UInt64Type>().value(i) as f64,
-        DataType::UInt32 => f64::from(array.as_primitive::<UInt32Type>().value(i)),
-        DataType::UInt16 => f64::from(array.as_primitive::<UInt16Type>().value(i)),
-        DataType::UInt8 => f64::from(array.as_primitive::<UInt8Type>().value(i)),
-        DataType::Boolean => f64::from(u8::from(array.as_boolean().value(i))),
-        _ => return None,
-    })
-}
-
-/// A string cell (`Utf8`, `LargeUtf8`, `Utf8View`, or a dictionary of them), `None` for
-/// nulls and other types.
-pub(crate) fn string(array: &dyn Array, i: usize) -> Option<&str> {
-    if array.is_null(i) {
-        return None;
-    }
-    let (array, i) = look_through(array, i)?;
-    if array.is_null(i) {
-        return None;
-    }
-    match array.data_type() {
-        DataType::Utf8 => Some(array.as_string::<i32>().value(i)),
-        DataType::LargeUtf8 => Some(array.as_string::<i64>().value(i)),
-        DataType::Utf8View => Some(array.as_string_view().value(i)),
-        _ => None,
-    }
-}
-
-/// An integer cell exactly (through a dictionary too), `None` for nulls and other types.
+/// An integer cell, exactly (a dictionary of integers too); `None` for nulls and other types.
 pub(crate) fn integer(array: &dyn Array, i: usize) -> Option<i128> {
-    if array.is_null(i) {
-        return None;
-    }
-    let (array, i) = look_through(array, i)?;
-    if array.is_null(i) {
-        return None;
-    }
+    let (array, i) = cell(array, i)?;
     Some(match array.data_type() {
         DataType::Int64 => i128::from(array.as_primitive::<Int64Type>().value(i)),
         DataType::Int32 => i128::from(array.as_primitive::<Int32Type>().value(i)),
@@ -100,6 +53,32 @@ pub(crate) fn integer(array: &dyn Array, i: usize) -> Option<i128> {
         DataType::UInt8 => i128::from(array.as_primitive::<UInt8Type>().value(i)),
         _ => return None,
     })
+}
+
+/// A numeric cell (an integer, float or boolean, or a dictionary of them); `None` for nulls
+/// and other types.
+pub(crate) fn scalar(array: &dyn Array, i: usize) -> Option<f64> {
+    let (array, i) = cell(array, i)?;
+    Some(match array.data_type() {
+        DataType::Float64 => array.as_primitive::<Float64Type>().value(i),
+        DataType::Float32 => f64::from(array.as_primitive::<Float32Type>().value(i)),
+        DataType::Float16 => f64::from(array.as_primitive::<Float16Type>().value(i)),
+        DataType::Boolean => f64::from(u8::from(array.as_boolean().value(i))),
+        // Rounds to the nearest f64, as `i64 as f64` and `u64 as f64` do.
+        _ => integer(array, i)? as f64,
+    })
+}
+
+/// A string cell (`Utf8`, `LargeUtf8`, `Utf8View`, or a dictionary of them); `None` for
+/// nulls and other types.
+pub(crate) fn string(array: &dyn Array, i: usize) -> Option<&str> {
+    let (array, i) = cell(array, i)?;
+    match array.data_type() {
+        DataType::Utf8 => Some(array.as_string::<i32>().value(i)),
+        DataType::LargeUtf8 => Some(array.as_string::<i64>().value(i)),
+        DataType::Utf8View => Some(array.as_string_view().value(i)),
+        _ => None,
+    }
 }
 
 fn is_list(t: &DataType) -> bool {
