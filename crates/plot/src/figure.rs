@@ -126,24 +126,6 @@ fn root_present<DB: DrawingBackend>(
     area.present().map_err(|e| e.to_string())
 }
 
-/// `rgb` (8-bit RGB, row by row) as PNG bytes, encoded exactly as plotters' own file
-/// backend does through the image crate (default compression, adaptive filter with `Sub`),
-/// so every figure keeps its bytes; the image crate itself would add JPEG and BMP codecs we
-/// never write to the build.
-fn encode_png(rgb: &[u8], (width, height): (u32, u32)) -> Result<Vec<u8>, std::io::Error> {
-    let mut bytes = Vec::new();
-    let mut encoder = png::Encoder::new(&mut bytes, width, height);
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    encoder.set_compression(png::Compression::Default);
-    encoder.set_filter(png::FilterType::Sub);
-    encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
-    let mut writer = encoder.write_header()?;
-    writer.write_image_data(rgb)?;
-    writer.finish()?;
-    Ok(bytes)
-}
-
 /// Writes `fig` to `path` (`.png` or `.svg`), via a temporary file in the same folder.
 pub fn save(fig: &Figure, path: &FsPath) -> Result<(), PlotError> {
     register_font();
@@ -169,13 +151,11 @@ pub fn save(fig: &Figure, path: &FsPath) -> Result<(), PlotError> {
     let size = fig.size();
     match ext.as_str() {
         "png" => {
-            let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
-            draw_all(
-                fig,
-                BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area(),
-            )
-            .map_err(draw_err)?;
-            std::fs::write(&tmp, encode_png(&rgb, size).map_err(io)?).map_err(io)?;
+            let result = draw_all(fig, BitMapBackend::new(&tmp, size).into_drawing_area());
+            if let Err(m) = result {
+                let _ = std::fs::remove_file(&tmp);
+                return Err(draw_err(m));
+            }
         }
         "svg" => {
             let mut text = String::new();
