@@ -13,25 +13,23 @@ use crate::params::SimParams;
 use crate::robot::{Robot, WheelCommand};
 use crate::sensors::Readings;
 
-/// Result of one benchmark run.
+/// Result of one benchmark run: each rate once per timed repeat, after one warm-up.
 #[derive(Debug, Clone, Serialize)]
 pub struct SimBench {
     /// Arena used.
     pub arena: String,
-    /// Robot-steps timed on one core.
+    /// Robot-steps timed on one core per repeat.
     pub single_core_steps: u64,
-    /// Robot-steps per second on one core.
-    pub single_core_steps_per_s: f64,
+    /// Robot-steps per second on one core, one per repeat.
+    pub single_core_steps_per_s: Vec<f64>,
     /// Worker threads used for the parallel run.
     pub threads: usize,
     /// Robots stepped in parallel.
     pub parallel_robots: usize,
-    /// Robot-steps timed in parallel.
+    /// Robot-steps timed in parallel per repeat.
     pub parallel_steps: u64,
-    /// Robot-steps per second on all cores.
-    pub all_cores_steps_per_s: f64,
-    /// all-cores rate ÷ single-core rate, measured in this run.
-    pub parallel_speedup: f64,
+    /// Robot-steps per second on all cores, one per repeat.
+    pub all_cores_steps_per_s: Vec<f64>,
     /// Fraction of ticks in contact with a wall (shows the collision code was exercised).
     pub collision_fraction: f64,
 }
@@ -63,32 +61,51 @@ fn run_one(arena: &Arena, params: &SimParams, seed: u64, steps: u64) -> (u64, u6
     (steps, collisions)
 }
 
+/// Rates of `body` (which returns the robot-steps it ran) over one untimed run and then
+/// `repeats` timed ones.
+fn rates(repeats: usize, mut body: impl FnMut() -> u64) -> Vec<f64> {
+    body();
+    (0..repeats.max(1))
+        .map(|_| {
+            let t = Instant::now();
+            let steps = body();
+            steps as f64 / t.elapsed().as_secs_f64()
+        })
+        .collect()
+}
+
 /// Times `steps` robot-steps on one core, then `steps × threads` spread over `robots` robots
-/// on the rayon pool.
-pub fn run(arena: &Arena, params: &SimParams, steps: u64, robots: usize) -> SimBench {
-    let t = Instant::now();
-    let (single, collisions) = run_one(arena, params, 1, steps);
-    let single_s = t.elapsed().as_secs_f64();
+/// on the rayon pool; each after a warm-up, `repeats` times.
+pub fn run(
+    arena: &Arena,
+    params: &SimParams,
+    steps: u64,
+    robots: usize,
+    repeats: usize,
+) -> SimBench {
+    let mut collisions = 0;
+    let single = rates(repeats, || {
+        let (ran, hit) = run_one(arena, params, 1, steps);
+        collisions = hit;
+        ran
+    });
     let threads = rayon::current_num_threads();
     let robots = robots.max(threads);
     let per_robot = (steps * threads as u64).div_ceil(robots as u64);
-    let t = Instant::now();
-    let parallel: u64 = (0..robots as u64)
-        .into_par_iter()
-        .map(|i| run_one(arena, params, 100 + i, per_robot).0)
-        .sum();
-    let par_s = t.elapsed().as_secs_f64();
-    let single_rate = single as f64 / single_s;
-    let par_rate = parallel as f64 / par_s;
+    let parallel = rates(repeats, || {
+        (0..robots as u64)
+            .into_par_iter()
+            .map(|i| run_one(arena, params, 100 + i, per_robot).0)
+            .sum()
+    });
     SimBench {
         arena: arena.name().to_string(),
-        single_core_steps: single,
-        single_core_steps_per_s: single_rate,
+        single_core_steps: steps,
+        single_core_steps_per_s: single,
         threads,
         parallel_robots: robots,
-        parallel_steps: parallel,
-        all_cores_steps_per_s: par_rate,
-        parallel_speedup: par_rate / single_rate,
-        collision_fraction: collisions as f64 / single as f64,
+        parallel_steps: per_robot * robots as u64,
+        all_cores_steps_per_s: parallel,
+        collision_fraction: collisions as f64 / steps as f64,
     }
 }

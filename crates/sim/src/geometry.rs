@@ -84,8 +84,32 @@ impl Segment {
         p.minus(self.closest_point(p)).length()
     }
 
+    /// Whether `p` is certainly more than `r` from the segment ([`Segment::distance`] `> r`),
+    /// decided without a division or a root: outside the segment's box grown by `r`, or
+    /// farther than `r` from its line. The margins leave every case rounding could tip to
+    /// the exact distance.
+    #[inline]
+    pub fn surely_farther(&self, p: Vec2, r: f64) -> bool {
+        let ab = self.b.minus(self.a);
+        let size = 1.0 + ab.x.abs() + ab.y.abs() + 1e-3 * (p.x.abs() + p.y.abs());
+        let m = r * (1.0 + 1e-9) + 1e-9 * size;
+        if p.x < self.a.x.min(self.b.x) - m
+            || p.x > self.a.x.max(self.b.x) + m
+            || p.y < self.a.y.min(self.b.y) - m
+            || p.y > self.a.y.max(self.b.y) + m
+        {
+            return true;
+        }
+        let c = p.minus(self.a).cross(ab);
+        c * c > m * m * ab.dot(ab)
+    }
+
     /// Distance along the ray `origin + t·dir` (`dir` a unit vector) to this segment, if the
     /// ray meets it within `max` mm.
+    ///
+    /// Most rays miss most walls; those misses are decided from the numerators' signs and
+    /// sizes without the two divisions. The test leaves every case that rounding could tip
+    /// to the divisions, so the answer is always theirs.
     pub fn ray_hit(&self, origin: Vec2, dir: Vec2, max: f64) -> Option<f64> {
         let e = self.b.minus(self.a);
         let denom = dir.cross(e);
@@ -93,8 +117,12 @@ impl Segment {
             return None; // parallel: a grazing ray reflects nothing back to an IR receiver
         }
         let ao = self.a.minus(origin);
-        let t = ao.cross(e) / denom;
-        let u = ao.cross(dir) / denom;
+        let (tn, un) = (ao.cross(e), ao.cross(dir));
+        if surely_outside(tn, denom, max) || surely_outside(un, denom, 1.0) {
+            return None;
+        }
+        let t = tn / denom;
+        let u = un / denom;
         if (0.0..=max).contains(&t) && (0.0..=1.0).contains(&u) {
             Some(t)
         } else {
@@ -129,6 +157,17 @@ impl Segment {
     }
 }
 
+/// Whether `num / den` (with `|den| ≥ 1e-12`) is certainly outside `[0, hi]` once rounded:
+/// negative by more than any quotient that could round to −0, or above `hi` by more than the
+/// rounding of the product. Bounded magnitudes keep both margins meaningful; anything else is
+/// left to the division.
+#[inline]
+fn surely_outside(num: f64, den: f64, hi: f64) -> bool {
+    let ad = den.abs();
+    let signed = if den < 0.0 { -num } else { num };
+    ad < 1e100 && (signed < -1e-200 || signed > ad * hi * (1.0 + 1e-14) + 1e-200)
+}
+
 /// Whether `p` lies inside the closed polygon `ring` (even–odd rule).
 pub fn point_in_polygon(p: Vec2, ring: &[Vec2]) -> bool {
     let mut inside = false;
@@ -149,7 +188,12 @@ pub fn point_in_polygon(p: Vec2, ring: &[Vec2]) -> bool {
 /// `angle` wrapped into (−π, π].
 pub fn wrap_angle(angle: f64) -> f64 {
     let two_pi = std::f64::consts::TAU;
-    let mut a = angle % two_pi;
+    // `%` is a libm call; below one turn it returns its operand exactly, so skip it there.
+    let mut a = if angle.abs() < two_pi {
+        angle
+    } else {
+        angle % two_pi
+    };
     if a <= -std::f64::consts::PI {
         a += two_pi;
     } else if a > std::f64::consts::PI {
@@ -161,6 +205,7 @@ pub fn wrap_angle(angle: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
 
     #[test]
     fn ray_hits_wall_in_front_and_misses_behind() {
@@ -190,6 +235,51 @@ mod tests {
         assert!(s.intersects(&Segment::new(Vec2::new(0.0, 10.0), Vec2::new(10.0, 0.0))));
         assert!(s.intersects(&Segment::new(Vec2::new(5.0, 5.0), Vec2::new(20.0, 0.0))));
         assert!(!s.intersects(&Segment::new(Vec2::new(1.0, 0.0), Vec2::new(11.0, 10.0))));
+    }
+
+    /// The ray cast as it was before the shortcut: two divisions, then the range tests.
+    fn ray_hit_by_division(s: &Segment, origin: Vec2, dir: Vec2, max: f64) -> Option<f64> {
+        let e = s.b.minus(s.a);
+        let denom = dir.cross(e);
+        if denom.abs() < 1e-12 {
+            return None;
+        }
+        let ao = s.a.minus(origin);
+        let t = ao.cross(e) / denom;
+        let u = ao.cross(dir) / denom;
+        ((0.0..=max).contains(&t) && (0.0..=1.0).contains(&u)).then_some(t)
+    }
+
+    fn point() -> impl Strategy<Value = Vec2> {
+        (-1000.0..1000.0f64, -1000.0..1000.0f64).prop_map(|(x, y)| Vec2::new(x, y))
+    }
+
+    proptest! {
+        // Rays from points near a wall, including ones through its ends, where rounding decides.
+        #[test]
+        fn ray_hit_equals_the_divisions(a in point(), b in point(), o in point(),
+                                        angle in -4.0..4.0f64, end in 0usize..3, max in 0.0..2000.0f64) {
+            let s = Segment::new(a, b);
+            let dir = match end {
+                0 => Vec2::from_angle(angle),
+                // Aimed exactly at an end of the wall.
+                1 => a.minus(o).scale(1.0 / a.minus(o).length()),
+                _ => b.minus(o).scale(1.0 / b.minus(o).length()),
+            };
+            prop_assume!(dir.x.is_finite() && dir.y.is_finite());
+            let want = ray_hit_by_division(&s, o, dir, max);
+            prop_assert_eq!(s.ray_hit(o, dir, max).map(f64::to_bits), want.map(f64::to_bits));
+        }
+
+        #[test]
+        fn surely_farther_is_never_wrong(a in point(), b in point(), p in point(), r in 0.0..500.0f64) {
+            let s = Segment::new(a, b);
+            if s.surely_farther(p, r) {
+                prop_assert!(s.distance(p) > r);
+            }
+            // At exactly the distance it must leave the decision to the exact test.
+            prop_assert!(!s.surely_farther(p, s.distance(p)));
+        }
     }
 
     #[test]

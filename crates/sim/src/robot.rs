@@ -115,7 +115,7 @@ impl Robot {
         self.near.clear();
         let p = self.pose.position();
         for (i, w) in arena.walls().iter().enumerate() {
-            if w.distance(p) <= radius {
+            if !w.surely_farther(p, radius) && w.distance(p) <= radius {
                 self.near.push(i as u32);
             }
         }
@@ -149,6 +149,9 @@ impl Robot {
                 let mut pushed = false;
                 for &k in &self.near {
                     let w = &walls[k as usize];
+                    if w.surely_farther(next, BODY_RADIUS_MM) {
+                        continue;
+                    }
                     let c = w.closest_point(next);
                     let away = next.minus(c);
                     let d = away.length();

@@ -75,11 +75,33 @@ pub const MOUNTS: [SensorMount; SENSOR_COUNT] = [
 
 /// The noiseless response at distance `d` mm from the sensor.
 pub fn response(params: &SensorParams, d: f64) -> f64 {
-    if !(0.0..=params.range_mm).contains(&d) {
-        return 0.0;
+    Curve::new(params).at(d)
+}
+
+/// The response curve with its floor `exp(−R/λ)` computed once, so that a reading costs one
+/// exponential per ray instead of two.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Curve {
+    range_mm: f64,
+    decay_mm: f64,
+    floor: f64,
+}
+
+impl Curve {
+    fn new(params: &SensorParams) -> Self {
+        Self {
+            range_mm: params.range_mm,
+            decay_mm: params.decay_mm,
+            floor: (-params.range_mm / params.decay_mm).exp(),
+        }
     }
-    let floor = (-params.range_mm / params.decay_mm).exp();
-    MAX_READING * ((-d / params.decay_mm).exp() - floor) / (1.0 - floor)
+
+    fn at(&self, d: f64) -> f64 {
+        if !(0.0..=self.range_mm).contains(&d) {
+            return 0.0;
+        }
+        MAX_READING * ((-d / self.decay_mm).exp() - self.floor) / (1.0 - self.floor)
+    }
 }
 
 /// Offset (radians) and weight of ray `i` of `n` over a cone of half angle `half` radians.
@@ -100,6 +122,7 @@ pub struct SensorGeometry {
     rays: u32,
     cone_half_angle_deg: f64,
     body_radius: f64,
+    curve: Curve,
     origins: [Vec2; SENSOR_COUNT],
     dirs: [[Vec2; MAX_RAYS as usize]; SENSOR_COUNT],
     weights: [f64; MAX_RAYS as usize],
@@ -128,6 +151,7 @@ impl SensorGeometry {
             rays: n,
             cone_half_angle_deg: params.cone_half_angle_deg,
             body_radius,
+            curve: Curve::new(params),
             origins,
             dirs,
             weights,
@@ -139,6 +163,8 @@ impl SensorGeometry {
         self.rays == params.rays.clamp(1, MAX_RAYS)
             && self.cone_half_angle_deg == params.cone_half_angle_deg
             && self.body_radius == body_radius
+            && self.curve.range_mm == params.range_mm
+            && self.curve.decay_mm == params.decay_mm
     }
 }
 
@@ -174,7 +200,7 @@ pub fn read<R: Rng + ?Sized>(
                 } else {
                     nearest
                 };
-                total += geom.weights[i] * response(params, d);
+                total += geom.weights[i] * geom.curve.at(d);
             }
         }
         if params.reading_noise_sd > 0.0 {

@@ -1,10 +1,13 @@
 //! Speed of the exact incremental MQE against the naive recomputation, for
 //! `coherence bench mqe`.
 //!
-//! One incremental run grows to the largest N; at each checkpoint N it reports the mean time
-//! per example over the last examples before N, then times a few naive steps (train, then
-//! recompute every BMU) starting from exactly the same map and examples. Both costs are
-//! therefore measured in the same run, on the same state, and the ratio is the speed-up.
+//! One incremental run grows to the largest N. At each checkpoint N the tracker's state
+//! `window` examples before N is kept; that window (the examples up to N) is then trained
+//! from the kept state once to warm caches and branch predictors, then `repeats` more times,
+//! each repeat timed on its own. The naive reference (train, then recompute every BMU) starts
+//! from exactly the state at N, and is likewise warmed up and repeated. Both costs are
+//! measured in the same run, on the same state; the caller reduces the repeats (minimum,
+//! median) and divides them for the speed-up.
 
 use std::time::Instant;
 
@@ -22,12 +25,14 @@ use crate::tracker::MqeTracker;
 pub struct MqeBenchRow {
     /// Examples seen at the checkpoint.
     pub n: usize,
-    /// Mean µs per example of the incremental tracker over the window before `n`.
-    pub incremental_us_per_example: f64,
-    /// Mean µs per example of the naive recomputation at `n`.
-    pub naive_us_per_example: f64,
-    /// naive ÷ incremental.
-    pub speedup: f64,
+    /// Examples timed per repeat of the incremental tracker (the last ones before `n`).
+    pub window: usize,
+    /// µs per example of the incremental tracker over the window, one per timed repeat.
+    pub incremental_us: Vec<f64>,
+    /// Naive steps timed per repeat (from the state at `n`).
+    pub naive_steps: usize,
+    /// µs per example of the naive recomputation at `n`, one per timed repeat.
+    pub naive_us: Vec<f64>,
     /// Largest relative difference between the two MQEs over the naive steps.
     pub max_relative_difference: f64,
     /// Tracker memory beyond the data, bytes per example.
@@ -53,51 +58,83 @@ pub fn sensor_like_stream(dim: usize, len: usize, seed: u64) -> Vec<f64> {
     out
 }
 
-/// Runs the benchmark at the given checkpoints (ascending).
+/// Examples timed per repeat before checkpoint `n`: half of them, at most 2 000, so that even
+/// at N = 1 000 each repeat times hundreds of examples whose cost is still near N's.
+fn window(n: usize) -> usize {
+    (n / 2).clamp(1, 2000)
+}
+
+/// Runs `body` once untimed, then `repeats` times timed; µs per item of `items` each.
+fn timed<T>(
+    repeats: usize,
+    items: usize,
+    mut body: impl FnMut() -> Result<T, SomError>,
+) -> Result<(Vec<f64>, T), SomError> {
+    let mut last = body()?;
+    let mut us = Vec::with_capacity(repeats);
+    for _ in 0..repeats.max(1) {
+        let t = Instant::now();
+        last = body()?;
+        us.push(t.elapsed().as_secs_f64() * 1e6 / items.max(1) as f64);
+    }
+    Ok((us, last))
+}
+
+/// Runs the benchmark at the given checkpoints (ascending), timing each `repeats` times
+/// after one warm-up.
 pub fn run(
     config: SomConfig,
     dim: usize,
     checkpoints: &[usize],
     seed: u64,
+    repeats: usize,
 ) -> Result<Vec<MqeBenchRow>, SomError> {
     let last = checkpoints.iter().copied().max().unwrap_or(0);
+    let naive_steps = |n: usize| (20_000 / n.max(1)).clamp(2, 50);
     let data = sensor_like_stream(dim, last + 64, seed);
     let row = |k: usize| &data[k * dim..(k + 1) * dim];
     let mut tracker = MqeTracker::new(config, dim)?;
     let mut rows = Vec::new();
     let mut done = 0;
     for &n in checkpoints {
-        let window = (n / 10).clamp(1, 2000).min(n - done.min(n));
-        while done < n - window {
+        let w = window(n).min(n - done.min(n));
+        while done < n - w {
             tracker.train_one(row(done))?;
             done += 1;
         }
-        let t = Instant::now();
-        while done < n {
-            tracker.train_one(row(done))?;
-            done += 1;
-        }
-        let inc_us = t.elapsed().as_secs_f64() * 1e6 / window.max(1) as f64;
+        let start = tracker.clone();
+        let (incremental_us, at_n) = timed(repeats, w, || {
+            let mut t = start.clone();
+            for k in done..n {
+                t.train_one(row(k))?;
+            }
+            Ok(t)
+        })?;
+        drop(start);
+        tracker = at_n;
+        done = n;
         // The naive reference continues from the very same state.
-        let mut naive = NaiveMqe::from_state(tracker.som().clone(), data[..n * dim].to_vec());
+        let reps = naive_steps(n);
+        let naive = NaiveMqe::from_state(tracker.som().clone(), data[..n * dim].to_vec());
+        let (naive_us, naive_mqe) = timed(repeats, reps, || {
+            let mut m = naive.clone();
+            (0..reps)
+                .map(|r| m.train_one(row(n + r)).map(|s| s.mqe))
+                .collect::<Result<Vec<f64>, SomError>>()
+        })?;
+        drop(naive);
         let mut mirror = tracker.clone();
-        let reps = (20_000 / n).clamp(2, 50);
         let mut max_rel: f64 = 0.0;
-        let t = Instant::now();
-        let mut naive_mqe = Vec::with_capacity(reps);
-        for r in 0..reps {
-            naive_mqe.push(naive.train_one(row(n + r))?.mqe);
-        }
-        let naive_us = t.elapsed().as_secs_f64() * 1e6 / reps as f64;
         for (r, b) in naive_mqe.iter().enumerate() {
             let a = mirror.train_one(row(n + r))?.mqe;
             max_rel = max_rel.max((a - b).abs() / b.abs().max(1e-300));
         }
         rows.push(MqeBenchRow {
             n,
-            incremental_us_per_example: inc_us,
-            naive_us_per_example: naive_us,
-            speedup: naive_us / inc_us,
+            window: w,
+            incremental_us,
+            naive_steps: reps,
+            naive_us,
             max_relative_difference: max_rel,
             bytes_per_example: tracker.memory_bytes() as f64 / n as f64,
         });
