@@ -7,6 +7,7 @@ use clap::Subcommand;
 use coherence_sim::{Arena, SimParams};
 use coherence_som::SomParams;
 
+use crate::bench_report;
 use crate::flags::{parse_map_size, UsageError};
 use crate::io::ScratchDir;
 
@@ -20,6 +21,12 @@ pub enum BenchCommand {
         /// Arena (built-in name or file).
         #[arg(long, default_value = "paper")]
         arena: String,
+        /// Timed repeats after one warm-up.
+        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..))]
+        repeats: u64,
+        /// Print a Markdown table (with the command, date and machine) instead of JSON.
+        #[arg(long)]
+        markdown: bool,
     },
     /// Exact incremental MQE vs naive recomputation, µs per example at growing N (8-D data).
     Mqe {
@@ -32,6 +39,12 @@ pub enum BenchCommand {
         /// Seed of the data stream.
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Timed repeats at each N after one warm-up.
+        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..))]
+        repeats: u64,
+        /// Print a Markdown table (with the command, date and machine) instead of JSON.
+        #[arg(long)]
+        markdown: bool,
     },
     /// Load test of `coherence serve`: WebSocket clients teaching at once; tick latency,
     /// messages per second, failed sessions, server CPU and peak memory.
@@ -70,11 +83,32 @@ pub fn run(c: BenchCommand) -> Result<()> {
             println!("{}", serde_json::to_string_pretty(&json)?);
             Ok(())
         }
-        BenchCommand::Sim { steps, arena } => {
+        BenchCommand::Sim {
+            steps,
+            arena,
+            repeats,
+            markdown,
+        } => {
             let arena = Arena::by_name_or_path(&arena)?;
-            let report = coherence_sim::bench::run(&arena, &SimParams::default(), steps, 64);
-            let json =
-                serde_json::json!({ "bench": "sim", "machine": machine(), "result": report });
+            let report = coherence_sim::bench::run(
+                &arena,
+                &SimParams::default(),
+                steps,
+                64,
+                repeats as usize,
+            );
+            if markdown {
+                print!(
+                    "{}",
+                    bench_report::sim_markdown(&command_line(), &machine(), &report)
+                );
+                return Ok(());
+            }
+            let json = serde_json::json!({
+                "bench": "sim",
+                "machine": machine(),
+                "result": bench_report::sim_json(&report),
+            });
             println!("{}", serde_json::to_string_pretty(&json)?);
             Ok(())
         }
@@ -141,7 +175,13 @@ pub fn run(c: BenchCommand) -> Result<()> {
             println!("{}", serde_json::to_string_pretty(&json)?);
             Ok(())
         }
-        BenchCommand::Mqe { mut n, map, seed } => {
+        BenchCommand::Mqe {
+            mut n,
+            map,
+            seed,
+            repeats,
+            markdown,
+        } => {
             let (width, height) = parse_map_size("--map", &map)?;
             let config = SomParams::with_grid(width, height)
                 .validate()
@@ -157,19 +197,35 @@ pub fn run(c: BenchCommand) -> Result<()> {
                 )
                 .into());
             }
-            let rows = coherence_som::bench::run(config, 8, &n, seed)?;
+            let rows = coherence_som::bench::run(config, 8, &n, seed, repeats as usize)?;
+            if markdown {
+                print!(
+                    "{}",
+                    bench_report::mqe_markdown(&command_line(), &machine(), &rows)
+                );
+                return Ok(());
+            }
             let json = serde_json::json!({
                 "bench": "mqe",
                 "machine": machine(),
                 "map": map,
                 "dim": 8,
                 "data": "sensor-like 2-D manifold in 8-D, i.i.d. order",
-                "rows": rows,
+                "rows": bench_report::mqe_json(&rows),
             });
             println!("{}", serde_json::to_string_pretty(&json)?);
             Ok(())
         }
     }
+}
+
+/// The command as typed, for the provenance line of a Markdown table.
+fn command_line() -> String {
+    let args: Vec<String> = std::env::args_os()
+        .skip(1)
+        .map(|a| a.to_string_lossy().into_owned())
+        .collect();
+    format!("coherence {}", args.join(" "))
 }
 
 /// What the numbers were measured on.

@@ -3,6 +3,7 @@
 mod analyze_cmd;
 mod arena_cmd;
 mod bench_cmd;
+mod bench_report;
 mod bench_serve;
 mod flags;
 mod io;

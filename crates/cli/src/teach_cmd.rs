@@ -122,17 +122,51 @@ pub fn run(args: TeachArgs) -> Result<()> {
         },
     )?;
     out.commit("teach")?;
-    let last = session.laps.last().map(|l| l.interventions).unwrap_or(0);
     println!(
-        "wrote {}: {} examples, {} interventions in lap 1, {} in lap {}",
+        "wrote {}: {} examples, {}",
         args.out.display(),
         session.learner.len(),
-        session.laps.get(1).map(|l| l.interventions).unwrap_or(0),
-        last,
-        args.laps
+        interventions_summary(&session)
     );
     print!("{}", record::lap_table(&session.laps));
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_lap_is_drawn_once() {
+        assert_eq!(figure_laps(10), vec![0, 1, 10]);
+        assert_eq!(figure_laps(1), vec![0, 1]);
+        assert_eq!(figure_laps(2), vec![0, 1, 2]);
+    }
+}
+
+/// "N interventions in lap 1, M in lap L", naming lap 1 once when it is also the last.
+fn interventions_summary(session: &Session) -> String {
+    let of = |lap: u32| {
+        session
+            .laps
+            .get(lap as usize)
+            .map_or(0, |l| l.interventions)
+    };
+    let last = session.config.laps;
+    let first = format!("{} interventions in lap 1", of(1));
+    if last > 1 {
+        format!("{first}, {} in lap {last}", of(last))
+    } else {
+        first
+    }
+}
+
+/// The laps the path figure draws: the teleoperation lap, the first interactive lap and the
+/// last, each once.
+fn figure_laps(last: u32) -> Vec<u32> {
+    let mut laps = vec![0, 1, last];
+    laps.dedup();
+    laps
 }
 
 /// Writes a session's CSV records and its path figure into `dir`.
@@ -148,7 +182,9 @@ pub fn write_session(session: &Session, dir: &Path) -> Result<()> {
 fn path_figure(session: &Session) -> Figure {
     let last = session.config.laps;
     let walls = walls_of(&session.config.arena);
-    let panels = [0, 1, last]
+    let laps = figure_laps(last);
+    let columns = laps.len();
+    let panels = laps
         .iter()
         .map(|&lap| {
             let ticks: Vec<_> = session.ticks.iter().filter(|t| t.lap == lap).collect();
@@ -174,8 +210,10 @@ fn path_figure(session: &Session) -> Figure {
                     })
                     .unwrap_or_default(),
                 walls: walls.clone(),
+                // No legend: inside the panel it would cover the arena; the figure's title
+                // says what the crosses are.
                 paths: vec![PlotPath {
-                    label: "path (× = teacher takes over)".into(),
+                    label: String::new(),
                     points: ticks.iter().map(|t| (t.pose.x, t.pose.y)).collect(),
                     color: 0,
                     marks,
@@ -186,11 +224,11 @@ fn path_figure(session: &Session) -> Figure {
         .collect();
     Figure::grid(
         &format!(
-            "{} — case {}",
+            "{} — case {} — path, × where the teacher takes over",
             session.config.behavior.name(),
             session.config.case.number()
         ),
         panels,
-        3,
+        columns,
     )
 }

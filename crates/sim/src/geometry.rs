@@ -90,16 +90,33 @@ impl Segment {
     /// the exact distance.
     #[inline]
     pub fn surely_farther(&self, p: Vec2, r: f64) -> bool {
-        let ab = self.b.minus(self.a);
-        let size = 1.0 + ab.x.abs() + ab.y.abs() + 1e-3 * (p.x.abs() + p.y.abs());
-        let m = r * (1.0 + 1e-9) + 1e-9 * size;
-        if p.x < self.a.x.min(self.b.x) - m
+        let m = self.margin(p, r);
+        p.x < self.a.x.min(self.b.x) - m
             || p.x > self.a.x.max(self.b.x) + m
             || p.y < self.a.y.min(self.b.y) - m
             || p.y > self.a.y.max(self.b.y) + m
-        {
-            return true;
-        }
+            || self.line_beyond(p, m)
+    }
+
+    /// Whether the segment's *line* is certainly more than `r` from `p`: then no ray from `p`
+    /// meets the segment within `r` either ([`Segment::ray_hit`] with `max = r` is `None`).
+    #[inline]
+    pub fn line_surely_farther(&self, p: Vec2, r: f64) -> bool {
+        self.line_beyond(p, self.margin(p, r))
+    }
+
+    /// `r` grown by more than the rounding of the tests below can lose.
+    #[inline]
+    fn margin(&self, p: Vec2, r: f64) -> f64 {
+        let ab = self.b.minus(self.a);
+        let size = 1.0 + ab.x.abs() + ab.y.abs() + 1e-3 * (p.x.abs() + p.y.abs());
+        r * (1.0 + 1e-9) + 1e-9 * size
+    }
+
+    /// Whether the line is farther than `m` from `p`, on squares.
+    #[inline]
+    fn line_beyond(&self, p: Vec2, m: f64) -> bool {
+        let ab = self.b.minus(self.a);
         let c = p.minus(self.a).cross(ab);
         c * c > m * m * ab.dot(ab)
     }
@@ -279,6 +296,20 @@ mod tests {
             }
             // At exactly the distance it must leave the decision to the exact test.
             prop_assert!(!s.surely_farther(p, s.distance(p)));
+        }
+
+        #[test]
+        fn a_line_surely_farther_is_never_hit(a in point(), b in point(), p in point(),
+                                              r in 0.0..500.0f64, angle in -4.0..4.0f64) {
+            let s = Segment::new(a, b);
+            if s.line_surely_farther(p, r) {
+                prop_assert_eq!(s.ray_hit(p, Vec2::from_angle(angle), r), None);
+                // Aimed straight at the nearest point of the wall.
+                let to = s.closest_point(p).minus(p);
+                if to.length() > 0.0 {
+                    prop_assert_eq!(s.ray_hit(p, to.scale(1.0 / to.length()), r), None);
+                }
+            }
         }
     }
 

@@ -185,11 +185,22 @@ pub fn read<R: Rng + ?Sized>(
     let rotate = |v: Vec2| Vec2::new(v.x * cos - v.y * sin, v.x * sin + v.y * cos);
     for (s, slot) in out.iter_mut().enumerate() {
         let origin = pos.plus(rotate(geom.origins[s]));
+        // Walls whose line is out of range of this sensor cannot meet any of its rays: one
+        // test per wall instead of one per ray (bit `j` for `near[j]`; any beyond 64 are kept).
+        let mut seen = u64::MAX;
+        for (j, &k) in near.iter().enumerate().take(64) {
+            if walls[k as usize].line_surely_farther(origin, params.range_mm) {
+                seen &= !(1 << j);
+            }
+        }
         let mut total = 0.0;
         for i in 0..geom.rays as usize {
             let dir = rotate(geom.dirs[s][i]);
             let mut nearest = f64::INFINITY;
-            for &k in near {
+            for (j, &k) in near.iter().enumerate() {
+                if j < 64 && seen & (1 << j) == 0 {
+                    continue;
+                }
                 if let Some(t) = walls[k as usize].ray_hit(origin, dir, params.range_mm) {
                     nearest = nearest.min(t);
                 }

@@ -42,7 +42,7 @@ pub(super) fn round_down(v: f64) -> f32 {
 /// Makes room for `extra` more items, growing by an eighth rather than doubling: the lists
 /// together hold every example, so doubling would leave up to the data's own size unused.
 #[inline]
-fn grow<T>(v: &mut Vec<T>, extra: usize) {
+pub(super) fn grow<T>(v: &mut Vec<T>, extra: usize) {
     if v.len() + extra > v.capacity() {
         v.reserve_exact(extra.max(v.len() / 8).max(4 * extra));
     }

@@ -43,7 +43,7 @@ mod revisit;
 use crate::config::SomConfig;
 use crate::error::SomError;
 use crate::map::{distance, Moved, Som};
-use members::{Members, Scratch};
+use members::{grow, Members, Scratch};
 
 /// The outcome of one training example.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -284,6 +284,8 @@ impl MqeTracker {
     fn add_example(&mut self, x: &[f64], s: &mut Scratch) -> usize {
         let ((b, d), (_, d2)) = self.som.best_two(x);
         let k = self.bmu.len() as u32;
+        grow(&mut self.bmu, 1);
+        grow(&mut self.slot, 1);
         self.bmu.push(b as u32);
         self.slot.push(self.members[b].len() as u32);
         self.members[b].push(k, d, d2 + self.drift, x);
