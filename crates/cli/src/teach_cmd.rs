@@ -132,18 +132,6 @@ pub fn run(args: TeachArgs) -> Result<()> {
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn each_lap_is_drawn_once() {
-        assert_eq!(figure_laps(10), vec![0, 1, 10]);
-        assert_eq!(figure_laps(1), vec![0, 1]);
-        assert_eq!(figure_laps(2), vec![0, 1, 2]);
-    }
-}
-
 /// "N interventions in lap 1, M in lap L", naming lap 1 once when it is also the last.
 fn interventions_summary(session: &Session) -> String {
     let of = |lap: u32| {
@@ -231,4 +219,16 @@ fn path_figure(session: &Session) -> Figure {
         panels,
         columns,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_lap_is_drawn_once() {
+        assert_eq!(figure_laps(10), vec![0, 1, 10]);
+        assert_eq!(figure_laps(1), vec![0, 1]);
+        assert_eq!(figure_laps(2), vec![0, 1, 2]);
+    }
 }
