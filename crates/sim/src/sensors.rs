@@ -75,11 +75,33 @@ pub const MOUNTS: [SensorMount; SENSOR_COUNT] = [
 
 /// The noiseless response at distance `d` mm from the sensor.
 pub fn response(params: &SensorParams, d: f64) -> f64 {
-    if !(0.0..=params.range_mm).contains(&d) {
-        return 0.0;
+    Curve::new(params).at(d)
+}
+
+/// The response curve with its floor `exp(−R/λ)` computed once, so that a reading costs one
+/// exponential per ray instead of two.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Curve {
+    range_mm: f64,
+    decay_mm: f64,
+    floor: f64,
+}
+
+impl Curve {
+    fn new(params: &SensorParams) -> Self {
+        Self {
+            range_mm: params.range_mm,
+            decay_mm: params.decay_mm,
+            floor: (-params.range_mm / params.decay_mm).exp(),
+        }
     }
-    let floor = (-params.range_mm / params.decay_mm).exp();
-    MAX_READING * ((-d / params.decay_mm).exp() - floor) / (1.0 - floor)
+
+    fn at(&self, d: f64) -> f64 {
+        if !(0.0..=self.range_mm).contains(&d) {
+            return 0.0;
+        }
+        MAX_READING * ((-d / self.decay_mm).exp() - self.floor) / (1.0 - self.floor)
+    }
 }
 
 /// Offset (radians) and weight of ray `i` of `n` over a cone of half angle `half` radians.
@@ -100,6 +122,7 @@ pub struct SensorGeometry {
     rays: u32,
     cone_half_angle_deg: f64,
     body_radius: f64,
+    curve: Curve,
     origins: [Vec2; SENSOR_COUNT],
     dirs: [[Vec2; MAX_RAYS as usize]; SENSOR_COUNT],
     weights: [f64; MAX_RAYS as usize],
@@ -128,6 +151,7 @@ impl SensorGeometry {
             rays: n,
             cone_half_angle_deg: params.cone_half_angle_deg,
             body_radius,
+            curve: Curve::new(params),
             origins,
             dirs,
             weights,
@@ -139,6 +163,8 @@ impl SensorGeometry {
         self.rays == params.rays.clamp(1, MAX_RAYS)
             && self.cone_half_angle_deg == params.cone_half_angle_deg
             && self.body_radius == body_radius
+            && self.curve.range_mm == params.range_mm
+            && self.curve.decay_mm == params.decay_mm
     }
 }
 
@@ -159,11 +185,22 @@ pub fn read<R: Rng + ?Sized>(
     let rotate = |v: Vec2| Vec2::new(v.x * cos - v.y * sin, v.x * sin + v.y * cos);
     for (s, slot) in out.iter_mut().enumerate() {
         let origin = pos.plus(rotate(geom.origins[s]));
+        // Walls whose line is out of range of this sensor cannot meet any of its rays: one
+        // test per wall instead of one per ray (bit `j` for `near[j]`; any beyond 64 are kept).
+        let mut seen = u64::MAX;
+        for (j, &k) in near.iter().enumerate().take(64) {
+            if walls[k as usize].line_surely_farther(origin, params.range_mm) {
+                seen &= !(1 << j);
+            }
+        }
         let mut total = 0.0;
         for i in 0..geom.rays as usize {
             let dir = rotate(geom.dirs[s][i]);
             let mut nearest = f64::INFINITY;
-            for &k in near {
+            for (j, &k) in near.iter().enumerate() {
+                if j < 64 && seen & (1 << j) == 0 {
+                    continue;
+                }
                 if let Some(t) = walls[k as usize].ray_hit(origin, dir, params.range_mm) {
                     nearest = nearest.min(t);
                 }
@@ -174,7 +211,7 @@ pub fn read<R: Rng + ?Sized>(
                 } else {
                     nearest
                 };
-                total += geom.weights[i] * response(params, d);
+                total += geom.weights[i] * geom.curve.at(d);
             }
         }
         if params.reading_noise_sd > 0.0 {
