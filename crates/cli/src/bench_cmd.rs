@@ -50,12 +50,17 @@ pub enum BenchCommand {
     /// Load test of `coherence serve`: WebSocket clients teaching at once; tick latency,
     /// messages per second, failed sessions, server CPU and peak memory.
     Serve {
-        /// Clients, each one session.
+        /// Clients, each one tab at a time.
         #[arg(long, default_value_t = 100)]
         clients: usize,
         /// How long they teach, s.
         #[arg(long, default_value_t = 30.0)]
         seconds: f64,
+        /// Length of each client's sessions, s: then it closes the tab and opens a new one
+        /// (default 300, a person's ten laps; the first sessions are shorter, so that tabs
+        /// come and go at different times).
+        #[arg(long, default_value_t = 300.0)]
+        session_seconds: f64,
     },
     /// The whole `coherence analyze` command (reading Parquet, both maps, scores, stability,
     /// every output file) on a synthetic LeRobot v3.0 data set it writes first (8 state + 2
@@ -96,8 +101,12 @@ pub enum BenchCommand {
 
 pub fn run(c: BenchCommand) -> Result<()> {
     match c {
-        BenchCommand::Serve { clients, seconds } => {
-            let json = crate::bench_serve::run(clients, seconds)?;
+        BenchCommand::Serve {
+            clients,
+            seconds,
+            session_seconds,
+        } => {
+            let json = crate::bench_serve::run(clients, seconds, session_seconds)?;
             println!("{}", serde_json::to_string_pretty(&json)?);
             Ok(())
         }

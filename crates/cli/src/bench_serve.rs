@@ -1,12 +1,15 @@
 //! `coherence bench serve`: a load test of `coherence serve`. Starts the server as a child
 //! process on a free loopback port (so that its CPU and memory are measured alone), runs the
 //! clients of [`coherence_server::loadtest`] against it, and reports as JSON what they saw,
-//! the server process's CPU use and peak memory, and the server's own line on stopping (ticks
+//! the server process's CPU use, its memory every ten seconds and its peak, and the server's own line on stopping (ticks
 //! and other messages it dropped, tabs it disconnected for falling behind, connections it
 //! refused).
 
 use std::io::{BufRead, BufReader, Read};
 use std::process::{Command, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
 use coherence_server::loadtest;
@@ -15,8 +18,11 @@ use crate::flags::UsageError;
 use crate::io::ScratchDir;
 use crate::sysinfo;
 
+/// How often the server's memory is sampled, s.
+const MEMORY_EVERY_S: u64 = 10;
+
 /// Runs the load test.
-pub fn run(clients: usize, seconds: f64) -> Result<serde_json::Value> {
+pub fn run(clients: usize, seconds: f64, session_seconds: f64) -> Result<serde_json::Value> {
     if clients == 0 {
         return Err(UsageError::new("--clients", clients, "expected at least 1 client").into());
     }
@@ -28,6 +34,11 @@ pub fn run(clients: usize, seconds: f64) -> Result<serde_json::Value> {
         )
         .into());
     }
+    if !(session_seconds > 0.0 && session_seconds.is_finite()) {
+        return Err(
+            UsageError::new("--session-seconds", session_seconds, "expected more than 0").into(),
+        );
+    }
     // The server records into a private scratch folder, removed however the bench ends.
     let scratch = ScratchDir::new("coherence-bench-serve")?;
     let record = scratch.path().join("recordings");
@@ -37,11 +48,12 @@ pub fn run(clients: usize, seconds: f64) -> Result<serde_json::Value> {
             "serve",
             "--port",
             "0",
+            // A closed tab's session holds its slot until its recording is finished, while
+            // its client is already opening the next tab: room for both.
             "--max-sessions",
-            &clients.to_string(),
-            // Each client holds one connection; room to spare for nothing else.
+            &(2 * clients).min(1000).to_string(),
             "--max-connections",
-            &(clients + 16).max(256).to_string(),
+            &(2 * clients + 16).max(256).to_string(),
             "--record-dir",
         ])
         .arg(&record)
@@ -63,8 +75,19 @@ pub fn run(clients: usize, seconds: f64) -> Result<serde_json::Value> {
             .map(|w| w.trim_end_matches('/').to_string())
             .with_context(|| format!("no URL in the server's first line {line:?}"))?;
         let cpu0 = sysinfo::cpu_seconds(pid);
-        let report = loadtest::run_clients(&format!("ws://{addr}/ws"), clients, seconds)
-            .context("starting the clients' runtime")?;
+        let (stop, samples) = (AtomicBool::new(false), Mutex::new(Vec::new()));
+        let report = std::thread::scope(|scope| {
+            scope.spawn(|| sample_memory(pid, &stop, &samples));
+            let report = loadtest::run_clients(
+                &format!("ws://{addr}/ws"),
+                clients,
+                seconds,
+                session_seconds,
+            );
+            stop.store(true, Ordering::Relaxed);
+            report
+        })
+        .context("starting the clients' runtime")?;
         let cpu = match (cpu0, sysinfo::cpu_seconds(pid)) {
             (Some(a), Some(b)) => Some((b - a) / report.seconds),
             _ => None,
@@ -74,6 +97,8 @@ pub fn run(clients: usize, seconds: f64) -> Result<serde_json::Value> {
         json["machine"] = sysinfo::machine();
         json["server_cpu_cores"] = cpu.into();
         json["server_peak_rss_mib"] = sysinfo::peak_rss_mib(&pid.to_string()).into();
+        json["session_seconds"] = session_seconds.into();
+        json["server_memory_every_10_s"] = samples.into_inner().unwrap_or_default().into();
         Ok(json)
     })();
     let _ = Command::new("kill")
@@ -93,4 +118,25 @@ pub fn run(clients: usize, seconds: f64) -> Result<serde_json::Value> {
         v["server_stopped"] = stopped.into();
         v
     })
+}
+
+/// Samples the server's resident and peak memory every [`MEMORY_EVERY_S`] seconds until
+/// `stop` (checked every 100 ms, so the bench ends on time).
+fn sample_memory(pid: u32, stop: &AtomicBool, samples: &Mutex<Vec<serde_json::Value>>) {
+    let (pid, t0) = (pid.to_string(), Instant::now());
+    let mut next = MEMORY_EVERY_S;
+    while !stop.load(Ordering::Relaxed) {
+        std::thread::sleep(Duration::from_millis(100));
+        if t0.elapsed().as_secs() >= next {
+            let sample = serde_json::json!({
+                "seconds": next,
+                "rss_mib": sysinfo::rss_mib(&pid),
+                "peak_rss_mib": sysinfo::peak_rss_mib(&pid),
+            });
+            if let Ok(mut v) = samples.lock() {
+                v.push(sample);
+            }
+            next += MEMORY_EVERY_S;
+        }
+    }
 }

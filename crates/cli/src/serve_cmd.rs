@@ -39,6 +39,10 @@ pub struct ServeArgs {
     /// A session with no input for this many seconds ends (1 to 86400).
     #[arg(long, default_value_t = 600)]
     pub idle_timeout: u64,
+    /// A session ends this many seconds after it started, its recording saved (1 to 86400):
+    /// a session's memory grows with the examples it has learned.
+    #[arg(long, default_value_t = 3600)]
+    pub session_limit: u64,
     /// HTTP and WebSocket connections at once (more than --max-sessions, at most 10000); a
     /// tab holds one for its session and a few more while it loads the page.
     #[arg(long, default_value_t = 256)]
@@ -58,6 +62,7 @@ impl ServeArgs {
         params.addr.set_ip(self.bind);
         params.max_sessions = self.max_sessions;
         params.idle_timeout = Duration::from_secs(self.idle_timeout);
+        params.session_limit = Duration::from_secs(self.session_limit);
         params.max_connections = self.max_connections;
         params.header_timeout = Duration::from_secs(self.header_timeout);
         params.validate().map_err(|e| {

@@ -21,10 +21,20 @@ pub fn machine() -> serde_json::Value {
 
 /// Peak resident memory so far of process `pid` (`self`: this one; Linux), MiB.
 pub fn peak_rss_mib(pid: &str) -> Option<f64> {
+    status_mib(pid, "VmHWM:")
+}
+
+/// Resident memory now of process `pid` (Linux), MiB.
+pub fn rss_mib(pid: &str) -> Option<f64> {
+    status_mib(pid, "VmRSS:")
+}
+
+/// A `kB` line of `/proc/PID/status`, MiB.
+fn status_mib(pid: &str, key: &str) -> Option<f64> {
     let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
     let kb: f64 = status
         .lines()
-        .find(|l| l.starts_with("VmHWM:"))?
+        .find(|l| l.starts_with(key))?
         .split_whitespace()
         .nth(1)?
         .parse()

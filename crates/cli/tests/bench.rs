@@ -76,12 +76,25 @@ fn bench_serve_drives_clients_and_reports_ticks() {
     let dir = scratch("bench-serve");
     let out = run_ok(
         &dir,
-        &["bench", "serve", "--clients", "4", "--seconds", "2"],
+        &[
+            "bench",
+            "serve",
+            "--clients",
+            "4",
+            "--seconds",
+            "2.5",
+            "--session-seconds",
+            "1",
+        ],
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
     assert_eq!(v["bench"], "serve");
     assert_eq!(v["clients"], 4);
     assert_eq!(v["dropped_or_failed_sessions"], 0, "{v}");
+    // Tabs come and go: first sessions of 0.5 to 0.9 s, then 1 s each, so every client
+    // opens a third tab before 2.5 s.
+    assert!(v["sessions"].as_u64().unwrap_or(0) >= 4 * 3, "{v}");
+    assert!(v["server_memory_every_10_s"].is_array(), "{v}");
     // Four clients for about two seconds at 10 Hz each.
     assert!(
         v["tick_interval_ms"]["count"].as_u64().unwrap_or(0) >= 4 * 10,

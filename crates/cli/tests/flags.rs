@@ -34,7 +34,7 @@ const ANALYZE: &str = "analyze d.csv --sensor-cols s1 --action-cols a1 --episode
 
 /// Each case: the command line, the start of the error after `error: ` and a phrase of
 /// what the flag expects.
-const CASES: [(&str, &str, &str); 18] = [
+const CASES: [(&str, &str, &str); 19] = [
     (
         "ANALYZE --map 300x300",
         "--map 300x300",
@@ -66,6 +66,11 @@ const CASES: [(&str, &str, &str); 18] = [
     ("bench analyze --mqe-every 0", "--mqe-every 0", "at least 1"),
     ("bench serve --clients 0", "--clients 0", "at least 1"),
     ("bench serve --seconds 0", "--seconds 0", "more than 0"),
+    (
+        "bench serve --session-seconds 0",
+        "--session-seconds 0",
+        "more than 0",
+    ),
 ];
 
 #[test]

@@ -16,7 +16,7 @@ const MOST_SESSIONS: usize = 1000;
 /// Most connections at once: each is a socket and a task, and the usual per-process limit
 /// on open files is 1024 (raise it before going past that).
 const MOST_CONNECTIONS: usize = 10_000;
-/// Longest idle timeout: a day.
+/// Longest idle timeout and session: a day.
 const LONGEST_IDLE: Duration = Duration::from_secs(86_400);
 /// Longest header timeout: five minutes; past that the limit protects nothing.
 const LONGEST_HEADER_WAIT: Duration = Duration::from_secs(300);
@@ -61,6 +61,10 @@ pub struct ServerParams {
     pub burst: f64,
     /// A session with no client message for this long ends (default 10 minutes).
     pub idle_timeout: Duration,
+    /// A session ends this long after it started, input or not (default an hour: a
+    /// person's ten laps take minutes). The exact MQE needs every example a session has
+    /// learned, so a session's memory grows with its length; this bounds it.
+    pub session_limit: Duration,
     /// How long one message may wait for a tab to take it before the tab counts as gone
     /// (default 5 s). At most half the shutdown's 10 s wait, so that a session stuck on a
     /// tab that stopped reading still finishes its recording in time.
@@ -106,6 +110,7 @@ impl ServerParams {
             rate_per_s: 50.0,
             burst: 100.0,
             idle_timeout: Duration::from_secs(600),
+            session_limit: Duration::from_secs(3600),
             send_timeout: Duration::from_secs(5),
             send_buffer_bytes: 32 << 10,
             stick_timeout: Duration::from_millis(500),
@@ -182,6 +187,7 @@ impl ServerParams {
         )?;
         span("header_timeout", self.header_timeout, LONGEST_HEADER_WAIT)?;
         span("idle_timeout", self.idle_timeout, LONGEST_IDLE)?;
+        span("session_limit", self.session_limit, LONGEST_IDLE)?;
         span("send_timeout", self.send_timeout, FINISH_WAIT / 2)?;
         span("stick_timeout", self.stick_timeout, Duration::from_secs(10))?;
         span("tick", self.tick, Duration::from_secs(1))?;
@@ -252,7 +258,7 @@ mod tests {
     #[test]
     fn each_limit_is_checked_and_named() {
         type Spoil = fn(&mut ServerParams);
-        let cases: [(&str, Spoil); 10] = [
+        let cases: [(&str, Spoil); 11] = [
             ("max_sessions", |p| p.max_sessions = 0),
             ("max_sessions", |p| p.max_sessions = 5000),
             ("max_connections", |p| p.max_connections = p.max_sessions),
@@ -260,6 +266,7 @@ mod tests {
             ("idle_timeout", |p| {
                 p.idle_timeout = Duration::from_secs(100_000)
             }),
+            ("session_limit", |p| p.session_limit = Duration::ZERO),
             ("send_timeout", |p| p.send_timeout = Duration::from_secs(6)),
             ("max_message_bytes", |p| p.max_message_bytes = 1 << 20),
             ("rate_per_s", |p| p.rate_per_s = f64::NAN),

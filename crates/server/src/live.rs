@@ -5,7 +5,7 @@
 //! Modes: `ready` (nothing runs until the teacher presses a start button or moves the
 //! stick), `running`, `paused`, `done` (the protocol's laps are over: the recording is
 //! finished, a solo lap or a reset remain). The session ends when its input channel closes
-//! (tab closed, idle, server shutting down); the recording is finished then.
+//! (tab closed, idle, at the session limit, server shutting down); the recording is finished then.
 //!
 //! A recording that cannot be written (the record dir is unwritable, the disk is full) is
 //! reported once, to the log and to the tab, and the session goes on unrecorded. A `solo`

@@ -1,6 +1,6 @@
-//! The clients of a load test (`coherence bench serve`): WebSocket clients that teach as a
-//! person would (interactive learning, the stick held two seconds of every four, sent at
-//! 20 Hz) and what they saw. The server's own process is started and measured by the caller,
+//! The clients of a load test (`coherence bench serve`): WebSocket clients that teach as
+//! people would (interactive learning, the stick held two seconds of every four, sent at
+//! 20 Hz; a session of some minutes, then a new tab) and what they saw. The server's own process is started and measured by the caller,
 //! so that its CPU and memory are its own.
 
 use std::time::{Duration, Instant};
@@ -19,6 +19,7 @@ struct ClientReport {
     received: u64,
     sent: u64,
     errors: u64,
+    sessions: usize,
     failed: Option<String>,
 }
 
@@ -49,7 +50,7 @@ pub struct MessageRates {
 /// What all the clients saw together.
 #[derive(Debug, Clone, Serialize)]
 pub struct LoadReport {
-    /// Clients, each one session.
+    /// Clients, each one tab at a time.
     pub clients: usize,
     /// Wall seconds from the first connection to the last client's end.
     pub seconds: f64,
@@ -59,6 +60,8 @@ pub struct LoadReport {
     pub messages_per_s: MessageRates,
     /// `error` messages the server sent.
     pub error_messages: u64,
+    /// Sessions the clients started (a new one on a new socket every session length).
+    pub sessions: usize,
     /// Sessions that ended early or never started (target 0).
     pub dropped_or_failed_sessions: usize,
     /// The first few reasons.
@@ -71,40 +74,64 @@ fn text(msg: &ClientMsg) -> Message {
     Message::Text(serde_json::to_string(msg).unwrap_or_default().into())
 }
 
-async fn client(url: String, seconds: f64, phase: f64) -> ClientReport {
+/// One client: sessions of `session_seconds` (the first one shorter by `first`, so that
+/// tabs come and go at different times) one after the other, each on a new socket, until
+/// `seconds` have passed or one fails.
+async fn client(
+    url: String,
+    seconds: f64,
+    session_seconds: f64,
+    phase: f64,
+    first: f64,
+) -> ClientReport {
     let mut rep = ClientReport::default();
-    let ws = match tokio_tungstenite::connect_async(url.as_str()).await {
-        Ok((ws, _)) => ws,
-        Err(e) => {
-            rep.failed = Some(format!("connect: {e}"));
-            return rep;
-        }
-    };
-    let (mut tx, mut rx) = ws.split();
     let start = Instant::now();
     let end = start + Duration::from_secs_f64(seconds);
+    let mut length = session_seconds * first;
+    while Instant::now() < end && rep.failed.is_none() {
+        let until = end.min(Instant::now() + Duration::from_secs_f64(length));
+        if let Err(why) = session(&url, until, start, phase, &mut rep).await {
+            rep.failed = Some(why);
+        }
+        rep.sessions += 1;
+        length = session_seconds;
+    }
+    rep
+}
+
+/// One session on its own socket until `until`: interactive learning, the stick held two
+/// seconds of every four (sent at 20 Hz), ticks timed as they arrive.
+async fn session(
+    url: &str,
+    until: Instant,
+    start: Instant,
+    phase: f64,
+    rep: &mut ClientReport,
+) -> Result<(), String> {
+    let (ws, _) = tokio_tungstenite::connect_async(url)
+        .await
+        .map_err(|e| format!("connect: {e}"))?;
+    let (mut tx, mut rx) = ws.split();
     let begin = ClientMsg::Start {
         mode: StartMode::Interactive,
     };
-    if tx.send(text(&begin)).await.is_err() {
-        rep.failed = Some("send failed".into());
-        return rep;
-    }
+    tx.send(text(&begin))
+        .await
+        .map_err(|_| "send failed".to_string())?;
     rep.sent += 1;
     let mut send_tick = tokio::time::interval(Duration::from_millis(50));
     let mut last_tick: Option<Instant> = None;
     let mut released_sent = false;
-    while Instant::now() < end {
+    while Instant::now() < until {
         tokio::select! {
             _ = send_tick.tick() => {
                 let t = start.elapsed().as_secs_f64() + phase;
                 let holding = t % 4.0 < 2.0;
                 if holding || !released_sent {
                     let (forward, turn) = if holding { (0.8, 0.4 * (t * 1.3).sin()) } else { (0.0, 0.0) };
-                    if tx.send(text(&ClientMsg::Stick { forward, turn })).await.is_err() {
-                        rep.failed = Some("send failed".into());
-                        return rep;
-                    }
+                    tx.send(text(&ClientMsg::Stick { forward, turn }))
+                        .await
+                        .map_err(|_| "send failed".to_string())?;
                     rep.sent += 1;
                     released_sent = !holding;
                 }
@@ -125,23 +152,28 @@ async fn client(url: String, seconds: f64, phase: f64) -> ClientReport {
                     } else if text.starts_with(r#"{"type":"error""#) {
                         rep.errors += 1;
                     } else if text.starts_with(r#"{"type":"bye""#) {
-                        rep.failed = Some(format!("ended by the server: {text}"));
-                        return rep;
+                        return Err(format!("ended by the server: {text}"));
                     }
                 }
                 Some(Ok(_)) => {}
-                Some(Err(e)) => { rep.failed = Some(format!("socket: {e}")); return rep; }
-                None => { rep.failed = Some("closed by the server".into()); return rep; }
+                Some(Err(e)) => return Err(format!("socket: {e}")),
+                None => return Err("closed by the server".into()),
             }
         }
     }
     let _ = tx.send(Message::Close(None)).await;
-    rep
+    Ok(())
 }
 
 /// Runs `clients` clients against the WebSocket at `url` (`ws://HOST:PORT/ws`) for
-/// `seconds`, their phases spread over the four-second stick cycle.
-pub fn run_clients(url: &str, clients: usize, seconds: f64) -> std::io::Result<LoadReport> {
+/// `seconds`, each teaching sessions of `session_seconds` one after another, their phases
+/// spread over the four-second stick cycle and their first sessions over half a session.
+pub fn run_clients(
+    url: &str,
+    clients: usize,
+    seconds: f64,
+    session_seconds: f64,
+) -> std::io::Result<LoadReport> {
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()?;
@@ -149,8 +181,14 @@ pub fn run_clients(url: &str, clients: usize, seconds: f64) -> std::io::Result<L
     let reports = runtime.block_on(async {
         let tasks: Vec<_> = (0..clients)
             .map(|i| {
-                let phase = i as f64 * 4.0 / clients as f64;
-                tokio::spawn(client(url.to_string(), seconds, phase))
+                let spread = i as f64 / clients as f64;
+                tokio::spawn(client(
+                    url.to_string(),
+                    seconds,
+                    session_seconds,
+                    4.0 * spread,
+                    0.5 + 0.5 * spread,
+                ))
             })
             .collect();
         let mut out = Vec::new();
@@ -188,6 +226,7 @@ pub fn run_clients(url: &str, clients: usize, seconds: f64) -> std::io::Result<L
             from_clients: reports.iter().map(|r| r.sent).sum::<u64>() as f64 / wall,
         },
         error_messages: reports.iter().map(|r| r.errors).sum(),
+        sessions: reports.iter().map(|r| r.sessions).sum(),
         dropped_or_failed_sessions: failed.len(),
         failures: failed.into_iter().take(5).collect(),
     })

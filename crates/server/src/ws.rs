@@ -105,14 +105,14 @@ fn refuse(message: String) -> ServerMsg {
 enum End {
     /// The tab closed it (or the session ended): nothing more to say.
     Gone,
-    /// Idle or shutting down: a `bye` with the reason.
+    /// Idle, at its time limit or shutting down: a `bye` with the reason.
     Bye(String),
     /// The tab fell behind: a close frame with the reason (at most 123 bytes).
     Behind(String),
 }
 
-/// Runs one tab's session until the tab goes, falls idle or behind, or the server shuts
-/// down.
+/// Runs one tab's session until the tab goes, falls idle or behind, reaches the session
+/// limit, or the server shuts down.
 pub async fn session<S, R, E>(
     mut sink: S,
     mut stream: R,
@@ -154,6 +154,8 @@ pub async fn session<S, R, E>(
     let mut dropped = 0u64;
     let mut last_notice: Option<Instant> = None;
     let mut last_input = tokio::time::Instant::now();
+    let limit_reached = tokio::time::sleep_until(last_input + config.session_limit);
+    tokio::pin!(limit_reached);
     let end = loop {
         let idle = tokio::time::sleep_until(last_input + config.idle_timeout);
         tokio::select! {
@@ -218,6 +220,11 @@ pub async fn session<S, R, E>(
             () = idle => break End::Bye(format!(
                 "no input for {} s: the session has ended and its recording is saved",
                 config.idle_timeout.as_secs()
+            )),
+            () = &mut limit_reached => break End::Bye(format!(
+                "the session reached its {} s limit: it has ended and its recording is saved; \
+                 start a new one to go on teaching",
+                config.session_limit.as_secs()
             )),
             _ = shutdown.changed() => break End::Bye(
                 "the server is shutting down: the session's recording is saved".to_string()

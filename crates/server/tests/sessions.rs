@@ -273,6 +273,46 @@ async fn idle_sessions_end_and_shutdown_finishes_recordings() {
 }
 
 #[tokio::test]
+async fn a_session_ends_at_its_limit_even_while_driven() {
+    let server = start("limit", |c| c.session_limit = Duration::from_secs(2)).await;
+    let mut ws = connect(&server.url).await;
+    next_of(&mut ws, "hello").await.unwrap();
+    let started = std::time::Instant::now();
+    send(&mut ws, json!({"type": "start", "mode": "interactive"})).await;
+    // Driven all along, so only the limit can end it (the idle timeout is 10 minutes);
+    // 100 rounds of at most 100 ms bound the wait.
+    let mut bye = None;
+    for _ in 0..100 {
+        send(
+            &mut ws,
+            json!({"type": "stick", "forward": 0.8, "turn": -0.2}),
+        )
+        .await;
+        match tokio::time::timeout(Duration::from_millis(100), ws.next()).await {
+            Ok(Some(Ok(Message::Text(t)))) => {
+                let v: Value = serde_json::from_str(t.as_str()).unwrap();
+                if v["type"] == "bye" {
+                    bye = Some(v);
+                    break;
+                }
+            }
+            Ok(None | Some(Err(_))) => break,
+            Ok(Some(Ok(_))) | Err(_) => {}
+        }
+    }
+    let bye = bye.expect("the session ends with a bye");
+    assert!(started.elapsed() >= Duration::from_millis(1900));
+    assert!(
+        bye["reason"].as_str().unwrap().contains("2 s limit"),
+        "{bye}"
+    );
+    let dir = server.stop().await;
+    let sessions = sessions_in(&dir);
+    assert_eq!(sessions.len(), 1, "{sessions:?}");
+    assert!(is_finished(&sessions[0]), "{}", sessions[0].display());
+}
+
+#[tokio::test]
 async fn cross_origin_sockets_are_refused() {
     let server = start("origin", |_| {}).await;
     let mut req = tokio_tungstenite::tungstenite::client::IntoClientRequest::into_client_request(
