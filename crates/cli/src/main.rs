@@ -62,7 +62,9 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {}", one_line(&e));
+            // A failed output folder's staging name means nothing to the user: say the name
+            // they asked for.
+            eprintln!("error: {}", coherence_files::real_names(&one_line(&e)));
             if flags::is_usage(&e) {
                 ExitCode::from(2)
             } else {

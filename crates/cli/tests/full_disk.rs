@@ -90,6 +90,12 @@ fn on_a_full_disk_commands_fail_cleanly_and_a_live_session_goes_on_unrecorded() 
             args[0]
         );
         assert!(!err.contains("panicked"), "{err}");
+        // The folder named is the one asked for, not its hidden staging folder.
+        assert!(
+            last.contains(args[args.len() - 1]) && !last.contains(".partial"),
+            "{}: {last}",
+            args[0]
+        );
         assert!(
             entries(&full).is_empty(),
             "{}: left {:?}",

@@ -73,6 +73,46 @@ pub fn temp_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.{}.partial{ext}", std::process::id()))
 }
 
+/// `message` (an error's text) with this process's hidden staging names — an
+/// [`OutputDir`]'s folder `.NAME.partial-PID` and [`write_atomic`]'s file
+/// `.NAME.PID.partial.EXT` — put back as the NAME they were to become: the user asked for
+/// that name and never sees the staging one, which is gone once the error has dropped it.
+pub fn real_names(message: &str) -> String {
+    let pid = std::process::id();
+    let folder = format!(".partial-{pid}");
+    let file = format!(".{pid}.partial");
+    let mut out = String::with_capacity(message.len());
+    for piece in message.split_inclusive(['/', ' ', '\'', '"']) {
+        out.push_str(&real_name(piece, &folder, &file).unwrap_or_else(|| piece.to_string()));
+    }
+    out
+}
+
+/// One path component (with what follows it) renamed, if it is a staging name.
+fn real_name(piece: &str, folder: &str, file: &str) -> Option<String> {
+    let hidden = piece.strip_prefix('.')?;
+    // The PID must end where the suffix does, or pid 12 would match 123.
+    let at = |suffix: &str| {
+        hidden
+            .find(suffix)
+            .filter(|&i| !hidden[i + suffix.len()..].starts_with(|c: char| c.is_ascii_digit()))
+    };
+    if let Some(i) = at(folder) {
+        return Some(format!("{}{}", &hidden[..i], &hidden[i + folder.len()..]));
+    }
+    let i = at(file)?;
+    let name = &hidden[..i];
+    let rest = &hidden[i + file.len()..];
+    let ext = Path::new(name)
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .unwrap_or_default();
+    Some(format!(
+        "{name}{}",
+        rest.strip_prefix(ext.as_str()).unwrap_or(rest)
+    ))
+}
+
 /// Moves the finished temporary file `tmp` to `path`; on failure `tmp` is removed.
 pub fn commit(tmp: &Path, path: &Path) -> Result<(), FileError> {
     std::fs::rename(tmp, path).map_err(|e| {
@@ -119,5 +159,24 @@ mod tests {
         assert!(!path.exists() && !temp_path(&path).exists());
         assert!(temp_path(&path).to_string_lossy().ends_with(".partial.csv"));
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn staging_names_become_the_names_asked_for() {
+        let pid = std::process::id();
+        let file = temp_path(Path::new("/d/out/fig4.png"));
+        let msg = format!(
+            "/d/.out.partial-{pid}/summary.json: No space; {}: full; '.out.partial-{pid}0' and \
+             .notes.partial-{pid}: x",
+            file.display()
+        );
+        assert_eq!(
+            real_names(&msg),
+            format!(
+                "/d/out/summary.json: No space; /d/out/fig4.png: full; \
+                 '.out.partial-{pid}0' and notes: x"
+            )
+        );
+        assert_eq!(real_names("plain: text"), "plain: text");
     }
 }
