@@ -1,5 +1,7 @@
 //! Line and bar charts: series, bands, boundary markers, axis labels.
 
+use crate::bounds::Bounds;
+
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum SeriesStyle {
@@ -90,24 +92,17 @@ pub struct Chart {
 impl Chart {
     /// `(xmin, xmax, ymin, ymax)` of the data, with margins, never empty.
     pub(crate) fn bounds(&self) -> (f64, f64, f64, f64) {
-        let mut b = (
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        );
+        let mut grown = Bounds::EMPTY;
         for s in &self.series {
             for &(x, y) in &s.points {
-                if x.is_finite() && y.is_finite() {
-                    b = (b.0.min(x), b.1.max(x), b.2.min(y), b.3.max(y));
-                }
+                grown.grow(x, y);
             }
             for &(x, lo, hi) in &s.band {
-                if x.is_finite() && lo.is_finite() && hi.is_finite() {
-                    b = (b.0.min(x), b.1.max(x), b.2.min(lo), b.3.max(hi));
-                }
+                grown.grow(x, lo);
+                grown.grow(x, hi);
             }
         }
+        let mut b = grown.0;
         for bar in &self.bars {
             let hi = bar.range.map_or(bar.value, |r| r.1.max(bar.value));
             b = (b.0, b.1, b.2.min(0.0).min(bar.value), b.3.max(hi));
@@ -116,9 +111,7 @@ impl Chart {
             b.0 = -0.5;
             b.1 = self.bars.len() as f64 - 0.5;
         }
-        if !b.0.is_finite() {
-            b = (0.0, 1.0, 0.0, 1.0);
-        }
+        let mut b = Bounds(b).or_unit();
         if let Some((lo, hi)) = self.y_range {
             b.2 = lo;
             b.3 = hi;

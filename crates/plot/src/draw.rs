@@ -18,6 +18,23 @@ fn font(size: u32) -> TextStyle<'static> {
 
 type Area<'a, DB> = DrawingArea<DB, Shift>;
 
+/// The series' legend in a translucent box, at `at` (None: plotters' default place).
+fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    at: Option<SeriesLabelPosition>,
+) -> Result<(), String> {
+    let mut style = chart.configure_series_labels();
+    if let Some(at) = at {
+        style.position(at);
+    }
+    style
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(font(13))
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
 /// Draws an arena top view, keeping one mm the same length on both axes.
 pub(crate) fn scene<DB: DrawingBackend>(area: &Area<'_, DB>, s: &Scene) -> Result<(), String> {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
@@ -128,13 +145,7 @@ pub(crate) fn scene<DB: DrawingBackend>(area: &Area<'_, DB>, s: &Scene) -> Resul
             .map_err(err)?;
     }
     if legend {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(font(13))
-            .draw()
-            .map_err(err)?;
+        draw_legend(&mut chart, None)?;
     }
     Ok(())
 }
@@ -265,14 +276,7 @@ pub(crate) fn chart<DB: DrawingBackend>(area: &Area<'_, DB>, c: &Chart) -> Resul
         }
     }
     if c.series.iter().any(|s| !s.label.is_empty()) || !c.boundary_label.is_empty() {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(font(13))
-            .draw()
-            .map_err(err)?;
+        draw_legend(&mut chart, Some(SeriesLabelPosition::UpperLeft))?;
     }
     Ok(())
 }

@@ -24,6 +24,7 @@
 //! ```
 #![deny(missing_docs)]
 
+mod bounds;
 mod chart;
 mod draw;
 mod figure;

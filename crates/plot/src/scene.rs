@@ -1,5 +1,7 @@
 //! Arena scenes: walls, paths and robots with their sensor rays, all in millimetres.
 
+use crate::bounds::Bounds;
+
 /// A top view of an arena.
 #[derive(Debug, Clone, Default)]
 pub struct Scene {
@@ -51,15 +53,8 @@ pub struct RobotGlyph {
 impl Scene {
     /// Bounds `(xmin, xmax, ymin, ymax)` of everything drawn, with a margin.
     pub(crate) fn bounds(&self) -> (f64, f64, f64, f64) {
-        let mut b = (
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        );
-        let mut grow = |x: f64, y: f64| {
-            b = (b.0.min(x), b.1.max(x), b.2.min(y), b.3.max(y));
-        };
+        let mut b = Bounds::EMPTY;
+        let mut grow = |x: f64, y: f64| b.grow(x, y);
         for w in &self.walls {
             grow(w[0].0, w[0].1);
             grow(w[1].0, w[1].1);
@@ -71,9 +66,10 @@ impl Scene {
             grow(r.x - r.radius, r.y - r.radius);
             grow(r.x + r.radius, r.y + r.radius);
         }
-        if !b.0.is_finite() {
-            return (0.0, 1.0, 0.0, 1.0);
+        if !b.0 .0.is_finite() {
+            return b.or_unit();
         }
+        let b = b.0;
         let m = 0.04 * (b.1 - b.0).max(b.3 - b.2);
         (b.0 - m, b.1 + m, b.2 - m, b.3 + m)
     }
