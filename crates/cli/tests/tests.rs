@@ -3,6 +3,7 @@
 mod analyze;
 mod arena;
 mod bench;
+mod by_sight;
 mod cdp;
 mod common;
 mod crash;

@@ -66,6 +66,7 @@ function settings() {
 
 function onHello(h) {
   hello = h;
+  status.hello = h;
   retryMs = RETRY_FIRST_MS;
   buildSensors(h.sensor_angles.length);
   fillSelect("behavior", h.behaviors);

@@ -1,0 +1,119 @@
+//! A person who drives by sight teaches in a real browser: a scripted person
+//! (`by_sight_person.js`) at the teaching page in headless Chromium, with a game controller,
+//! who keeps a line seen on the map, reacts 200 ms late, drives the teleoperation lap, then
+//! takes over only when the robot is off their line. After five interactive laps the robot
+//! drives a lap alone and the page shows its eq. 4.
+//!
+//! Issue 19's target is eq. 4 ≤ 2.8 here; the test checks that the teaching happened as a
+//! person's would (the robot drove part of the last lap itself, the person stepped in and
+//! out, the solo lap was scored) and prints what it measured, since the score depends on
+//! the learner, not on the page.
+
+use std::time::Instant;
+
+use crate::cdp::Browser;
+use crate::common::scratch;
+use crate::serve::serve;
+
+/// Interactive laps taught before the solo lap.
+const LAPS: u64 = 5;
+
+#[test]
+fn a_person_who_drives_by_sight_teaches_five_laps_and_the_robot_drives_alone() {
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .expect("runtime");
+    runtime.block_on(teach_by_sight());
+}
+
+async fn teach_by_sight() {
+    let dir = scratch("by-sight");
+    let served = serve(&dir, &dir.join("recordings"));
+    let mut b = Browser::open(&served.url, 1280, 900).await;
+    assert!(
+        b.wait_until("window.coherence && window.coherence.mode === 'ready'", 20)
+            .await,
+        "the page connects and gets its session"
+    );
+    assert_eq!(
+        b.eval(include_str!("by_sight_person.js")).await,
+        serde_json::json!(true)
+    );
+    let started = Instant::now();
+    b.click("b-teleop").await;
+    // A lap takes about half a minute at 10 Hz; one that is not done in three minutes has
+    // hit the session's time limit per lap (120 s) anyway.
+    let done = format!("(window.coherence.lastLap?.lap ?? -1) >= {LAPS}");
+    // Polled each second, what the person sees printed every fifth.
+    let mut taught = false;
+    for second in 0..180 * (LAPS + 1) {
+        if b.eval(&done).await == serde_json::json!(true) {
+            taught = true;
+            break;
+        }
+        if second % 5 == 0 {
+            let seen = b
+                .eval(
+                    "JSON.stringify({lap: window.coherence.lastTick?.lap, pose: \
+                     window.coherence.lastTick?.pose.map(v => Math.round(v)), \
+                     off_line_mm: Math.round(window.person.error_mm), \
+                     holding: window.person.holding})",
+                )
+                .await;
+            println!("{}", seen.as_str().unwrap_or_default());
+        }
+        tokio::time::sleep(std::time::Duration::from_secs(1)).await;
+    }
+    assert!(
+        taught,
+        "the teleoperation lap and {LAPS} interactive laps are taught: {}",
+        b.eval("JSON.stringify(window.person)").await
+    );
+    let taught_s = started.elapsed().as_secs_f64();
+    b.click("b-solo").await;
+    assert!(b.wait_until("window.coherence.solo !== null", 60).await);
+    let solo = b.eval("window.coherence.solo").await;
+    let laps = b.eval("window.person.laps").await;
+    let takeovers = b.eval("window.person.takeovers").await;
+    let tick_s = b.eval("window.coherence.hello.tick_s").await.as_f64();
+    let laps = laps.as_array().cloned().unwrap_or_default();
+    let share = |lap: &serde_json::Value| {
+        lap["examples"].as_f64().unwrap_or(f64::NAN) * tick_s.unwrap_or(f64::NAN)
+            / lap["lap_time_s"].as_f64().unwrap_or(f64::NAN)
+    };
+    for lap in &laps {
+        println!(
+            "lap {}: {:.1} s, {} examples ({:.0} % held), {} interventions, {} contacts",
+            lap["lap"],
+            lap["lap_time_s"].as_f64().unwrap_or(f64::NAN),
+            lap["examples"],
+            100.0 * share(lap),
+            lap["interventions"],
+            lap["collisions"]
+        );
+    }
+    println!(
+        "taught in {taught_s:.0} s; {takeovers} take-overs after the teleoperation lap; alone: {}",
+        solo
+    );
+    let last = laps
+        .iter()
+        .find(|l| l["lap"] == LAPS)
+        .expect("the last taught lap was seen");
+    assert!(
+        takeovers.as_u64().unwrap_or(0) >= 1,
+        "the person stepped in"
+    );
+    assert!(
+        share(last) < 1.0,
+        "the robot drove part of lap {LAPS} itself: {last}"
+    );
+    assert!(
+        solo["performance"].as_f64().is_some_and(|p| p > 0.0),
+        "the solo lap is scored: {solo}"
+    );
+    assert_eq!(b.eval("window.coherence.errors.length").await, 0);
+    drop(b);
+    drop(served);
+}
