@@ -11,31 +11,18 @@
 
 use std::time::Instant;
 
-use crate::cdp::Browser;
-use crate::common::scratch;
-use crate::serve::serve;
+use crate::serve::page;
 
 /// Interactive laps taught before the solo lap.
 const LAPS: u64 = 5;
 
 #[test]
 fn a_person_who_drives_by_sight_teaches_five_laps_and_the_robot_drives_alone() {
-    let runtime = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .expect("runtime");
-    runtime.block_on(teach_by_sight());
+    crate::common::runtime().block_on(teach_by_sight());
 }
 
 async fn teach_by_sight() {
-    let dir = scratch("by-sight");
-    let served = serve(&dir, &dir.join("recordings"));
-    let mut b = Browser::open(&served.url, 1280, 900).await;
-    assert!(
-        b.wait_until("window.coherence && window.coherence.mode === 'ready'", 20)
-            .await,
-        "the page connects and gets its session"
-    );
+    let (_dir, served, mut b) = page("by-sight").await;
     assert_eq!(
         b.eval(include_str!("by_sight_person.js")).await,
         serde_json::json!(true)

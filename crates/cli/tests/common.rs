@@ -63,3 +63,11 @@ pub fn write_recording(path: &std::path::Path, laps: u32) {
     let bytes = rec.finish().expect("finished recording").into_inner();
     std::fs::write(path, bytes).expect("session.mcap");
 }
+
+/// A single-threaded tokio runtime for a test that talks to the server or a browser.
+pub fn runtime() -> tokio::runtime::Runtime {
+    tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .expect("runtime")
+}

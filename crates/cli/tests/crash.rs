@@ -64,10 +64,7 @@ async fn drive_until_killed(dir: &Path, record: &Path, ticks: usize) -> std::pat
 fn a_killed_server_leaves_a_recording_that_reads_and_recovers() {
     let dir = scratch("crash");
     let record = dir.join("recordings");
-    let runtime = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .expect("runtime");
+    let runtime = crate::common::runtime();
     // 70 ticks flushed: 7 s of driving at 10 Hz.
     let session = runtime.block_on(drive_until_killed(&dir, &record, 70));
     let mcap = session.join("session.mcap");

@@ -105,10 +105,7 @@ fn on_a_full_disk_commands_fail_cleanly_and_a_live_session_goes_on_unrecorded() 
     }
 
     // A live session records into the full disk until it is full.
-    let runtime = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .expect("runtime");
+    let runtime = crate::common::runtime();
     let record = full.join("recordings");
     let (said, ticks_after) = runtime.block_on(async {
         let served = serve(&dir, &record);

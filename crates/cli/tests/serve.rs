@@ -87,25 +87,28 @@ pub(crate) fn the_session(record: &Path) -> PathBuf {
     dirs[0].clone()
 }
 
-#[test]
-fn a_person_teaches_in_the_browser_and_the_session_is_recorded() {
-    let runtime = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .expect("runtime");
-    runtime.block_on(teach_in_the_browser());
-}
-
-async fn teach_in_the_browser() {
-    let dir = scratch("serve");
-    let record = dir.join("recordings");
-    let served = serve(&dir, &record);
+/// The server started in a scratch folder `name` (recording into its `recordings`), and a
+/// browser on its page once the page has its session.
+pub(crate) async fn page(name: &str) -> (PathBuf, Served, Browser) {
+    let dir = scratch(name);
+    let served = serve(&dir, &dir.join("recordings"));
     let mut b = Browser::open(&served.url, 1280, 900).await;
     assert!(
         b.wait_until("window.coherence && window.coherence.mode === 'ready'", 20)
             .await,
         "the page connects and gets its session"
     );
+    (dir, served, b)
+}
+
+#[test]
+fn a_person_teaches_in_the_browser_and_the_session_is_recorded() {
+    crate::common::runtime().block_on(teach_in_the_browser());
+}
+
+async fn teach_in_the_browser() {
+    let (dir, served, mut b) = page("serve").await;
+    let record = dir.join("recordings");
 
     // Interactive learning from the button, then drive with held keys: forward and right.
     b.click("b-interactive").await;
@@ -425,10 +428,7 @@ fn sigint_mid_session_finishes_the_recording() {
     let record = dir.join("recordings");
     let mut served = serve(&dir, &record);
     let ws_url = served.ws_url();
-    let runtime = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .expect("runtime");
+    let runtime = crate::common::runtime();
     let mut ws = runtime.block_on(async {
         let (mut ws, _) = tokio_tungstenite::connect_async(ws_url.as_str())
             .await

@@ -59,10 +59,7 @@ fn a_thousand_tabs_opened_and_closed_leave_the_descriptor_count_where_it_started
     let served = serve(&dir, &dir.join("recordings"));
     let pid = served.child.id();
     let url = served.ws_url();
-    let runtime = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .expect("runtime");
+    let runtime = crate::common::runtime();
     // The first tab's session (and a recording) set up what the server keeps for good.
     runtime.block_on(tab(&url, 12));
     let settle = |limit: usize| {
