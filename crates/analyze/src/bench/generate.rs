@@ -20,6 +20,19 @@
 //!
 //! Lengths are in millimetres, actions (forward, turn) in [−1, 1], sensor readings in
 //! [0, 1] (1 = touching). Everything follows from the seed.
+//!
+//! **Checked against the simulator** (issue 17: is the blindness realistic, or too hard?).
+//! The project's own simulated teacher wandering in the paper arena, driving every tick
+//! (the teleoperation lap of `coherence teach --behavior wandering`, seeds 1–3, novice and
+//! expert), sees nothing (all eight readings under 12 of 1023, three times the sensors'
+//! flicker) in 58–69 % of its ticks, and there its turn has a standard deviation of 0.19–0.24
+//! (expert) to 0.25–0.29 (novice) in the same units as here (1 = 0.6 rad a tick), its forward
+//! 0.09–0.12. Here (seeds 101–105, the sound operators' rows) wandering sees nothing in
+//! 61–65 % of the rows and the noise-free operator's blind turn spreads 0.26–0.29, its forward
+//! 0.003: the share is the simulator's, the ambiguity of the turn at its novice end, the
+//! forward more certain than a simulated hand's. The generator was kept as it is. (When the
+//! simulated teacher only takes over, the recorded examples of later laps see nothing in
+//! 4–6 % of them: it takes the stick near walls.)
 
 use rand::rngs::SmallRng;
 use rand::{RngExt, SeedableRng};

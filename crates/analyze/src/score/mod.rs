@@ -5,6 +5,7 @@
 //!   (`mqe_every = K` refreshes it after each episode's first row, every K rows and at every
 //!   episode end), one thread per map; per episode this gives the paper's eq. 3;
 //! - [`incoherence`]: the score the ranking uses, and its evidence (support);
+//! - [`reference`]: what the others did in each sensor state, from sums that stream;
 //! - [`passes`]: chunked passes over the rows — column statistics and plain map training —
 //!   and [`scoring`] the two scoring passes, shared by a table in memory and a streamed data
 //!   set;
@@ -33,11 +34,13 @@
 //!
 //! **incoherence** of an episode = the RMS over its rows of the distance of its action from
 //! what the *other* episodes did in the same sensor state, in units of how much those others
-//! disagree among themselves there (see [`incoherence`]). About 1 means its actions differ
-//! from the rest as much as the rest differ among themselves; well above 1, its actions do not
-//! follow the sensors the way everyone else's do. Leaving the episode's own rows out keeps it
-//! from vouching for itself. An **operator** is scored against the *other operators* only, for
-//! the same reason: their own other episodes are no evidence for them. The score depends on
+//! disagree among themselves there, action dimension by action dimension (see
+//! [`incoherence`]). About 1 means its actions differ from the rest as much as the rest
+//! differ among themselves; well above 1, its actions do not follow the sensors the way
+//! everyone else's do. Leaving the episode's own rows out keeps it from vouching for itself;
+//! with an operator column its operator's other episodes are left out too (they share its
+//! hand, and its robot's broken sensors), and an **operator** is scored against the *other
+//! operators* only, for the same reason. The score depends on
 //! the final BMUs only, not on where an episode sits in the stream, and has no unit, so it
 //! compares across data sets. `overall_incoherence` is still the data set's mean residual over
 //! its global action spread. With only two episodes each is judged by the other alone, and the
@@ -50,6 +53,7 @@ pub mod incoherence;
 pub mod normalize;
 pub mod passes;
 pub mod rank;
+pub mod reference;
 mod report;
 pub mod scoring;
 pub mod series;

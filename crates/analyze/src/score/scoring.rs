@@ -28,6 +28,12 @@ fn each_masked<'s>(
     }
 }
 
+/// The group whose rows do not count as evidence for row `r`: its operator, or its episode
+/// without an operator column.
+fn reference_group(c: &Chunk<'_>, r: usize) -> u32 {
+    c.operator.map_or(c.episode[r], |o| o[r])
+}
+
 /// What the scoring passes find.
 #[derive(Debug, Clone)]
 pub struct Scored {
@@ -81,9 +87,13 @@ pub fn score(
     };
     let mut dim_sums = DimensionSums::new(u, ds, groups.operators.as_ref().map_or(ne, Vec::len));
     let mut action_distance = 0.0;
+    // With an operator column an episode is judged against the other operators' rows: its
+    // operator's other episodes share its hand (and its robot's broken sensors), so they
+    // would vouch for it.
+    let ref_groups = groups.operators.as_ref().map_or(ne, Vec::len);
     let mut other_sums: Vec<NodeSums> = others
         .iter()
-        .map(|m| NodeSums::new(m.nodes(), ne, da, 0))
+        .map(|m| NodeSums::new(m.nodes(), ref_groups, da, 0))
         .collect();
     let mut done = 0;
     pass(&mut |c: Chunk<'_>| {
@@ -118,7 +128,7 @@ pub fn score(
                     c.len(),
                     |r| row(r).0,
                     |r, masked, s| {
-                        dims.add(masked, c.operator.map_or(c.episode[r], |o| o[r]), s);
+                        dims.add(masked, reference_group(c, r), s);
                     },
                 );
                 Ok(())
@@ -140,7 +150,7 @@ pub fn score(
                 Box::new(move || {
                     for r in 0..c.len() {
                         let (s, a) = row(r);
-                        sums.add(som.bmu(s).0 as u32, c.episode[r], a, &[]);
+                        sums.add(som.bmu(s).0 as u32, reference_group(c, r), a, &[]);
                     }
                     Ok(())
                 }),
@@ -185,11 +195,15 @@ pub fn score(
                 for r in 0..c.len() {
                     let (s, a) = row(r);
                     let b = sensor.bmu(s).0 as u32;
-                    res.add(c.episode[r], refs.residual(b, c.episode[r], a, s));
-                    if let (Some(refs), Some(res), Some(op)) =
+                    if let (Some(op_refs), Some(op_res), Some(op)) =
                         (op_refs.as_mut(), op_res.as_mut(), c.operator)
                     {
-                        res.add(op[r], refs.residual(b, op[r], a, s));
+                        // The same row residual scores the episode and its operator.
+                        let row = op_refs.residual(b, op[r], a, s);
+                        op_res.add(op[r], row);
+                        res.add(c.episode[r], row);
+                    } else {
+                        res.add(c.episode[r], refs.residual(b, c.episode[r], a, s));
                     }
                     regions.deviate(b as usize, a, region_means);
                     *spread_sum += coherence_som::distance(a, mean_action);
@@ -219,7 +233,7 @@ pub fn score(
                     for r in 0..c.len() {
                         let (s, a) = row(r);
                         let b = refs.som().bmu(s).0 as u32;
-                        res.add(c.episode[r], refs.residual(b, c.episode[r], a, s));
+                        res.add(c.episode[r], refs.residual(b, reference_group(c, r), a, s));
                     }
                     Ok(())
                 }),
