@@ -13,7 +13,6 @@
 //! diagnosis is checked on the decoupled sensors: the share of (episode, sensor) pairs
 //! flagged among the decoupled ones, and among all the others.
 //!
-//! Measured (`coherence bench score --seeds 10 --markdown`; debug build, timing not reported).
 //! Seven operators × 6 episodes (3 per task) per data set, of known incoherence (the generator is
 //! `crates/analyze/src/bench/generate.rs`: a range-sensor robot in a square arena, every reading 0
 //! far from a wall, 5 graded AR(1) action-noise levels, one operator who ignores the state, one
@@ -24,29 +23,39 @@
 //! no lower; flagged = share of (episode, sensor) pairs the per-dimension diagnosis flags among
 //! the decoupled ones and among all others. Tuned on seeds 101–105 only; seeds 1–10 reported.
 //!
-//! **The targets are not met** on this generator: median ρ 0.81 (target ≥ 0.95), minimum
-//! 0.70 (≥ 0.90), bad share 89 % (≥ 90 %), beats all three baselines on 7 of 10 seeds (≥ 9; it
-//! loses to the KSG baseline on seeds 1, 9 and 10), decoupled sensors flagged 78 % (≥ 90 %) with
-//! 3.9 % of clean ones (≤ 5 %, met). The issue's own robust k-NN recipe, 0.96–0.98 on the issue's
-//! held-out sets, scores median 0.70 here. Why, measured on the tuning seeds 101–105: in the
-//! wandering task 53–56 % of the rows see nothing (every reading 0; wall following 9–13 %), and
-//! there the careful operators' turns follow a goal the sensors cannot see, so graded noise of
-//! 0.08–0.32 hides in an ambiguity of ±0.4; the robust k-NN's ρ within wall following alone is
-//! 0.79–0.93 (median 0.86), within wandering alone 0.20–0.86 (median 0.58).
+//! Measured 2026-12-17 (`coherence bench score --seeds 10 --markdown`, release build).
+//!
+//! **The targets are met for the bad operators only**: bad share 96 % (target ≥ 90 %);
+//! median ρ 0.81 (≥ 0.95), minimum 0.68 (≥ 0.90), beats all three baselines on 7 of 10 seeds (≥ 9;
+//! it loses to the robust k-NN on seed 5, 0.874 against 0.880, and to the KSG baseline on seeds 9
+//! and 10), decoupled sensors flagged 78 % (≥ 90 %) with 3.9 % of clean ones (≤ 5 %, met). Judging
+//! each action dimension by its own spread and each episode against the other operators' rows
+//! (`crates/analyze/src/score/incoherence.rs`) raised the tuning seeds' minimum ρ from 0.74 to
+//! 0.81 and their bad share from 85 % to 98 %; on seeds 1–10 the bad share rose from 89 % to 96 %
+//! and ρ stayed where it was (median 0.806 before). The issue's own robust k-NN recipe, 0.96–0.98
+//! on the held-out sets, scores median 0.70 here. Why, measured on the tuning seeds
+//! 101–105: in the wandering task 61–65 % of the sound operators' rows see nothing (every reading
+//! 0; 53–56 % of all rows, the decoupled robot's stuck sensor never reads 0; wall following
+//! 9–13 %), and there the careful operators' turns follow a goal the sensors cannot see (the
+//! noise-free operator's blind turn has a standard deviation of 0.26–0.29), so graded noise of
+//! 0.08–0.32 hides in that ambiguity; the robust k-NN's ρ within wall following alone is 0.79–0.93
+//! (median 0.86), within wandering alone 0.20–0.86 (median 0.58). That blindness is the
+//! simulator's: its wandering teacher driving every tick in the paper arena sees nothing in
+//! 58–69 % of the ticks, with a blind turn spread of 0.19–0.29 (the generator's module docs).
 //!
 //! | seed | coherence ρ | coherence bad | knn_mean ρ | knn_mean bad | knn_robust ρ | knn_robust bad | ksg_mi ρ | ksg_mi bad | beats all | decoupled flagged | clean flagged |
 //! |---|---|---|---|---|---|---|---|---|---|---|---|
-//! | 1 | 0.768 | 75 % | 0.436 | 75 % | 0.738 | 75 % | 0.776 | 17 % | no | 83 % | 4.4 % |
-//! | 2 | 0.861 | 92 % | 0.515 | 92 % | 0.743 | 92 % | 0.705 | 17 % | yes | 72 % | 5.3 % |
-//! | 3 | 0.812 | 83 % | 0.452 | 83 % | 0.387 | 42 % | 0.746 | 25 % | yes | 89 % | 2.8 % |
-//! | 4 | 0.828 | 83 % | 0.716 | 75 % | 0.602 | 83 % | 0.743 | 25 % | yes | 61 % | 4.7 % |
-//! | 5 | 0.888 | 92 % | 0.547 | 92 % | 0.880 | 92 % | 0.836 | 25 % | yes | 89 % | 5.0 % |
+//! | 1 | 0.787 | 92 % | 0.436 | 75 % | 0.738 | 75 % | 0.776 | 17 % | yes | 83 % | 4.4 % |
+//! | 2 | 0.869 | 100 % | 0.515 | 92 % | 0.743 | 92 % | 0.705 | 17 % | yes | 72 % | 5.3 % |
+//! | 3 | 0.817 | 100 % | 0.452 | 83 % | 0.387 | 42 % | 0.746 | 25 % | yes | 89 % | 2.8 % |
+//! | 4 | 0.863 | 100 % | 0.716 | 75 % | 0.602 | 83 % | 0.743 | 25 % | yes | 61 % | 4.7 % |
+//! | 5 | 0.874 | 100 % | 0.547 | 92 % | 0.880 | 92 % | 0.836 | 25 % | no | 89 % | 5.0 % |
 //! | 6 | 0.880 | 83 % | 0.310 | 67 % | 0.773 | 75 % | 0.536 | 33 % | yes | 61 % | 1.9 % |
-//! | 7 | 0.801 | 100 % | 0.479 | 83 % | 0.648 | 75 % | 0.645 | 42 % | yes | 94 % | 3.1 % |
-//! | 8 | 0.752 | 100 % | 0.468 | 100 % | 0.681 | 83 % | 0.645 | 17 % | yes | 89 % | 6.0 % |
-//! | 9 | 0.697 | 83 % | 0.362 | 75 % | 0.368 | 42 % | 0.760 | 33 % | no | 67 % | 1.9 % |
-//! | 10 | 0.790 | 100 % | 0.403 | 100 % | 0.719 | 100 % | 0.817 | 17 % | no | 78 % | 4.1 % |
-//! | median (min) | 0.806 (0.697) | 89 % | 0.460 (0.310) | 84 % | 0.700 (0.368) | 76 % | 0.745 (0.536) | 25 % | 7 of 10 | 78 % | 3.9 % |
+//! | 7 | 0.776 | 100 % | 0.479 | 83 % | 0.648 | 75 % | 0.645 | 42 % | yes | 94 % | 3.1 % |
+//! | 8 | 0.754 | 100 % | 0.468 | 100 % | 0.681 | 83 % | 0.645 | 17 % | yes | 89 % | 6.0 % |
+//! | 9 | 0.684 | 83 % | 0.362 | 75 % | 0.368 | 42 % | 0.760 | 33 % | no | 67 % | 1.9 % |
+//! | 10 | 0.792 | 100 % | 0.403 | 100 % | 0.719 | 100 % | 0.817 | 17 % | no | 78 % | 4.1 % |
+//! | median (min) | 0.805 (0.684) | 96 % | 0.460 (0.310) | 84 % | 0.700 (0.368) | 76 % | 0.745 (0.536) | 25 % | 7 of 10 | 78 % | 3.9 % |
 
 pub mod baselines;
 pub mod generate;
