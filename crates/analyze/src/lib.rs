@@ -26,8 +26,8 @@
 //! In memory the exact MQE tracker is nearly all of the time: each episode end refreshes
 //! every row's distance (eq. 2 sums them all), so the cost grows with episodes × rows.
 //! Streamed, memory is 8 bytes a row with an operator column plus each map's sums per
-//! (node, episode) pair that occurs, and the diagnosis's per (masked node, group) pair and
-//! sensor dimension. `coherence bench analyze` measures the real command;
+//! (node, episode) and (node, operator) pair that occurs, and the diagnosis's per (masked
+//! node, group) pair and sensor dimension. `coherence bench analyze` measures the real command;
 //! the figures of one machine are in `docs/benchmarks.md`.
 //!
 //! ```
