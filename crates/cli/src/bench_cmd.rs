@@ -125,7 +125,7 @@ pub fn run(c: BenchCommand) -> Result<()> {
             let json = serde_json::json!({
                 "bench": "sim",
                 "machine": sysinfo::machine(),
-                "result": bench_report::sim_json(&report),
+                "result": report.summary(),
             });
             println!("{}", serde_json::to_string_pretty(&json)?);
             Ok(())

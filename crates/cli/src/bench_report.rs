@@ -52,33 +52,6 @@ pub fn mqe_json(rows: &[MqeBenchRow]) -> serde_json::Value {
         .collect()
 }
 
-/// `bench sim` as JSON: steps per second from the fastest and the median repeat.
-pub fn sim_json(b: &SimBench) -> serde_json::Value {
-    // The fastest repeat has the highest rate, so rates report the best and the median.
-    let rate = |v: &[f64]| serde_json::json!({ "best": best(v), "median": Spread::of(v).median });
-    let (one, all) = (
-        Spread::of(&b.single_core_steps_per_s),
-        Spread::of(&b.all_cores_steps_per_s),
-    );
-    serde_json::json!({
-        "arena": b.arena,
-        "repeats": b.single_core_steps_per_s.len(),
-        "single_core_steps": b.single_core_steps,
-        "single_core_steps_per_s": rate(&b.single_core_steps_per_s),
-        "threads": b.threads,
-        "parallel_robots": b.parallel_robots,
-        "parallel_steps": b.parallel_steps,
-        "all_cores_steps_per_s": rate(&b.all_cores_steps_per_s),
-        "parallel_speedup_of_medians": all.median / one.median,
-        "collision_fraction": b.collision_fraction,
-    })
-}
-
-/// The highest of some rates.
-fn best(rates: &[f64]) -> f64 {
-    rates.iter().copied().fold(0.0, f64::max)
-}
-
 /// The header every Markdown table starts with: the command, the date and the machine.
 fn provenance(command: &str, machine: &serde_json::Value) -> String {
     let secs = std::time::SystemTime::now()
@@ -146,30 +119,7 @@ pub fn mqe_markdown(command: &str, machine: &serde_json::Value, rows: &[MqeBench
 
 /// `bench sim` as a Markdown table.
 pub fn sim_markdown(command: &str, machine: &serde_json::Value, b: &SimBench) -> String {
-    let mut out = provenance(command, machine);
-    let (one, all) = (
-        Spread::of(&b.single_core_steps_per_s),
-        Spread::of(&b.all_cores_steps_per_s),
-    );
-    out.push_str(&format!(
-        "Median (best) over {} repeats after a warm-up, arena `{}`.\n\n",
-        b.single_core_steps_per_s.len(),
-        b.arena
-    ));
-    out.push_str("| run | robot-steps/s |\n|---|---|\n");
-    out.push_str(&format!(
-        "| one core | {:.2} M ({:.2} M) |\n",
-        one.median / 1e6,
-        best(&b.single_core_steps_per_s) / 1e6
-    ));
-    out.push_str(&format!(
-        "| {} threads, {} robots | {:.2} M ({:.2} M) |\n",
-        b.threads,
-        b.parallel_robots,
-        all.median / 1e6,
-        best(&b.all_cores_steps_per_s) / 1e6
-    ));
-    out
+    provenance(command, machine) + &b.markdown()
 }
 
 #[cfg(test)]

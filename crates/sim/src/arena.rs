@@ -35,6 +35,7 @@ use crate::error::ArenaError;
 use crate::geometry::{point_in_polygon, Segment, Vec2};
 use crate::laps::{Direction, LapCounter};
 use crate::robot::{Pose, BODY_RADIUS_MM};
+use crate::wall::Wall;
 
 /// The built-in arenas, by name, as TOML.
 const BUILTIN: &[(&str, &str)] = &[
@@ -55,6 +56,10 @@ pub struct Arena {
     outer: Vec<Vec2>,
     obstacles: Vec<Vec<Vec2>>,
     walls: Vec<Segment>,
+    /// The walls with their precomputed constants, in the same order.
+    consts: Vec<Wall>,
+    /// The largest `|x| + |y|` of any wall end: the scale of the coordinates' rounding.
+    extent: f64,
     starts: Vec<Pose>,
     center: Vec2,
     direction: Direction,
@@ -208,6 +213,12 @@ impl Arena {
             name: raw.name.unwrap_or_default(),
             outer,
             obstacles,
+            consts: walls.iter().map(Wall::of).collect(),
+            extent: walls
+                .iter()
+                .flat_map(|w| [w.a, w.b])
+                .map(|p| p.x.abs() + p.y.abs())
+                .fold(0.0, f64::max),
             walls,
             starts: Vec::new(),
             center,
@@ -274,6 +285,16 @@ impl Arena {
     pub fn walls(&self) -> &[Segment] {
         &self.walls
     }
+    /// The walls with their precomputed constants, in the order of [`Arena::walls`].
+    pub(crate) fn wall_consts(&self) -> &[Wall] {
+        &self.consts
+    }
+
+    /// The largest `|x| + |y|` of any wall end.
+    pub(crate) fn extent(&self) -> f64 {
+        self.extent
+    }
+
     /// The walls of the outer boundary alone (the first walls of [`Arena::walls`]).
     pub fn boundary_walls(&self) -> &[Segment] {
         &self.walls[..self.outer.len()]

@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::wall::Wall;
+
 /// A point or vector in the arena plane, in millimetres.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Vec2 {
@@ -70,18 +72,12 @@ impl Segment {
 
     /// The point of the segment nearest to `p`.
     pub fn closest_point(&self, p: Vec2) -> Vec2 {
-        let ab = self.b.minus(self.a);
-        let len2 = ab.dot(ab);
-        if len2 == 0.0 {
-            return self.a;
-        }
-        let t = (p.minus(self.a).dot(ab) / len2).clamp(0.0, 1.0);
-        self.a.plus(ab.scale(t))
+        Wall::of(self).closest_point(p)
     }
 
     /// Distance from `p` to the segment.
     pub fn distance(&self, p: Vec2) -> f64 {
-        p.minus(self.closest_point(p)).length()
+        Wall::of(self).distance(p)
     }
 
     /// Whether `p` is certainly more than `r` from the segment ([`Segment::distance`] `> r`),
@@ -90,61 +86,22 @@ impl Segment {
     /// the exact distance.
     #[inline]
     pub fn surely_farther(&self, p: Vec2, r: f64) -> bool {
-        let m = self.margin(p, r);
-        p.x < self.a.x.min(self.b.x) - m
-            || p.x > self.a.x.max(self.b.x) + m
-            || p.y < self.a.y.min(self.b.y) - m
-            || p.y > self.a.y.max(self.b.y) + m
-            || self.line_beyond(p, m)
+        Wall::of(self).surely_farther(p, r)
     }
 
     /// Whether the segment's *line* is certainly more than `r` from `p`: then no ray from `p`
     /// meets the segment within `r` either ([`Segment::ray_hit`] with `max = r` is `None`).
     #[inline]
     pub fn line_surely_farther(&self, p: Vec2, r: f64) -> bool {
-        self.line_beyond(p, self.margin(p, r))
-    }
-
-    /// `r` grown by more than the rounding of the tests below can lose.
-    #[inline]
-    fn margin(&self, p: Vec2, r: f64) -> f64 {
-        let ab = self.b.minus(self.a);
-        let size = 1.0 + ab.x.abs() + ab.y.abs() + 1e-3 * (p.x.abs() + p.y.abs());
-        r * (1.0 + 1e-9) + 1e-9 * size
-    }
-
-    /// Whether the line is farther than `m` from `p`, on squares.
-    #[inline]
-    fn line_beyond(&self, p: Vec2, m: f64) -> bool {
-        let ab = self.b.minus(self.a);
-        let c = p.minus(self.a).cross(ab);
-        c * c > m * m * ab.dot(ab)
+        let w = Wall::of(self);
+        w.line_surely_farther(p, r, w.a.minus(p).cross(w.e))
     }
 
     /// Distance along the ray `origin + t·dir` (`dir` a unit vector) to this segment, if the
-    /// ray meets it within `max` mm.
-    ///
-    /// Most rays miss most walls; those misses are decided from the numerators' signs and
-    /// sizes without the two divisions. The test leaves every case that rounding could tip
-    /// to the divisions, so the answer is always theirs.
+    /// ray meets it within `max` mm. Misses are mostly decided without the divisions, always
+    /// as the divisions would (see the crate's wall module).
     pub fn ray_hit(&self, origin: Vec2, dir: Vec2, max: f64) -> Option<f64> {
-        let e = self.b.minus(self.a);
-        let denom = dir.cross(e);
-        if denom.abs() < 1e-12 {
-            return None; // parallel: a grazing ray reflects nothing back to an IR receiver
-        }
-        let ao = self.a.minus(origin);
-        let (tn, un) = (ao.cross(e), ao.cross(dir));
-        if surely_outside(tn, denom, max) || surely_outside(un, denom, 1.0) {
-            return None;
-        }
-        let t = tn / denom;
-        let u = un / denom;
-        if (0.0..=max).contains(&t) && (0.0..=1.0).contains(&u) {
-            Some(t)
-        } else {
-            None
-        }
+        Wall::of(self).ray_hit(origin, dir, max)
     }
 
     /// Whether two segments share at least one point.
@@ -172,17 +129,6 @@ impl Segment {
             || (d3 == 0.0 && on_segment(self, o.a))
             || (d4 == 0.0 && on_segment(self, o.b))
     }
-}
-
-/// Whether `num / den` (with `|den| ≥ 1e-12`) is certainly outside `[0, hi]` once rounded:
-/// negative by more than any quotient that could round to −0, or above `hi` by more than the
-/// rounding of the product. Bounded magnitudes keep both margins meaningful; anything else is
-/// left to the division.
-#[inline]
-fn surely_outside(num: f64, den: f64, hi: f64) -> bool {
-    let ad = den.abs();
-    let signed = if den < 0.0 { -num } else { num };
-    ad < 1e100 && (signed < -1e-200 || signed > ad * hi * (1.0 + 1e-14) + 1e-200)
 }
 
 /// Whether `p` lies inside the closed polygon `ring` (even–odd rule).

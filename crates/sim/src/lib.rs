@@ -38,9 +38,11 @@ mod error;
 pub mod geometry;
 pub mod khepera;
 mod laps;
+mod near;
 mod params;
 mod robot;
 pub mod sensors;
+mod wall;
 
 pub use arena::{builtin_names, Arena};
 pub use error::ArenaError;

@@ -13,8 +13,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::arena::Arena;
 use crate::geometry::{wrap_angle, Vec2};
+use crate::near::NearWalls;
 use crate::params::SimConfig;
-use crate::sensors::{self, Readings, SensorGeometry};
+use crate::sensors::{self, Facing, Readings, SensorGeometry};
 
 /// Khepera body radius (diameter 55 mm).
 pub const BODY_RADIUS_MM: f64 = 27.5;
@@ -70,15 +71,15 @@ pub struct TickReport {
     pub travelled_mm: f64,
 }
 
-/// One simulated robot. Holds only its pose and a scratch list reused every tick, so stepping
+/// One simulated robot. Holds only its pose and scratch lists reused every tick, so stepping
 /// and sensing allocate nothing; robots are independent and can step in parallel.
 #[derive(Debug, Clone)]
 pub struct Robot {
     pose: Pose,
-    /// Walls within `near_radius` of `near_pose`: sensing and the next tick share one scan.
-    near: Vec<u32>,
-    near_pose: Option<Pose>,
-    near_radius: f64,
+    /// Walls near the robot: sensing and the next tick share one gathering.
+    near: NearWalls,
+    /// The walls one sensor faces, refilled for each sensor.
+    facing: Vec<Facing>,
     geometry: Option<SensorGeometry>,
 }
 
@@ -92,9 +93,8 @@ impl Robot {
     pub fn new(pose: Pose, arena: &Arena) -> Self {
         Self {
             pose,
-            near: Vec::with_capacity(arena.walls().len()),
-            near_pose: None,
-            near_radius: 0.0,
+            near: NearWalls::new(arena),
+            facing: Vec::with_capacity(arena.walls().len()),
             geometry: None,
         }
     }
@@ -102,23 +102,6 @@ impl Robot {
     /// The current pose.
     pub fn pose(&self) -> Pose {
         self.pose
-    }
-
-    /// Collects walls within `radius` of the robot's centre into the scratch list, unless the
-    /// list already covers that radius at this pose.
-    fn gather_near(&mut self, arena: &Arena, radius: f64) {
-        if self.near_pose == Some(self.pose) && radius <= self.near_radius {
-            return;
-        }
-        self.near_pose = Some(self.pose);
-        self.near_radius = radius;
-        self.near.clear();
-        let p = self.pose.position();
-        for (i, w) in arena.walls().iter().enumerate() {
-            if !w.surely_farther(p, radius) && w.distance(p) <= radius {
-                self.near.push(i as u32);
-            }
-        }
     }
 
     /// Advances one control tick under `cmd`.
@@ -133,8 +116,8 @@ impl Robot {
         let reach = BODY_RADIUS_MM + (left.abs().max(right.abs())) * params.dt_s + 1.0;
         // Scan once for both sensing and stepping when the caller senses first, as it usually does.
         let reach = reach.max(BODY_RADIUS_MM + params.sensor.range_mm);
-        self.gather_near(arena, reach);
-        let walls = arena.walls();
+        let near = self.near.gather(arena, self.pose, reach);
+        let walls = arena.wall_consts();
         let mut report = TickReport::default();
         let mut pos = self.pose.position();
         // Rotate the mid-step direction by a fixed increment instead of a sine and cosine per
@@ -147,7 +130,7 @@ impl Robot {
             let mut clear = false;
             for _ in 0..MAX_PUSHES {
                 let mut pushed = false;
-                for &k in &self.near {
+                for &k in near {
                     let w = &walls[k as usize];
                     if w.surely_farther(next, BODY_RADIUS_MM) {
                         continue;
@@ -190,7 +173,8 @@ impl Robot {
         rng: &mut R,
         out: &mut Readings,
     ) {
-        self.gather_near(arena, BODY_RADIUS_MM + params.sensor.range_mm);
+        self.near
+            .gather(arena, self.pose, BODY_RADIUS_MM + params.sensor.range_mm);
         if !self
             .geometry
             .as_ref()
@@ -204,11 +188,12 @@ impl Robot {
         sensors::read(
             &params.sensor,
             geom,
-            arena.walls(),
-            &self.near,
+            arena.wall_consts(),
+            self.near.list(),
             self.pose.position(),
             self.pose.heading,
             rng,
+            &mut self.facing,
             out,
         );
     }

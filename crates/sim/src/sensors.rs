@@ -17,6 +17,7 @@ use rand_distr::StandardNormal;
 
 use crate::geometry::{Segment, Vec2};
 use crate::params::{SensorParams, MAX_RAYS};
+use crate::wall::Wall;
 
 /// Number of IR sensors.
 pub const SENSOR_COUNT: usize = 8;
@@ -85,14 +86,18 @@ struct Curve {
     range_mm: f64,
     decay_mm: f64,
     floor: f64,
+    /// `1 − floor`.
+    span: f64,
 }
 
 impl Curve {
     fn new(params: &SensorParams) -> Self {
+        let floor = (-params.range_mm / params.decay_mm).exp();
         Self {
             range_mm: params.range_mm,
             decay_mm: params.decay_mm,
-            floor: (-params.range_mm / params.decay_mm).exp(),
+            floor,
+            span: 1.0 - floor,
         }
     }
 
@@ -100,7 +105,7 @@ impl Curve {
         if !(0.0..=self.range_mm).contains(&d) {
             return 0.0;
         }
-        MAX_READING * ((-d / self.decay_mm).exp() - self.floor) / (1.0 - self.floor)
+        MAX_READING * ((-d / self.decay_mm).exp() - self.floor) / self.span
     }
 }
 
@@ -169,50 +174,66 @@ impl SensorGeometry {
     }
 }
 
+/// A wall whose line is within range of one sensor, with the numerators that all the
+/// sensor's rays share (see [`Wall::hit_from`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Facing {
+    wall: u32,
+    ao: Vec2,
+    tn: f64,
+}
+
 /// Reads all sensors of a robot at `(pos, heading)` against the walls `near` (indices into
-/// `walls`, those that can be within range). Allocates nothing.
+/// `walls`, those that can be within range), using `facing` as scratch. Allocates nothing
+/// once `facing` has room for `near`.
+///
+/// A wall whose line is out of a sensor's range cannot meet any of its rays, so each sensor
+/// keeps the walls it faces first (one test per wall, not per ray) and casts no ray at all
+/// when it faces none. Neither changes a bit: a left-out wall could only have missed.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn read<R: Rng + ?Sized>(
     params: &SensorParams,
     geom: &SensorGeometry,
-    walls: &[Segment],
+    walls: &[Wall],
     near: &[u32],
     pos: Vec2,
     heading: f64,
     rng: &mut R,
+    facing: &mut Vec<Facing>,
     out: &mut Readings,
 ) {
     let (sin, cos) = heading.sin_cos();
     let rotate = |v: Vec2| Vec2::new(v.x * cos - v.y * sin, v.x * sin + v.y * cos);
+    let range = params.range_mm;
     for (s, slot) in out.iter_mut().enumerate() {
         let origin = pos.plus(rotate(geom.origins[s]));
-        // Walls whose line is out of range of this sensor cannot meet any of its rays: one
-        // test per wall instead of one per ray (bit `j` for `near[j]`; any beyond 64 are kept).
-        let mut seen = u64::MAX;
-        for (j, &k) in near.iter().enumerate().take(64) {
-            if walls[k as usize].line_surely_farther(origin, params.range_mm) {
-                seen &= !(1 << j);
+        facing.clear();
+        for &k in near {
+            let w = &walls[k as usize];
+            let ao = w.a.minus(origin);
+            let tn = ao.cross(w.e);
+            if !w.line_surely_farther(origin, range, tn) {
+                facing.push(Facing { wall: k, ao, tn });
             }
         }
         let mut total = 0.0;
-        for i in 0..geom.rays as usize {
-            let dir = rotate(geom.dirs[s][i]);
-            let mut nearest = f64::INFINITY;
-            for (j, &k) in near.iter().enumerate() {
-                if j < 64 && seen & (1 << j) == 0 {
-                    continue;
+        if !facing.is_empty() {
+            for (i, &ray_dir) in geom.dirs[s].iter().enumerate().take(geom.rays as usize) {
+                let dir = rotate(ray_dir);
+                let mut nearest = f64::INFINITY;
+                for f in facing.iter() {
+                    if let Some(t) = walls[f.wall as usize].hit_from(f.ao, f.tn, dir, range) {
+                        nearest = nearest.min(t);
+                    }
                 }
-                if let Some(t) = walls[k as usize].ray_hit(origin, dir, params.range_mm) {
-                    nearest = nearest.min(t);
+                if nearest.is_finite() {
+                    let d = if params.distance_noise > 0.0 {
+                        nearest * (1.0 + params.distance_noise * (2.0 * rng.random::<f64>() - 1.0))
+                    } else {
+                        nearest
+                    };
+                    total += geom.weights[i] * geom.curve.at(d);
                 }
-            }
-            if nearest.is_finite() {
-                let d = if params.distance_noise > 0.0 {
-                    nearest * (1.0 + params.distance_noise * (2.0 * rng.random::<f64>() - 1.0))
-                } else {
-                    nearest
-                };
-                total += geom.weights[i] * geom.curve.at(d);
             }
         }
         if params.reading_noise_sd > 0.0 {

@@ -2,4 +2,5 @@
 
 mod bad_arena;
 mod motion;
+mod reference;
 mod sensing;

@@ -1,0 +1,87 @@
+//! The walls near a robot: the exact list that sensing and stepping loop over, and the wider
+//! candidate list it is filtered from, so that a tick tests a few walls instead of the arena's.
+//!
+//! The list at a pose `p` for a radius `r` holds, in arena order, every wall with
+//! `!surely_farther(p, r) && distance(p) <= r`, exactly as a scan of all walls would. The
+//! candidates are the walls not surely farther than `r + SLACK` (plus a rounding allowance)
+//! from the point `c` where they were gathered. While the computed `|p − c| ≤ SLACK`, a wall
+//! left out is truly farther than `r + SLACK` from `c`, hence farther than `r` from `p` by far
+//! more than the computed distance can err, so the exact test would have dropped it too:
+//! filtering the candidates in order gives the same list, and culling never changes which
+//! wall is nearest or the order in which collisions are resolved.
+
+use crate::arena::Arena;
+use crate::geometry::Vec2;
+use crate::robot::Pose;
+
+/// How far (mm) a robot may move from where the candidates were gathered before they are
+/// gathered again: about three ticks at the top speed, so the arena is scanned every few ticks
+/// while the candidates stay close to the exact list.
+const SLACK_MM: f64 = 40.0;
+
+/// Walls within a radius of a robot, reused between ticks. Allocates only when created.
+#[derive(Debug, Clone)]
+pub(crate) struct NearWalls {
+    /// Indices into the arena's walls, in arena order.
+    list: Vec<u32>,
+    /// The pose and radius `list` was gathered for.
+    at: Option<(Pose, f64)>,
+    /// Walls that can be in the list anywhere within `SLACK_MM` of `cand_at`, in arena order.
+    candidates: Vec<u32>,
+    /// Where and for which radius the candidates were gathered.
+    cand_at: Option<(Vec2, f64)>,
+}
+
+impl NearWalls {
+    /// Empty lists with room for every wall of `arena`.
+    pub(crate) fn new(arena: &Arena) -> Self {
+        let n = arena.walls().len();
+        Self {
+            list: Vec::with_capacity(n),
+            at: None,
+            candidates: Vec::with_capacity(n),
+            cand_at: None,
+        }
+    }
+
+    /// The walls within `radius` of `pose`'s position, gathered unless the list already
+    /// covers that radius at this pose.
+    pub(crate) fn gather(&mut self, arena: &Arena, pose: Pose, radius: f64) -> &[u32] {
+        if let Some((p, r)) = self.at {
+            if p == pose && radius <= r {
+                return &self.list;
+            }
+        }
+        let p = pose.position();
+        let walls = arena.wall_consts();
+        let valid = self
+            .cand_at
+            .is_some_and(|(c, r)| radius <= r && p.minus(c).length() <= SLACK_MM);
+        if !valid {
+            let reach = radius + SLACK_MM;
+            // Covers the rounding of both distances (|p − c| and the wall's) with a wide margin.
+            let allowance = 1e-6 * (1.0 + arena.extent() + p.x.abs() + p.y.abs() + reach);
+            self.candidates.clear();
+            for (i, w) in walls.iter().enumerate() {
+                if !w.surely_farther(p, reach + allowance) {
+                    self.candidates.push(i as u32);
+                }
+            }
+            self.cand_at = Some((p, radius));
+        }
+        self.list.clear();
+        for &k in &self.candidates {
+            let w = &walls[k as usize];
+            if !w.surely_farther(p, radius) && w.distance(p) <= radius {
+                self.list.push(k);
+            }
+        }
+        self.at = Some((pose, radius));
+        &self.list
+    }
+
+    /// The list last gathered.
+    pub(crate) fn list(&self) -> &[u32] {
+        &self.list
+    }
+}
