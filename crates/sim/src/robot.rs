@@ -78,7 +78,7 @@ pub struct Robot {
     pose: Pose,
     /// Walls near the robot: sensing and the next tick share one gathering.
     near: NearWalls,
-    /// The walls one sensor faces, refilled for each sensor.
+    /// The walls one sensor faces, refilled for each sensor; one slot per arena wall.
     facing: Vec<Facing>,
     geometry: Option<SensorGeometry>,
 }
@@ -94,7 +94,7 @@ impl Robot {
         Self {
             pose,
             near: NearWalls::new(arena),
-            facing: Vec::with_capacity(arena.walls().len()),
+            facing: vec![Facing::default(); arena.walls().len()],
             geometry: None,
         }
     }
@@ -185,6 +185,11 @@ impl Robot {
         let Some(geom) = self.geometry.as_ref() else {
             return;
         };
+        // A robot moved to a larger arena than it was made for grows its scratch once.
+        let walls = arena.walls().len();
+        if self.facing.len() < walls {
+            self.facing.resize(walls, Facing::default());
+        }
         sensors::read(
             &params.sensor,
             geom,

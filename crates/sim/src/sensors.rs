@@ -176,7 +176,7 @@ impl SensorGeometry {
 
 /// A wall whose line is within range of one sensor, with the numerators that all the
 /// sensor's rays share (see [`Wall::hit_from`]).
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct Facing {
     wall: u32,
     ao: Vec2,
@@ -184,8 +184,8 @@ pub(crate) struct Facing {
 }
 
 /// Reads all sensors of a robot at `(pos, heading)` against the walls `near` (indices into
-/// `walls`, those that can be within range), using `facing` as scratch. Allocates nothing
-/// once `facing` has room for `near`.
+/// `walls`, those that can be within range), using `facing` (at least as long as `near`) as
+/// scratch written by index, which costs less than pushing. Allocates nothing.
 ///
 /// A wall whose line is out of a sensor's range cannot meet any of its rays, so each sensor
 /// keeps the walls it faces first (one test per wall, not per ray) and casts no ray at all
@@ -199,7 +199,7 @@ pub(crate) fn read<R: Rng + ?Sized>(
     pos: Vec2,
     heading: f64,
     rng: &mut R,
-    facing: &mut Vec<Facing>,
+    facing: &mut [Facing],
     out: &mut Readings,
 ) {
     let (sin, cos) = heading.sin_cos();
@@ -207,21 +207,23 @@ pub(crate) fn read<R: Rng + ?Sized>(
     let range = params.range_mm;
     for (s, slot) in out.iter_mut().enumerate() {
         let origin = pos.plus(rotate(geom.origins[s]));
-        facing.clear();
+        let mut faced = 0;
         for &k in near {
             let w = &walls[k as usize];
             let ao = w.a.minus(origin);
             let tn = ao.cross(w.e);
             if !w.line_surely_farther(origin, range, tn) {
-                facing.push(Facing { wall: k, ao, tn });
+                facing[faced] = Facing { wall: k, ao, tn };
+                faced += 1;
             }
         }
         let mut total = 0.0;
-        if !facing.is_empty() {
-            for (i, &ray_dir) in geom.dirs[s].iter().enumerate().take(geom.rays as usize) {
+        if faced > 0 {
+            let dirs = &geom.dirs[s][..geom.rays as usize];
+            for (&ray_dir, &weight) in dirs.iter().zip(&geom.weights) {
                 let dir = rotate(ray_dir);
                 let mut nearest = f64::INFINITY;
-                for f in facing.iter() {
+                for f in &facing[..faced] {
                     if let Some(t) = walls[f.wall as usize].hit_from(f.ao, f.tn, dir, range) {
                         nearest = nearest.min(t);
                     }
@@ -232,7 +234,7 @@ pub(crate) fn read<R: Rng + ?Sized>(
                     } else {
                         nearest
                     };
-                    total += geom.weights[i] * geom.curve.at(d);
+                    total += weight * geom.curve.at(d);
                 }
             }
         }

@@ -184,8 +184,10 @@ fn any_params() -> impl Strategy<Value = SimParams> {
         1..8u32,
     )
         .prop_map(|(rays, cone, range, noise, substeps)| {
-            let mut p = SimParams::default();
-            p.substeps = substeps;
+            let mut p = SimParams {
+                substeps,
+                ..SimParams::default()
+            };
             p.sensor.rays = rays;
             p.sensor.cone_half_angle_deg = cone;
             p.sensor.range_mm = range;
