@@ -6,7 +6,8 @@
 //! same floating-point operations in the same order where a value is kept, so culling walls,
 //! reusing numerators, skipping divisions on sure misses and caching wall lists must leave
 //! every reading, pose and tick report unchanged to the last bit, over random arenas, poses,
-//! sensor parameters and commands.
+//! sensor parameters and commands. The oracle's ray cast is itself checked against
+//! [`Segment::ray_hit`] on single walls, where rounding at the wall's ends decides.
 
 use std::f64::consts::{FRAC_PI_4, TAU};
 
@@ -31,6 +32,28 @@ fn ray_hit(s: &Segment, origin: Vec2, dir: Vec2, max: f64) -> Option<f64> {
     let t = ao.cross(e) / denom;
     let u = ao.cross(dir) / denom;
     ((0.0..=max).contains(&t) && (0.0..=1.0).contains(&u)).then_some(t)
+}
+
+fn point() -> impl Strategy<Value = Vec2> {
+    (-1000.0..1000.0f64, -1000.0..1000.0f64).prop_map(|(x, y)| Vec2::new(x, y))
+}
+
+proptest! {
+    // Rays from points near a wall, including ones through its ends, where rounding decides.
+    #[test]
+    fn ray_hit_equals_the_divisions(a in point(), b in point(), o in point(),
+                                    angle in -4.0..4.0f64, end in 0usize..3, max in 0.0..2000.0f64) {
+        let s = Segment::new(a, b);
+        let dir = match end {
+            0 => Vec2::from_angle(angle),
+            // Aimed exactly at an end of the wall.
+            1 => a.minus(o).scale(1.0 / a.minus(o).length()),
+            _ => b.minus(o).scale(1.0 / b.minus(o).length()),
+        };
+        prop_assume!(dir.x.is_finite() && dir.y.is_finite());
+        let want = ray_hit(&s, o, dir, max);
+        prop_assert_eq!(s.ray_hit(o, dir, max).map(f64::to_bits), want.map(f64::to_bits));
+    }
 }
 
 /// Offset (radians) and raw weight of ray `i` of `n` over a cone of half angle `half`.
