@@ -44,6 +44,15 @@
 //! misses eq. 4 ≤ 2.6 on seed 1, and with band teachers it holds
 //! eq. 4 (2.15–2.18) but costs held-out next-lap error (4.6–4.7 against 3.8–3.9) and stick
 //! time (43–49 % against 40 %), so the default stays.
+//!
+//! Holding the last action taken while the robot could see, for as long as it is blind, was
+//! tried as well (branch `learner`, not merged): by-sight eq. 4 after lap 10 got worse (10.2–10.6
+//! for holds of 10, 30 and 10 000 ticks, seed 1) and so did band teachers' (4.7). The by-sight
+//! robot gets lost at the arena's notch, not in the open: the teacher turns the corner while
+//! blind (a median 6.7 units there, against 2.8 in the last sighted action), so a held action
+//! under-turns, and the robot then meets the central obstacle on its left, a state no teacher
+//! shows. With band teachers the association's blind action already turns toward the lost
+//! wall, and a hold overrides it.
 
 use std::collections::BTreeSet;
 
