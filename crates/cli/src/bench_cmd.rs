@@ -259,7 +259,7 @@ pub fn run(c: BenchCommand) -> Result<()> {
                 "map": map,
                 "dim": 8,
                 "data": "sensor-like 2-D manifold in 8-D, i.i.d. order",
-                "rows": bench_report::mqe_json(&rows),
+                "rows": coherence_som::bench::json(&rows),
             });
             println!("{}", serde_json::to_string_pretty(&json)?);
             Ok(())

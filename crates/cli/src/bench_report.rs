@@ -31,27 +31,6 @@ impl Spread {
     }
 }
 
-/// `bench mqe` as JSON rows: µs per example as min/median, and the speed-up of the medians.
-pub fn mqe_json(rows: &[MqeBenchRow]) -> serde_json::Value {
-    rows.iter()
-        .map(|r| {
-            let (inc, naive) = (Spread::of(&r.incremental_us), Spread::of(&r.naive_us));
-            serde_json::json!({
-                "n": r.n,
-                "incremental_us_per_example": inc.json(),
-                "incremental_examples_per_repeat": r.window,
-                "naive_us_per_example": naive.json(),
-                "naive_steps_per_repeat": r.naive_steps,
-                "repeats": r.incremental_us.len(),
-                "speedup_of_medians": naive.median / inc.median,
-                "speedup_of_minima": naive.min / inc.min,
-                "max_relative_difference": r.max_relative_difference,
-                "bytes_per_example": r.bytes_per_example,
-            })
-        })
-        .collect()
-}
-
 /// `bench sim` as JSON: steps per second from the fastest and the median repeat.
 pub fn sim_json(b: &SimBench) -> serde_json::Value {
     // The fastest repeat has the highest rate, so rates report the best and the median.
@@ -110,38 +89,9 @@ fn utc_date(secs: u64) -> String {
     format!("{year:04}-{month:02}-{day:02} {hour:02}:{minute:02} UTC")
 }
 
-/// `bench mqe` as a Markdown table.
+/// `bench mqe` as a Markdown table under the provenance header.
 pub fn mqe_markdown(command: &str, machine: &serde_json::Value, rows: &[MqeBenchRow]) -> String {
-    let mut out = provenance(command, machine);
-    let repeats = rows.first().map_or(0, |r| r.incremental_us.len());
-    out.push_str(&format!(
-        "Median (min) over {repeats} repeats after a warm-up; incremental and naive from the same state in the same run.\n\n"
-    ));
-    out.push_str(
-        "| N | incremental µs/example | naive µs/example | speed-up | memory beyond the data |\n",
-    );
-    out.push_str("|---|---|---|---|---|\n");
-    for r in rows {
-        let (inc, naive) = (Spread::of(&r.incremental_us), Spread::of(&r.naive_us));
-        out.push_str(&format!(
-            "| {} | {:.2} ({:.2}) | {:.0} ({:.0}) | {:.0}× | {:.0} B/example |\n",
-            r.n,
-            inc.median,
-            inc.min,
-            naive.median,
-            naive.min,
-            naive.median / inc.median,
-            r.bytes_per_example
-        ));
-    }
-    let worst = rows
-        .iter()
-        .map(|r| r.max_relative_difference)
-        .fold(0.0, f64::max);
-    out.push_str(&format!(
-        "\nLargest relative MQE difference from naive: {worst:.1e}.\n"
-    ));
-    out
+    provenance(command, machine) + &coherence_som::bench::markdown(rows)
 }
 
 /// `bench sim` as a Markdown table.

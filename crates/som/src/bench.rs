@@ -6,8 +6,8 @@
 //! from the kept state once to warm caches and branch predictors, then `repeats` more times,
 //! each repeat timed on its own. The naive reference (train, then recompute every BMU) starts
 //! from exactly the state at N, and is likewise warmed up and repeated. Both costs are
-//! measured in the same run, on the same state; the caller reduces the repeats (minimum,
-//! median) and divides them for the speed-up.
+//! measured in the same run, on the same state; [`json`] and [`markdown`] reduce the repeats
+//! to their minimum and median and divide them for the speed-up.
 
 use std::time::Instant;
 
@@ -140,4 +140,106 @@ pub fn run(
         });
     }
     Ok(rows)
+}
+
+/// The minimum and the median (the mean of the middle two for an even count) of some
+/// timings; NaN for none.
+fn min_median(samples: &[f64]) -> (f64, f64) {
+    let mut v = samples.to_vec();
+    v.sort_by(f64::total_cmp);
+    let mid = v.len() / 2;
+    let median = match v.len() {
+        0 => f64::NAN,
+        len if len % 2 == 1 => v[mid],
+        _ => 0.5 * (v[mid - 1] + v[mid]),
+    };
+    (v.first().copied().unwrap_or(f64::NAN), median)
+}
+
+/// The rows as JSON: µs per example as min/median, and the speed-ups of the medians and of
+/// the minima.
+pub fn json(rows: &[MqeBenchRow]) -> serde_json::Value {
+    rows.iter()
+        .map(|r| {
+            let (inc_min, inc_median) = min_median(&r.incremental_us);
+            let (naive_min, naive_median) = min_median(&r.naive_us);
+            serde_json::json!({
+                "n": r.n,
+                "incremental_us_per_example": { "min": inc_min, "median": inc_median },
+                "incremental_examples_per_repeat": r.window,
+                "naive_us_per_example": { "min": naive_min, "median": naive_median },
+                "naive_steps_per_repeat": r.naive_steps,
+                "repeats": r.incremental_us.len(),
+                "speedup_of_medians": naive_median / inc_median,
+                "speedup_of_minima": naive_min / inc_min,
+                "max_relative_difference": r.max_relative_difference,
+                "bytes_per_example": r.bytes_per_example,
+            })
+        })
+        .collect()
+}
+
+/// The rows as a Markdown table (the caller heads it with the command, date and machine).
+pub fn markdown(rows: &[MqeBenchRow]) -> String {
+    let repeats = rows.first().map_or(0, |r| r.incremental_us.len());
+    let mut out = format!(
+        "Median (min) over {repeats} repeats after a warm-up; incremental and naive from the same state in the same run.\n\n"
+    );
+    out.push_str(
+        "| N | incremental µs/example | naive µs/example | speed-up | memory beyond the data |\n",
+    );
+    out.push_str("|---|---|---|---|---|\n");
+    for r in rows {
+        let (inc_min, inc_median) = min_median(&r.incremental_us);
+        let (naive_min, naive_median) = min_median(&r.naive_us);
+        out.push_str(&format!(
+            "| {} | {:.2} ({:.2}) | {:.0} ({:.0}) | {:.0}× | {:.0} B/example |\n",
+            r.n,
+            inc_median,
+            inc_min,
+            naive_median,
+            naive_min,
+            naive_median / inc_median,
+            r.bytes_per_example
+        ));
+    }
+    let worst = rows
+        .iter()
+        .map(|r| r.max_relative_difference)
+        .fold(0.0, f64::max);
+    out.push_str(&format!(
+        "\nLargest relative MQE difference from naive: {worst:.1e}.\n"
+    ));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn min_and_median_of_odd_and_even_counts() {
+        assert_eq!(min_median(&[5.0, 1.0, 3.0]), (1.0, 3.0));
+        assert_eq!(min_median(&[4.0, 1.0, 3.0, 2.0]), (1.0, 2.5));
+        assert!(min_median(&[]).1.is_nan());
+    }
+
+    #[test]
+    fn the_table_has_a_row_per_checkpoint_with_the_speed_up() {
+        let row = |n| MqeBenchRow {
+            n,
+            window: n / 2,
+            incremental_us: vec![2.0, 1.0, 3.0],
+            naive_steps: 2,
+            naive_us: vec![300.0, 100.0, 200.0],
+            max_relative_difference: 1e-15,
+            bytes_per_example: 40.0,
+        };
+        let md = markdown(&[row(1000), row(10000)]);
+        assert!(md.contains("| 1000 | 2.00 (1.00) | 200 (100) | 100× | 40 B/example |"));
+        assert!(md.contains("| 10000 |"));
+        let j = json(&[row(1000)]);
+        assert_eq!(j[0]["speedup_of_minima"], 100.0);
+        assert_eq!(j[0]["incremental_us_per_example"]["median"], 2.0);
+    }
 }

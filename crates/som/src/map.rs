@@ -39,8 +39,14 @@ pub struct Som {
     grid: Grid,
     dim: usize,
     weights: Vec<f64>,
+    /// The weights again, by dimension (`columns[d · u + i]` is node i's d-th weight), so
+    /// that the distances from one point to every node vectorise across nodes.
+    columns: Vec<f64>,
     steps: u64,
 }
+
+/// Nodes whose squared distances are summed side by side (a stack buffer of this many).
+const BLOCK: usize = 64;
 
 /// A node moved by one update: its index and how far it moved.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -71,13 +77,48 @@ impl Som {
         let weights = (0..grid.len() * dim)
             .map(|_| 0.5 + p.init_spread * (2.0 * rng.random::<f64>() - 1.0))
             .collect();
-        Ok(Self {
+        let mut som = Self {
             config,
             grid,
             dim,
             weights,
+            columns: Vec::new(),
             steps: 0,
-        })
+        };
+        som.rebuild_columns();
+        Ok(som)
+    }
+
+    fn rebuild_columns(&mut self) {
+        let u = self.nodes();
+        self.columns = (0..self.dim * u)
+            .map(|k| self.weights[(k % u) * self.dim + k / u])
+            .collect();
+    }
+
+    /// Calls `f(i, ‖m_i − x‖²)` for every node i in order. Each node's sum runs over the
+    /// dimensions in order from 0, exactly as [`squared_distance`] adds them, so the values
+    /// are bit-identical to it; only the nodes are taken [`BLOCK`] at a time, side by side.
+    #[inline]
+    pub(crate) fn each_squared(&self, x: &[f64], mut f: impl FnMut(usize, f64)) {
+        let u = self.nodes();
+        let mut acc = [0.0f64; BLOCK];
+        let mut start = 0;
+        while start < u {
+            let len = BLOCK.min(u - start);
+            let acc = &mut acc[..len];
+            acc.fill(0.0);
+            for (d, &xd) in x.iter().enumerate() {
+                let col = &self.columns[d * u + start..d * u + start + len];
+                for (a, &w) in acc.iter_mut().zip(col) {
+                    *a += (w - xd) * (w - xd);
+                }
+            }
+            for (k, &sq) in acc.iter().enumerate() {
+                f(start + k, sq);
+            }
+            start += len;
+        }
     }
 
     /// Data dimension n.
@@ -131,8 +172,7 @@ impl Som {
     pub fn bmu(&self, x: &[f64]) -> (usize, f64) {
         let mut best = (0, f64::INFINITY);
         let mut best_sq = f64::INFINITY;
-        for (i, w) in self.weights.chunks_exact(self.dim).enumerate() {
-            let sq = squared_distance(w, x);
+        self.each_squared(x, |i, sq| {
             if sq < best_sq {
                 let d = sq.sqrt();
                 if d < best.1 {
@@ -140,7 +180,7 @@ impl Som {
                     best_sq = sq;
                 }
             }
-        }
+        });
         best
     }
 
@@ -151,10 +191,9 @@ impl Som {
         let mut best = (0, f64::INFINITY);
         let mut second = (usize::MAX, f64::INFINITY);
         let (mut best_sq, mut second_sq) = (f64::INFINITY, f64::INFINITY);
-        for (i, w) in self.weights.chunks_exact(self.dim).enumerate() {
-            let sq = squared_distance(w, x);
+        self.each_squared(x, |i, sq| {
             if sq >= second_sq {
-                continue;
+                return;
             }
             let d = sq.sqrt();
             if d < best.1 {
@@ -166,7 +205,7 @@ impl Som {
                 second = (i, d);
                 second_sq = sq;
             }
-        }
+        });
         (best, second)
     }
 
@@ -186,12 +225,14 @@ impl Som {
                 continue;
             }
             let rate = alpha * h;
+            let u = self.grid.len();
             let w = &mut self.weights[j * self.dim..(j + 1) * self.dim];
             let mut step2 = 0.0;
-            for (wi, xi) in w.iter_mut().zip(x) {
+            for (d, (wi, xi)) in w.iter_mut().zip(x).enumerate() {
                 let before = *wi;
                 *wi += rate * (xi - *wi);
                 step2 += (*wi - before) * (*wi - before);
+                self.columns[d * u + j] = *wi;
             }
             if step2 > 0.0 {
                 moved.push(Moved {
@@ -298,6 +339,7 @@ impl Som {
             som.weights[i * file.dim..(i + 1) * file.dim].copy_from_slice(w);
         }
         som.steps = file.steps;
+        som.rebuild_columns();
         Ok(som)
     }
 }
@@ -353,6 +395,41 @@ mod tests {
         b.train(&[0.9, 0.9], &mut moved).unwrap();
         assert_eq!(a, b);
         assert!(Som::from_json("{}").is_err());
+    }
+
+    #[test]
+    fn distances_by_column_equal_the_row_by_row_ones_bit_for_bit() {
+        let mut s = som(9, 8, 5);
+        let mut moved = Vec::new();
+        let mut check = |s: &Som| {
+            for k in 0..40 {
+                let x: Vec<f64> = (0..5)
+                    .map(|d| ((k * 7 + d * 3) % 11) as f64 / 10.0)
+                    .collect();
+                let mut seen = 0;
+                s.each_squared(&x, |i, sq| {
+                    assert_eq!(sq.to_bits(), squared_distance(s.node(i), &x).to_bits());
+                    assert_eq!(i, seen);
+                    seen += 1;
+                });
+                assert_eq!(seen, s.nodes());
+                // The BMU is the first node at the least root, as a plain scan finds it.
+                let plain = (0..s.nodes())
+                    .map(|i| (i, distance(s.node(i), &x)))
+                    .fold((0, f64::INFINITY), |b, c| if c.1 < b.1 { c } else { b });
+                assert_eq!(s.bmu(&x), plain);
+            }
+        };
+        check(&s);
+        for k in 0..30 {
+            s.train(
+                &[(k % 5) as f64 / 4.0, 0.2, 0.9, 0.5, (k % 3) as f64 / 2.0],
+                &mut moved,
+            )
+            .unwrap();
+        }
+        check(&s);
+        check(&Som::from_json(&s.to_json()).unwrap());
     }
 
     #[test]

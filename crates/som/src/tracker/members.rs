@@ -138,6 +138,8 @@ pub(super) struct Scratch {
     pub(super) candidates: Vec<Vec<(f64, u32)>>,
     /// For moved node `i`, the distance to its nearest other node.
     pub(super) nearest_gap: Vec<f64>,
+    /// For each node, the distance to the nearest moved node (itself, 0, if it moved).
+    pub(super) nearest_moved: Vec<f64>,
     /// For moved node `i`, the distance to the nearest node left out of `candidates[i]`.
     pub(super) beyond: Vec<f64>,
     pub(super) candidates_ready: Vec<bool>,

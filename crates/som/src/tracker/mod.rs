@@ -255,17 +255,26 @@ impl MqeTracker {
         let u = self.som.nodes();
         s.moved_to_node.clear();
         s.nearest_gap.clear();
+        s.nearest_moved.clear();
+        s.nearest_moved.resize(u, f64::INFINITY);
         for m in &s.moved {
-            let a = self.som.node(m.node as usize);
             let start = s.moved_to_node.len();
-            s.moved_to_node
-                .extend((0..u).map(|b| distance(a, self.som.node(b))));
-            let gap = s.moved_to_node[start..]
-                .iter()
-                .enumerate()
-                .filter(|&(b, _)| b != m.node as usize)
-                .fold(f64::INFINITY, |g, (_, &d)| g.min(d));
+            s.moved_to_node.resize(start + u, 0.0);
+            let row = &mut s.moved_to_node[start..];
+            let (a, mut gap) = (m.node as usize, f64::INFINITY);
+            // Bit-identical to `distance(a, node(b))`, computed for all nodes side by side.
+            self.som.each_squared(self.som.node(a), |b, sq| {
+                let d = sq.sqrt();
+                row[b] = d;
+                if b != a {
+                    gap = gap.min(d);
+                }
+            });
             s.nearest_gap.push(gap);
+            // A minimum does not depend on the order it is taken in.
+            for (near, &d) in s.nearest_moved.iter_mut().zip(row.iter()) {
+                *near = near.min(d);
+            }
         }
         if s.candidates.len() < s.moved.len() {
             s.candidates.resize(s.moved.len(), Vec::new());

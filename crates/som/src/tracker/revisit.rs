@@ -134,9 +134,7 @@ impl MqeTracker {
             if s.is_moved[b] || self.members[b].is_empty() {
                 continue;
             }
-            let nearest_moved = (0..s.moved.len())
-                .map(|mi| s.moved_to_node[mi * u + b])
-                .fold(f64::INFINITY, f64::min);
+            let nearest_moved = s.nearest_moved[b];
             let r = self.node_radius[b];
             if nearest_moved > 2.0 * r + tri_slack(nearest_moved, r) {
                 continue;
