@@ -1,4 +1,5 @@
-//! What `coherence bench sim` and `bench mqe` print: every timing reduced to its minimum and
+//! What `coherence bench sim` and `bench mqe` print (`bench mqe`'s rows are formatted by
+//! `coherence_som::bench`; here only its provenance header): every timing reduced to its minimum and
 //! median over the repeats, ratios taken in the same run, as JSON or as a Markdown table that
 //! carries the command, date and machine (so speed tables in the docs are pasted, never typed).
 
@@ -6,11 +7,10 @@ use coherence_learn::stats::quantile_sorted;
 use coherence_sim::bench::SimBench;
 use coherence_som::bench::MqeBenchRow;
 
-/// The minimum and median of a bench's repeats.
+/// The median of a bench's repeats (`bench mqe`'s minima are reduced in
+/// `coherence_som::bench`; `bench sim` reports its best rate with [`best`]).
 #[derive(Debug, Clone, Copy)]
 pub struct Spread {
-    /// Smallest value.
-    pub min: f64,
     /// Median (mean of the middle two for an even count).
     pub median: f64,
 }
@@ -21,13 +21,8 @@ impl Spread {
         let mut v = samples.to_vec();
         v.sort_by(f64::total_cmp);
         Self {
-            min: v.first().copied().unwrap_or(f64::NAN),
             median: quantile_sorted(&v, 0.5),
         }
-    }
-
-    fn json(self) -> serde_json::Value {
-        serde_json::json!({ "min": self.min, "median": self.median })
     }
 }
 
@@ -127,11 +122,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn spread_takes_the_middle_and_the_least() {
-        let s = Spread::of(&[5.0, 1.0, 3.0]);
-        assert_eq!((s.min, s.median), (1.0, 3.0));
-        let s = Spread::of(&[4.0, 1.0, 3.0, 2.0]);
-        assert_eq!((s.min, s.median), (1.0, 2.5));
+    fn spread_takes_the_middle() {
+        assert_eq!(Spread::of(&[5.0, 1.0, 3.0]).median, 3.0);
+        assert_eq!(Spread::of(&[4.0, 1.0, 3.0, 2.0]).median, 2.5);
     }
 
     #[test]

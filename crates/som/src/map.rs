@@ -401,7 +401,7 @@ mod tests {
     fn distances_by_column_equal_the_row_by_row_ones_bit_for_bit() {
         let mut s = som(9, 8, 5);
         let mut moved = Vec::new();
-        let mut check = |s: &Som| {
+        let check = |s: &Som| {
             for k in 0..40 {
                 let x: Vec<f64> = (0..5)
                     .map(|d| ((k * 7 + d * 3) % 11) as f64 / 10.0)
