@@ -1,4 +1,5 @@
-//! What `coherence bench sim` and `bench mqe` print: every timing reduced to its minimum and
+//! What `coherence bench sim` and `bench mqe` print (`bench mqe`'s rows are formatted by
+//! `coherence_som::bench`; here only its provenance header): every timing reduced to its minimum and
 //! median over the repeats, ratios taken in the same run, as JSON or as a Markdown table that
 //! carries the command, date and machine (so speed tables in the docs are pasted, never typed).
 
@@ -6,11 +7,10 @@ use coherence_learn::stats::quantile_sorted;
 use coherence_sim::bench::SimBench;
 use coherence_som::bench::MqeBenchRow;
 
-/// The minimum and median of a bench's repeats.
+/// The median of a bench's repeats (`bench mqe`'s minima are reduced in
+/// `coherence_som::bench`; `bench sim` reports its best rate with [`best`]).
 #[derive(Debug, Clone, Copy)]
 pub struct Spread {
-    /// Smallest value.
-    pub min: f64,
     /// Median (mean of the middle two for an even count).
     pub median: f64,
 }
@@ -21,35 +21,9 @@ impl Spread {
         let mut v = samples.to_vec();
         v.sort_by(f64::total_cmp);
         Self {
-            min: v.first().copied().unwrap_or(f64::NAN),
             median: quantile_sorted(&v, 0.5),
         }
     }
-
-    fn json(self) -> serde_json::Value {
-        serde_json::json!({ "min": self.min, "median": self.median })
-    }
-}
-
-/// `bench mqe` as JSON rows: µs per example as min/median, and the speed-up of the medians.
-pub fn mqe_json(rows: &[MqeBenchRow]) -> serde_json::Value {
-    rows.iter()
-        .map(|r| {
-            let (inc, naive) = (Spread::of(&r.incremental_us), Spread::of(&r.naive_us));
-            serde_json::json!({
-                "n": r.n,
-                "incremental_us_per_example": inc.json(),
-                "incremental_examples_per_repeat": r.window,
-                "naive_us_per_example": naive.json(),
-                "naive_steps_per_repeat": r.naive_steps,
-                "repeats": r.incremental_us.len(),
-                "speedup_of_medians": naive.median / inc.median,
-                "speedup_of_minima": naive.min / inc.min,
-                "max_relative_difference": r.max_relative_difference,
-                "bytes_per_example": r.bytes_per_example,
-            })
-        })
-        .collect()
 }
 
 /// The header every Markdown table starts with: the command, the date and the machine.
@@ -83,38 +57,9 @@ fn utc_date(secs: u64) -> String {
     format!("{year:04}-{month:02}-{day:02} {hour:02}:{minute:02} UTC")
 }
 
-/// `bench mqe` as a Markdown table.
+/// `bench mqe` as a Markdown table under the provenance header.
 pub fn mqe_markdown(command: &str, machine: &serde_json::Value, rows: &[MqeBenchRow]) -> String {
-    let mut out = provenance(command, machine);
-    let repeats = rows.first().map_or(0, |r| r.incremental_us.len());
-    out.push_str(&format!(
-        "Median (min) over {repeats} repeats after a warm-up; incremental and naive from the same state in the same run.\n\n"
-    ));
-    out.push_str(
-        "| N | incremental µs/example | naive µs/example | speed-up | memory beyond the data |\n",
-    );
-    out.push_str("|---|---|---|---|---|\n");
-    for r in rows {
-        let (inc, naive) = (Spread::of(&r.incremental_us), Spread::of(&r.naive_us));
-        out.push_str(&format!(
-            "| {} | {:.2} ({:.2}) | {:.0} ({:.0}) | {:.0}× | {:.0} B/example |\n",
-            r.n,
-            inc.median,
-            inc.min,
-            naive.median,
-            naive.min,
-            naive.median / inc.median,
-            r.bytes_per_example
-        ));
-    }
-    let worst = rows
-        .iter()
-        .map(|r| r.max_relative_difference)
-        .fold(0.0, f64::max);
-    out.push_str(&format!(
-        "\nLargest relative MQE difference from naive: {worst:.1e}.\n"
-    ));
-    out
+    provenance(command, machine) + &coherence_som::bench::markdown(rows)
 }
 
 /// `bench sim` as a Markdown table.
@@ -127,11 +72,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn spread_takes_the_middle_and_the_least() {
-        let s = Spread::of(&[5.0, 1.0, 3.0]);
-        assert_eq!((s.min, s.median), (1.0, 3.0));
-        let s = Spread::of(&[4.0, 1.0, 3.0, 2.0]);
-        assert_eq!((s.min, s.median), (1.0, 2.5));
+    fn spread_takes_the_middle() {
+        assert_eq!(Spread::of(&[5.0, 1.0, 3.0]).median, 3.0);
+        assert_eq!(Spread::of(&[4.0, 1.0, 3.0, 2.0]).median, 2.5);
     }
 
     #[test]
