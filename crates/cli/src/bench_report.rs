@@ -1,30 +1,10 @@
-//! What `coherence bench sim` and `bench mqe` print (`bench mqe`'s rows are formatted by
-//! `coherence_som::bench`; here only its provenance header): every timing reduced to its minimum and
-//! median over the repeats, ratios taken in the same run, as JSON or as a Markdown table that
-//! carries the command, date and machine (so speed tables in the docs are pasted, never typed).
+//! The provenance header of the Markdown tables `coherence bench sim` and `bench mqe` print:
+//! the command, the date and the machine, so that speed tables in the docs are pasted, never
+//! typed. The tables themselves, like the JSON, come from `coherence_sim::bench` and
+//! `coherence_som::bench`.
 
-use coherence_learn::stats::quantile_sorted;
 use coherence_sim::bench::SimBench;
 use coherence_som::bench::MqeBenchRow;
-
-/// The median of a bench's repeats (`bench mqe`'s minima are reduced in
-/// `coherence_som::bench`; `bench sim` reports its best rate with [`best`]).
-#[derive(Debug, Clone, Copy)]
-pub struct Spread {
-    /// Median (mean of the middle two for an even count).
-    pub median: f64,
-}
-
-impl Spread {
-    /// The spread of `samples` (at least one).
-    pub fn of(samples: &[f64]) -> Self {
-        let mut v = samples.to_vec();
-        v.sort_by(f64::total_cmp);
-        Self {
-            median: quantile_sorted(&v, 0.5),
-        }
-    }
-}
 
 /// The header every Markdown table starts with: the command, the date and the machine.
 fn provenance(command: &str, machine: &serde_json::Value) -> String {
@@ -70,12 +50,6 @@ pub fn sim_markdown(command: &str, machine: &serde_json::Value, b: &SimBench) ->
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn spread_takes_the_middle() {
-        assert_eq!(Spread::of(&[5.0, 1.0, 3.0]).median, 3.0);
-        assert_eq!(Spread::of(&[4.0, 1.0, 3.0, 2.0]).median, 2.5);
-    }
 
     #[test]
     fn dates_are_civil_utc() {
