@@ -12,6 +12,23 @@ use super::passes::{finish_chunk, Groups, Pass, Scaling, Task, REGION_ROWS};
 use crate::error::AnalyzeError;
 use crate::input::Chunk;
 
+/// The per-dimension diagnosis's pass over `rows` rows as a task of its own: `f(row, masked
+/// BMUs, sensors)` for each row of `row(r).0`.
+fn diagnosis_task<'s, A>(
+    sensor: &'s Som,
+    rows: usize,
+    row: impl Fn(usize) -> (&'s [f64], A) + Send + 's,
+    f: impl FnMut(usize, &[u32], &'s [f64]) + Send + 's,
+) -> Task<'s> {
+    (
+        "dimension diagnosis",
+        Box::new(move || {
+            each_masked(sensor, rows, |r| row(r).0, f);
+            Ok(())
+        }),
+    )
+}
+
 /// `f(row, its masked nodes, its sensors)` for rows `0..rows` of sensors `row(r)`: the
 /// per-dimension diagnosis's view of a chunk in both passes.
 fn each_masked<'s>(
@@ -120,20 +137,9 @@ pub fn score(
             }),
         ));
         let dims = &mut dim_sums;
-        tasks.push((
-            "dimension diagnosis",
-            Box::new(move || {
-                each_masked(
-                    sensor,
-                    c.len(),
-                    |r| row(r).0,
-                    |r, masked, s| {
-                        dims.add(masked, reference_group(c, r), s);
-                    },
-                );
-                Ok(())
-            }),
-        ));
+        tasks.push(diagnosis_task(sensor, c.len(), row, move |r, masked, s| {
+            dims.add(masked, reference_group(c, r), s);
+        }));
         let ad = &mut action_distance;
         tasks.push((
             "action map's",
@@ -212,20 +218,9 @@ pub fn score(
             }),
         ));
         let dims = &mut dim_res;
-        tasks.push((
-            "dimension diagnosis",
-            Box::new(move || {
-                each_masked(
-                    sensor,
-                    c.len(),
-                    |r| row(r).0,
-                    |r, masked, s| {
-                        dims.add(masked, c.episode[r], c.operator.map(|o| o[r]), s);
-                    },
-                );
-                Ok(())
-            }),
-        ));
+        tasks.push(diagnosis_task(sensor, c.len(), row, move |r, masked, s| {
+            dims.add(masked, c.episode[r], c.operator.map(|o| o[r]), s);
+        }));
         for (refs, res) in other_refs.iter_mut().zip(other_res.iter_mut()) {
             tasks.push((
                 "stability map's",
