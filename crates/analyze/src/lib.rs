@@ -13,6 +13,7 @@
 //! - [`output`]: `mqe.csv`, `episodes.csv`, `operators.csv`, `regions.csv`,
 //!   `dimensions.csv`, `summary.json`;
 //!   [`figures`]: `mqe` and `episodes`.
+//! - [`command`]: the whole `coherence analyze` run, inputs to a committed output folder.
 //! - [`export`]: a session (or any frames) as a LeRobot v3.0 data set.
 //! - [`bench`]: data sets of known incoherence, and the score against three baselines on them
 //!   (`coherence bench score`).
@@ -51,6 +52,7 @@
 #![deny(missing_docs)]
 
 pub mod bench;
+pub mod command;
 mod error;
 pub mod export;
 pub mod figures;

@@ -1,15 +1,11 @@
 //! `coherence analyze` and `coherence export`.
 
 use std::path::PathBuf;
-use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use coherence_analyze::score::STREAM_PASSES;
-use coherence_analyze::{
-    analyze, analyze_stream, export, input, output, Analysis, AnalyzeConfig, AnalyzeError,
-    Normalize, Request, StreamProgress, Table,
-};
+use coherence_analyze::command::{self, Progress};
+use coherence_analyze::{export, output, AnalyzeConfig, AnalyzeError, Normalize, Request};
 use indicatif::ProgressBar;
 
 use crate::flags::{parse_map_size, UsageError};
@@ -135,9 +131,6 @@ pub fn check_command_line(command: &[std::ffi::OsString]) -> Result<()> {
     AnalyzeConfig::try_from(&args).map(|_| ())
 }
 
-/// Above this many rows, a run with the exact MQE after every row gets a note on its cost.
-const LONG_EXACT_RUN: usize = 200_000;
-
 pub fn run(args: AnalyzeArgs) -> Result<()> {
     let summary = execute(&args, true)?;
     for note in &summary.input_notes {
@@ -165,114 +158,46 @@ pub fn run(args: AnalyzeArgs) -> Result<()> {
     Ok(())
 }
 
-/// The whole command: reads the inputs, analyses, writes every output file; with
-/// `progress`, shows a progress bar and notes on stderr.
+/// The whole command (see [`command::execute`]); with `progress`, shows a progress bar and
+/// notes on stderr.
 pub fn execute(args: &AnalyzeArgs, progress: bool) -> Result<output::Summary> {
-    let t = Instant::now();
-    let config = AnalyzeConfig::try_from(args)?;
-    // The inputs are read before the output folder is claimed, so that a missing input is
-    // the first error after a bad flag.
-    let request = Request::from(args);
-    let held = if args.stream {
-        input::check_inputs(&args.inputs)?;
-        None
-    } else {
-        Some(input::open(&args.inputs, &request)?)
+    let run = command::Run {
+        inputs: &args.inputs,
+        request: Request::from(args),
+        config: AnalyzeConfig::try_from(args)?,
+        stream: args.stream,
+        out: &args.out,
+        peak_rss_mib: || crate::sysinfo::peak_rss_mib("self"),
     };
-    let out = OutputDir::create(&args.out)?;
-    let mut seconds = output::Timings {
-        read: t.elapsed().as_secs_f64(),
-        ..Default::default()
-    };
-    let t_analyze = Instant::now();
-    let (analysis, table) = match held {
-        Some(table) => (in_memory(&table, &config, progress)?, table),
-        None => stream(&args.inputs, &request, &config, progress)?,
-    };
-    seconds.analyze = t_analyze.elapsed().as_secs_f64();
-    let input = args
-        .inputs
-        .iter()
-        .map(|p| p.display().to_string())
-        .collect::<Vec<_>>()
-        .join(", ");
-    let t_write = Instant::now();
-    output::write_dir(out.path(), &analysis, &table)?;
-    seconds.write = t_write.elapsed().as_secs_f64();
-    seconds.total = t.elapsed().as_secs_f64();
-    let mut summary = output::summary(&analysis, &table, &input, seconds);
-    summary.peak_rss_mib = crate::sysinfo::peak_rss_mib("self");
-    output::write_summary(out.path(), &summary)?;
-    out.commit("analyze")?;
-    Ok(summary)
-}
-
-/// The table held in memory, with the MQE series.
-fn in_memory(table: &Table, config: &AnalyzeConfig, progress: bool) -> Result<Analysis> {
-    if progress && config.mqe_every == 1 && table.len() > LONG_EXACT_RUN {
-        // Each exact step re-measures the moved nodes' members, so cost per row grows with
-        // the rows already seen; say so before a run of many minutes, not after.
-        eprintln!(
-            "note: {} rows with the exact MQE after every row will take a while: the time \
-             grows faster than the row count (on 2 cores, 100k rows take about 8 s, 200k about \
-             23 s); --mqe-every 1000 keeps it exact at checkpoints, and --stream gives the \
-             scores alone in seconds",
-            table.len()
-        );
-    }
-    let bar = if progress {
-        ProgressBar::new(table.len() as u64)
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(bar_style(
-        "analyze [{bar:30}] {pos}/{len} rows, {per_sec}, ~{eta} left",
-    ));
-    let analysis = analyze(table, config, &mut |done| bar.set_position(done as u64))?;
-    bar.finish_and_clear();
-    Ok(analysis)
-}
-
-/// The data set streamed from its files, one progress bar per pass.
-fn stream(
-    inputs: &[PathBuf],
-    request: &Request,
-    config: &AnalyzeConfig,
-    progress: bool,
-) -> Result<(Analysis, Table)> {
     let bar = if progress {
         ProgressBar::new_spinner()
     } else {
         ProgressBar::hidden()
     };
-    let names = ["counting", "training", "scoring", "scoring"];
-    let mut shown = 0;
-    let done = analyze_stream(
-        &mut |sink| input::stream(inputs, request, sink),
-        config,
-        &mut |p: StreamProgress| {
-            if p.pass != shown {
-                shown = p.pass;
-                let step = names.get(p.pass - 1).copied().unwrap_or("");
-                let template = match p.of {
-                    Some(n) => {
-                        bar.set_length(n as u64);
-                        format!(
-                            "pass {}/{STREAM_PASSES} {step} [{{bar:30}}] {{pos}}/{{len}} rows, \
-                             {{per_sec}}",
-                            p.pass
-                        )
-                    }
-                    None => format!("pass 1/{STREAM_PASSES} {step}: {{pos}} rows, {{per_sec}}"),
-                };
-                bar.set_style(bar_style(&template));
-                bar.reset();
+    let mut shown = String::new();
+    let summary = command::execute(&run, &mut |p| {
+        let (done, of) = p.position();
+        if p.stage() != shown {
+            shown = p.stage();
+            if let (Progress::Held { of, .. }, true) = (p, progress) {
+                if let Some(note) = command::long_run_note(of, &run.config) {
+                    bar.suspend(|| eprintln!("note: {note}"));
+                }
             }
-            bar.set_position(p.rows as u64);
-        },
-    )?;
+            let template = match of {
+                Some(n) => {
+                    bar.set_length(n as u64);
+                    format!("{shown} [{{bar:30}}] {{pos}}/{{len}} rows, {{per_sec}}, ~{{eta}} left")
+                }
+                None => format!("{shown}: {{pos}} rows, {{per_sec}}"),
+            };
+            bar.set_style(bar_style(&template));
+            bar.reset();
+        }
+        bar.set_position(done as u64);
+    })?;
     bar.finish_and_clear();
-    Ok(done)
+    Ok(summary)
 }
 
 /// Flags of `coherence export`.

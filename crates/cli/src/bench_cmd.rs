@@ -106,7 +106,11 @@ pub fn run(c: BenchCommand) -> Result<()> {
             seconds,
             session_seconds,
         } => {
-            let json = crate::bench_serve::run(clients, seconds, session_seconds)?;
+            let json = crate::bench_serve::run(coherence_server::loadtest::LoadParams {
+                clients,
+                seconds,
+                session_seconds,
+            })?;
             println!("{}", serde_json::to_string_pretty(&json)?);
             Ok(())
         }
@@ -148,24 +152,15 @@ pub fn run(c: BenchCommand) -> Result<()> {
             if rows == 0 {
                 return Err(UsageError::new("--rows", rows, "expected at least 1 frame").into());
             }
+            let run = coherence_analyze::bench::whole_run::WholeRun {
+                rows,
+                mqe_every,
+                stability_seeds,
+                stream,
+            };
             let scratch = ScratchDir::new("coherence-bench")?;
             let data = scratch.path().join("dataset");
-            let mut command: Vec<OsString> = vec![
-                "analyze".into(),
-                data.clone().into(),
-                "--operator-col".into(),
-                "task".into(),
-                "--json".into(),
-                "--mqe-every".into(),
-                mqe_every.to_string().into(),
-                "--stability-seeds".into(),
-                stability_seeds.to_string().into(),
-                "--out".into(),
-                scratch.path().join("out").into(),
-            ];
-            if stream {
-                command.push("--stream".into());
-            }
+            let command = run.command_line(&data, &scratch.path().join("out"));
             // Checked as the command will check them, before the data set is written.
             crate::analyze_cmd::check_command_line(&command)?;
             let t = std::time::Instant::now();
@@ -178,27 +173,7 @@ pub fn run(c: BenchCommand) -> Result<()> {
             let result = time_analyze(&command);
             drop(scratch);
             let (seconds, summary) = result?;
-            let core = summary["seconds"]["analyze"].as_f64().unwrap_or(f64::NAN);
-            let json = serde_json::json!({
-                "bench": "analyze",
-                "machine": sysinfo::machine(),
-                "command": "coherence analyze DATASET --operator-col task",
-                "rows": rows,
-                "mqe_every": (!stream).then_some(mqe_every),
-                "stream": stream,
-                "stability_seeds": stability_seeds,
-                "episodes": summary["episodes"],
-                "operators": summary["operators"],
-                "data_files": summary["files"].as_array().map_or(0, Vec::len),
-                "write_dataset_seconds": write_seconds,
-                "seconds": seconds,
-                "seconds_by_phase": summary["seconds"],
-                "whole_over_core": seconds / core,
-                "rows_per_s": rows as f64 / seconds,
-                "peak_rss_mib": summary["peak_rss_mib"],
-                "peak_rss_of": "the analyze command's own process",
-                "ranking_stability": summary["ranking_stability"],
-            });
+            let json = run.report(sysinfo::machine(), write_seconds, seconds, &summary);
             println!("{}", serde_json::to_string_pretty(&json)?);
             Ok(())
         }

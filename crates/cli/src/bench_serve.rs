@@ -22,23 +22,21 @@ use crate::sysinfo;
 const MEMORY_EVERY_S: u64 = 10;
 
 /// Runs the load test.
-pub fn run(clients: usize, seconds: f64, session_seconds: f64) -> Result<serde_json::Value> {
-    if clients == 0 {
-        return Err(UsageError::new("--clients", clients, "expected at least 1 client").into());
-    }
-    if !(seconds > 0.0 && seconds <= 3600.0) {
-        return Err(UsageError::new(
-            "--seconds",
-            seconds,
-            "expected more than 0 and at most 3600",
-        )
-        .into());
-    }
-    if !(session_seconds > 0.0 && session_seconds.is_finite()) {
-        return Err(
-            UsageError::new("--session-seconds", session_seconds, "expected more than 0").into(),
-        );
-    }
+pub fn run(params: loadtest::LoadParams) -> Result<serde_json::Value> {
+    let flags = [
+        ("clients", "--clients"),
+        ("seconds", "--seconds"),
+        ("session_seconds", "--session-seconds"),
+    ];
+    let test = params.validate().map_err(|e| -> anyhow::Error {
+        match flags.iter().find(|(field, _)| *field == e.field) {
+            Some((_, flag)) => {
+                UsageError::new(flag, e.value, format!("expected {}", e.expected)).into()
+            }
+            None => e.into(),
+        }
+    })?;
+    let clients = params.clients;
     // The server records into a private scratch folder, removed however the bench ends.
     let scratch = ScratchDir::new("coherence-bench-serve")?;
     let record = scratch.path().join("recordings");
@@ -78,12 +76,7 @@ pub fn run(clients: usize, seconds: f64, session_seconds: f64) -> Result<serde_j
         let (stop, samples) = (AtomicBool::new(false), Mutex::new(Vec::new()));
         let report = std::thread::scope(|scope| {
             scope.spawn(|| sample_memory(pid, &stop, &samples));
-            let report = loadtest::run_clients(
-                &format!("ws://{addr}/ws"),
-                clients,
-                seconds,
-                session_seconds,
-            );
+            let report = loadtest::run_clients(&format!("ws://{addr}/ws"), &test);
             stop.store(true, Ordering::Relaxed);
             report
         })
@@ -97,7 +90,7 @@ pub fn run(clients: usize, seconds: f64, session_seconds: f64) -> Result<serde_j
         json["machine"] = sysinfo::machine();
         json["server_cpu_cores"] = cpu.into();
         json["server_peak_rss_mib"] = sysinfo::peak_rss_mib(&pid.to_string()).into();
-        json["session_seconds"] = session_seconds.into();
+        json["session_seconds"] = params.session_seconds.into();
         json["server_memory_every_10_s"] = samples.into_inner().unwrap_or_default().into();
         Ok(json)
     })();

@@ -13,7 +13,7 @@ use coherence_record::SessionDir;
 use coherence_server::{ServerConfig, ServerParams};
 use coherence_sim::Arena;
 use coherence_teach::mcap_record::{config_from_info, read_recording};
-use coherence_teach::{record, replay};
+use coherence_teach::{record, replay, MqeAgreement};
 
 use crate::io::OutputDir;
 
@@ -119,27 +119,15 @@ pub fn replay_cmd(args: ReplayArgs) -> Result<()> {
     let config = config_from_info(&rec.info).with_context(|| format!("{}", args.file.display()))?;
     let session = replay(&config, rec.ticks, &rec.laps)?;
     print!("{}", record::lap_table(&session.laps));
-    let recorded = &rec.mqe;
-    let relearned = session.monitor.points();
-    let max_diff = recorded
-        .iter()
-        .zip(relearned)
-        .map(|(a, b)| {
-            (a.mqe_sensor - b.mqe_sensor)
-                .abs()
-                .max((a.mqe_action - b.mqe_action).abs())
-        })
-        .fold(0.0, f64::max);
-    // The recording's numbers read back exactly (serde_json's float_roundtrip), so the same
-    // examples in the same order give the same MQE to the last bit.
-    let same = recorded.len() == relearned.len() && max_diff == 0.0;
+    let agreement = MqeAgreement::of(&rec.mqe, session.monitor.points());
     println!(
-        "{}: {} ticks, {} examples relearned; MQE as recorded: {} ({} points recorded, largest difference {max_diff:.1e}){}",
+        "{}: {} ticks, {} examples relearned; MQE as recorded: {} ({} points recorded, largest difference {:.1e}){}",
         args.file.display(),
         session.ticks.len(),
         session.learner.len(),
-        if same { "yes" } else { "no" },
-        recorded.len(),
+        if agreement.same { "yes" } else { "no" },
+        rec.mqe.len(),
+        agreement.largest_difference,
         if rec.complete { "" } else { "; the file has no summary: it was cut off, read up to its last whole chunk" },
     );
     Ok(())

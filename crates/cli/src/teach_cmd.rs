@@ -2,18 +2,16 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 use coherence_learn::NoiseCase;
 use coherence_record::SessionDir;
 use coherence_sim::Arena;
 use coherence_study::scenes;
 use coherence_teach::{
-    mcap_record::{run_recorded, McapRecorder},
-    preset, record, Behavior, Session, SessionConfig, SyntheticTeacher, TeachError, TeacherKind,
-    TeacherParams,
+    mcap_record::run_recorded_to_file, preset, record, Behavior, Session, SessionConfig,
+    SyntheticTeacher, TeachError, TeacherKind, TeacherParams,
 };
-use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::flags::UsageError;
 use crate::io::{ensure_dir, OutputDir};
@@ -106,36 +104,28 @@ pub fn run(args: TeachArgs) -> Result<()> {
         args.expertise,
         TeacherParams::default(),
     );
-    let bar = ProgressBar::new(u64::from(args.laps) + 1);
-    bar.set_style(
-        ProgressStyle::with_template("{prefix} [{bar:30}] lap {pos}/{len} {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
+    let bar = crate::io::bar(
+        args.laps as usize + 1,
+        "{prefix} [{bar:30}] lap {pos}/{len} {msg}",
     );
     bar.set_prefix(format!(
         "teaching {} case {}",
         behavior.name(),
         case.number()
     ));
-    // The recording's log times start at 0, so that the same flags give the same file.
-    let mcap_path = SessionDir::new(out.path()).mcap();
-    let file = std::fs::File::create(&mcap_path)
-        .with_context(|| format!("creating {}", mcap_path.display()))?;
     let by = format!("synthetic {} {:.2}", args.teacher.name(), args.expertise);
-    let mut recorder = McapRecorder::for_session(std::io::BufWriter::new(file), &config, &by, 0)?;
-    let session = run_recorded(
+    let session = run_recorded_to_file(
+        &SessionDir::new(out.path()).mcap(),
         &config,
         &mut teacher,
+        &by,
         &mut |lap, tick| {
             if tick % 50 == 0 {
                 bar.set_position(u64::from(lap));
                 bar.set_message(format!("tick {tick}"));
             }
         },
-        &mut recorder,
     )?;
-    std::io::Write::flush(&mut recorder.finish()?)
-        .with_context(|| format!("writing {}", mcap_path.display()))?;
     bar.finish_and_clear();
     write_session(&session, out.path())?;
     record::write_session_json(
@@ -150,27 +140,10 @@ pub fn run(args: TeachArgs) -> Result<()> {
         "wrote {}: {} examples, {}",
         args.out.display(),
         session.learner.len(),
-        interventions_summary(&session)
+        record::interventions_summary(&session)
     );
     print!("{}", record::lap_table(&session.laps));
     Ok(())
-}
-
-/// "N interventions in lap 1, M in lap L", naming lap 1 once when it is also the last.
-fn interventions_summary(session: &Session) -> String {
-    let of = |lap: u32| {
-        session
-            .laps
-            .get(lap as usize)
-            .map_or(0, |l| l.interventions)
-    };
-    let last = session.config.laps;
-    let first = format!("{} interventions in lap 1", of(1));
-    if last > 1 {
-        format!("{first}, {} in lap {last}", of(last))
-    } else {
-        first
-    }
 }
 
 /// Writes a session's CSV records and its path figure into `dir`.

@@ -34,7 +34,7 @@ mod http;
 mod limits;
 mod live;
 pub mod loadtest;
-mod malloc_arenas;
+mod malloc_tuning;
 mod outbox;
 mod protocol;
 mod recording;
@@ -209,7 +209,7 @@ pub fn run(
     config: ServerConfig,
     ready: impl FnOnce(std::net::SocketAddr),
 ) -> std::io::Result<Served> {
-    malloc_arenas::limit();
+    malloc_tuning::tune();
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()?;

@@ -11,6 +11,7 @@ use serde::Serialize;
 use tokio_tungstenite::tungstenite::Message;
 
 use crate::protocol::{ClientMsg, StartMode};
+use crate::ConfigError;
 
 /// What one client saw.
 #[derive(Default)]
@@ -165,15 +166,57 @@ async fn session(
     Ok(())
 }
 
-/// Runs `clients` clients against the WebSocket at `url` (`ws://HOST:PORT/ws`) for
-/// `seconds`, each teaching sessions of `session_seconds` one after another, their phases
+/// How hard a load test pushes, as asked for (`coherence bench serve`'s flags of the same
+/// names); [`LoadParams::validate`] checks it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoadParams {
+    /// Clients, each one tab at a time.
+    pub clients: usize,
+    /// How long they teach, s.
+    pub seconds: f64,
+    /// Length of each client's sessions, s.
+    pub session_seconds: f64,
+}
+
+/// A checked [`LoadParams`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoadTest(LoadParams);
+
+impl LoadParams {
+    /// At least one client, for more than 0 and at most an hour, in sessions of a finite
+    /// positive length.
+    pub fn validate(self) -> Result<LoadTest, ConfigError> {
+        let fail = |field, value: f64, expected: &str| ConfigError {
+            field,
+            value: value.to_string(),
+            expected: expected.to_string(),
+        };
+        if self.clients == 0 {
+            return Err(fail("clients", 0.0, "at least 1 client"));
+        }
+        if !(self.seconds > 0.0 && self.seconds <= 3600.0) {
+            return Err(fail(
+                "seconds",
+                self.seconds,
+                "more than 0 and at most 3600",
+            ));
+        }
+        if !(self.session_seconds > 0.0 && self.session_seconds.is_finite()) {
+            return Err(fail("session_seconds", self.session_seconds, "more than 0"));
+        }
+        Ok(LoadTest(self))
+    }
+}
+
+/// Runs the clients of `test` against the WebSocket at `url` (`ws://HOST:PORT/ws`) for its
+/// seconds, each teaching sessions of its session length one after another, their phases
 /// spread over the four-second stick cycle and their first sessions over half a session.
-pub fn run_clients(
-    url: &str,
-    clients: usize,
-    seconds: f64,
-    session_seconds: f64,
-) -> std::io::Result<LoadReport> {
+pub fn run_clients(url: &str, test: &LoadTest) -> std::io::Result<LoadReport> {
+    let LoadParams {
+        clients,
+        seconds,
+        session_seconds,
+    } = test.0;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()?;

@@ -53,7 +53,7 @@ pub use error::TeachError;
 pub use joystick::{Joystick, DEAD_ZONE, FULL_SPEED};
 pub use params::{Span, Style, TeacherParams};
 pub use practice::PracticeLaw;
-pub use replay::replay;
+pub use replay::{replay, MqeAgreement};
 pub use run::{run_session, run_session_with, SessionRun, Step};
 pub use session::{LapRecord, Session, TickRecord};
 pub use solo::{solo_run, SoloRun};

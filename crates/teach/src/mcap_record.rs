@@ -214,3 +214,25 @@ pub fn run_recorded<W: Write + Seek>(
         recorder.tick(step, stick)
     })
 }
+
+/// Runs a whole session with `teacher` as [`run_recorded`] does, recording it into a new
+/// file at `path` (log times from 0, so that the same flags give the same file); `teacher`
+/// names who taught in the recording.
+pub fn run_recorded_to_file(
+    path: &std::path::Path,
+    config: &SessionConfig,
+    teacher: &mut dyn Teacher,
+    taught_by: &str,
+    progress: &mut dyn FnMut(u32, u64),
+) -> Result<Session, TeachError> {
+    let failed = |e: std::io::Error| TeachError::File {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    };
+    let file = std::fs::File::create(path).map_err(failed)?;
+    let mut recorder =
+        McapRecorder::for_session(std::io::BufWriter::new(file), config, taught_by, 0)?;
+    let session = run_recorded(config, teacher, progress, &mut recorder)?;
+    recorder.finish()?.flush().map_err(failed)?;
+    Ok(session)
+}

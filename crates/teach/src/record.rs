@@ -60,6 +60,23 @@ pub fn lap_table(laps: &[LapRecord]) -> String {
     out
 }
 
+/// "N interventions in lap 1, M in lap L", naming lap 1 once when it is also the last.
+pub fn interventions_summary(session: &Session) -> String {
+    let of = |lap: u32| {
+        session
+            .laps
+            .get(lap as usize)
+            .map_or(0, |l| l.interventions)
+    };
+    let last = session.config.laps;
+    let first = format!("{} interventions in lap 1", of(1));
+    if last > 1 {
+        format!("{first}, {} in lap {last}", of(last))
+    } else {
+        first
+    }
+}
+
 /// Writes `examples.csv`, `mqe.csv` and `laps.csv` of `session` into the folder `dir`, each
 /// file whole or not at all.
 pub fn write_csv_files(session: &Session, dir: &Path) -> Result<(), TeachError> {

@@ -1,11 +1,41 @@
 //! Relearning a recorded session from its ticks alone.
 
-use coherence_learn::{Example, Learner, Monitor};
+use coherence_learn::{Example, Learner, Monitor, MqePoint};
 
 use crate::config::SessionConfig;
 use crate::error::TeachError;
 use crate::run::summarize;
 use crate::session::{LapRecord, Session, TickRecord};
+
+/// How a relearned MQE series compares with the recorded one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MqeAgreement {
+    /// As many points, each equal to the last bit.
+    pub same: bool,
+    /// The largest difference of either map's MQE at the same point.
+    pub largest_difference: f64,
+}
+
+impl MqeAgreement {
+    /// Compares the `recorded` series with the `relearned` one, point by point. A
+    /// recording's numbers read back exactly (serde_json's float_roundtrip), so the same
+    /// examples in the same order give the same MQE to the last bit.
+    pub fn of(recorded: &[MqePoint], relearned: &[MqePoint]) -> Self {
+        let largest_difference = recorded
+            .iter()
+            .zip(relearned)
+            .map(|(a, b)| {
+                (a.mqe_sensor - b.mqe_sensor)
+                    .abs()
+                    .max((a.mqe_action - b.mqe_action).abs())
+            })
+            .fold(0.0, f64::max);
+        Self {
+            same: recorded.len() == relearned.len() && largest_difference == 0.0,
+            largest_difference,
+        }
+    }
+}
 
 /// Re-runs the examples of recorded `ticks` through a fresh learner, in order, as the session
 /// learned them: the MQE series, eq. 3 and the period summaries, rebuilt from the ticks

@@ -59,6 +59,7 @@
 
 pub mod baselines;
 pub mod generate;
+pub mod whole_run;
 
 use serde::Serialize;
 
