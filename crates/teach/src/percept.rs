@@ -84,13 +84,30 @@ fn wall_ref(pose: Pose, w: &Segment) -> WallRef {
     }
 }
 
+/// The first wall of least clearance within `sight` (and on the right side if
+/// `right_only`). The clearance alone decides whether a wall can win, so the angles (two
+/// `atan2`, most of a glance's cost) are worked out only for a wall that would: the same
+/// choice, to the bit, as judging every wall whole.
 fn nearest(walls: &[Segment], pose: Pose, sight: f64, right_only: bool) -> Option<WallRef> {
-    walls
-        .iter()
-        .map(|w| wall_ref(pose, w))
-        .filter(|r| r.clearance + BODY_RADIUS_MM <= sight)
-        .filter(|r| !right_only || (RIGHT_SIDE.0..=RIGHT_SIDE.1).contains(&r.bearing))
-        .min_by(|a, b| a.clearance.total_cmp(&b.clearance))
+    let mut best: Option<WallRef> = None;
+    for w in walls {
+        let clearance = wall_clearance(pose, w);
+        let beats = best.is_none_or(|b| clearance.total_cmp(&b.clearance).is_lt());
+        if !(clearance + BODY_RADIUS_MM <= sight && beats) {
+            continue;
+        }
+        let r = wall_ref(pose, w);
+        if !right_only || (RIGHT_SIDE.0..=RIGHT_SIDE.1).contains(&r.bearing) {
+            best = Some(r);
+        }
+    }
+    best
+}
+
+/// [`WallRef::clearance`] of `w`, computed as [`wall_ref`] computes it.
+fn wall_clearance(pose: Pose, w: &Segment) -> f64 {
+    let away = pose.position().minus(w.closest_point(pose.position()));
+    away.length().max(1e-9) - BODY_RADIUS_MM
 }
 
 /// The wall met first by glances at 0° and ±15°, with its clearance along the glance.
@@ -172,5 +189,30 @@ mod tests {
             300.0,
         );
         assert!(!p.right_is_boundary, "{p:?}");
+    }
+
+    proptest::proptest! {
+        /// The angles worked out only for a wall that can win choose what judging every
+        /// wall whole chooses, to the bit.
+        #[test]
+        fn nearest_is_the_whole_judgement(
+            x in 0.0f64..1000.0,
+            y in 0.0f64..700.0,
+            heading in -4.0f64..4.0,
+            sight in 30.0f64..400.0,
+            right_only: bool,
+        ) {
+            let arena = Arena::builtin("paper").unwrap_or_else(|| unreachable!());
+            let pose = Pose::new(x, y, heading);
+            for (walls, sight) in [(arena.walls(), sight), (arena.boundary_walls(), f64::INFINITY)] {
+                let whole = walls
+                    .iter()
+                    .map(|w| wall_ref(pose, w))
+                    .filter(|r| r.clearance + BODY_RADIUS_MM <= sight)
+                    .filter(|r| !right_only || (RIGHT_SIDE.0..=RIGHT_SIDE.1).contains(&r.bearing))
+                    .min_by(|a, b| a.clearance.total_cmp(&b.clearance));
+                proptest::prop_assert_eq!(nearest(walls, pose, sight, right_only), whole);
+            }
+        }
     }
 }
