@@ -53,6 +53,16 @@
 //! under-turns, and the robot then meets the central obstacle on its left, a state no teacher
 //! shows. With band teachers the association's blind action already turns toward the lost
 //! wall, and a hold overrides it.
+//!
+//! [`LearnerConfig::relevance`] (off by default: the paper's learner) weights each sensor
+//! dimension by how smooth its readings were before the first example ([`crate::relevance`]):
+//! readings the robot saw are handed to [`Learner::observe`] (in a session, every tick of the
+//! teleoperation lap: the learner is fed its readings, not its examples), and the first
+//! [`Learner::learn`] freezes the weights. Every reading the maps see, learn from or act on
+//! is then scaled by them before the sensor map, so the sensor map and its MQE (eq. 2) live
+//! in the weighted space: eq. 2 and eq. 3 keep their meaning — the quantization error of the
+//! map the robot acts from, over every example as that map sees it — and with every weight 1
+//! they are the paper's to the bit. The action map is never weighted.
 
 use std::collections::BTreeSet;
 
@@ -60,6 +70,7 @@ use coherence_som::{MqeTracker, SomParams};
 use serde::{Deserialize, Serialize};
 
 use crate::error::LearnError;
+use crate::relevance::{Relevance, Smoothness};
 use crate::scale;
 
 /// A wheel command in Khepera units (the action space Y: the joystick's two values).
@@ -118,6 +129,10 @@ pub struct LearnerConfig {
     pub action_map: SomParams,
     /// The association X̂ → Ŷ.
     pub association: Association,
+    /// Per-dimension weights of the sensor readings (default off; left out of settings files
+    /// when off, so they read as before).
+    #[serde(skip_serializing_if = "Relevance::is_off")]
+    pub relevance: Relevance,
 }
 
 impl Default for LearnerConfig {
@@ -132,6 +147,7 @@ impl Default for LearnerConfig {
                 ..SomParams::with_grid(6, 6)
             },
             association: Association::default(),
+            relevance: Relevance::Off,
         }
     }
 }
@@ -162,6 +178,11 @@ pub struct Learner {
     members: Vec<BTreeSet<usize>>,
     association: Association,
     actions: Vec<Action>,
+    /// Each sensor dimension's weight (all 1 unless [`LearnerConfig::relevance`] says).
+    weights: [f64; 8],
+    /// The readings observed so far, while the weights are still open (relevance on, no
+    /// example yet).
+    observed: Option<Smoothness>,
 }
 
 fn check(example: &Example) -> Result<(), LearnError> {
@@ -180,10 +201,6 @@ fn check(example: &Example) -> Result<(), LearnError> {
         }
     }
     Ok(())
-}
-
-fn scaled_sensors(s: &[f64; 8]) -> [f64; 8] {
-    s.map(scale::sensor)
 }
 
 /// Most cells of the sensor × action count table (16 MiB of counts): each map alone may be as
@@ -219,6 +236,11 @@ impl Learner {
             members: vec![BTreeSet::new(); us],
             association: config.association,
             actions: Vec::new(),
+            weights: [1.0; 8],
+            observed: match config.relevance {
+                Relevance::Off => None,
+                Relevance::Smoothness => Some(Smoothness::new()),
+            },
         })
     }
 
@@ -251,6 +273,27 @@ impl Learner {
     pub fn action_of(&self, k: usize) -> Action {
         self.actions[k]
     }
+    /// The weight of each sensor dimension: all 1 for the paper's learner, and with
+    /// relevance until the first example.
+    pub fn sensor_weights(&self) -> [f64; 8] {
+        self.weights
+    }
+
+    /// Hands the learner readings it sees without an example (in a session, the
+    /// teleoperation lap's), in tick order. With [`Relevance::Smoothness`] they set the sensor
+    /// weights when the first example comes; otherwise, or once the learner has an example,
+    /// they change nothing.
+    pub fn observe(&mut self, sensors: &[f64; 8]) {
+        if let Some(s) = &mut self.observed {
+            s.observe(sensors);
+        }
+    }
+
+    /// A reading as the sensor map sees it: scaled to [0, 1], then weighted.
+    fn input(&self, s: &[f64; 8]) -> [f64; 8] {
+        std::array::from_fn(|i| scale::sensor(s[i]) * self.weights[i])
+    }
+
     /// Co-occurrence count of sensor node `s` with action node `a`.
     pub fn association(&self, s: usize, a: usize) -> u32 {
         self.counts[s * self.action.som().nodes() + a]
@@ -259,8 +302,11 @@ impl Learner {
     /// Learns one example.
     pub fn learn(&mut self, example: &Example) -> Result<LearnStep, LearnError> {
         check(example)?;
+        if let Some(s) = self.observed.take() {
+            self.weights = s.weights();
+        }
         let ua = self.action.som().nodes();
-        let xs = scaled_sensors(&example.sensors);
+        let xs = self.input(&example.sensors);
         let xa = [
             scale::speed(example.action.left),
             scale::speed(example.action.right),
@@ -311,7 +357,7 @@ impl Learner {
         if self.is_empty() {
             return None;
         }
-        let x = scaled_sensors(sensors);
+        let x = self.input(sensors);
         let som = self.sensor.som();
         let (bmu, _) = som.bmu(&x);
         if self.row_total[bmu] > 0 {

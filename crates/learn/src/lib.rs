@@ -9,6 +9,8 @@
 //!   maps see them, so MQEs are in those units.
 //! - [`Monitor`]: MQE after every example, eq. 3 per period ([`Prediction`]), and the
 //!   stopping rule ([`stop_lap`]).
+//! - [`relevance`]: per-dimension weights of the readings from their smoothness
+//!   ([`Relevance`], off by default), for views where some sensors carry only noise.
 //! - [`regions`]: per sensor node, the spread of the actions taught there.
 //! - [`Noise`]: the four cases of Table I ([`NoiseCase`], [`NoiseParams`]).
 //! - [`stats`]: rank statistics (Spearman) shared by the study and the analyzer.
@@ -36,6 +38,7 @@ mod learner;
 mod monitor;
 mod noise;
 mod regions;
+pub mod relevance;
 pub mod scale;
 pub mod stats;
 
@@ -46,3 +49,4 @@ pub use learner::{
 pub use monitor::{stop_lap, Monitor, MqePoint, Prediction};
 pub use noise::{Noise, NoiseCase, NoiseParams};
 pub use regions::{regions, Region, RegionStats};
+pub use relevance::Relevance;

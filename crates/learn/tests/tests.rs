@@ -1,3 +1,4 @@
 //! Integration tests of the learner.
 
 mod learner;
+mod relevance;
