@@ -116,6 +116,15 @@ impl SessionConfig {
                 ));
             }
         }
+        if self.feed_teleop && !self.learner.relevance.is_off() {
+            // The weights are set from the teleoperation lap's readings before the first
+            // example; a learner fed that lap has its first example at its first tick.
+            return Err(bad(
+                "learner.relevance",
+                format!("{:?} with feed_teleop", self.learner.relevance),
+                "relevance off when the teleoperation lap is learned (its readings set the weights)",
+            ));
+        }
         self.noise.validate()?;
         Learner::new(&self.learner)?;
         Ok(())
@@ -197,6 +206,10 @@ mod tests {
             (c.case_at(4), c.case_at(5), c.case_at(10)),
             (NoiseCase::Case1, NoiseCase::Case2, NoiseCase::Case2)
         );
+        let mut c = ok.clone();
+        c.feed_teleop = true;
+        c.learner.relevance = coherence_learn::Relevance::Smoothness;
+        assert_eq!(field_of(&c), "learner.relevance");
         let mut c = ok.clone();
         c.start = 99;
         assert!(matches!(

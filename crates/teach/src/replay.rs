@@ -8,7 +8,7 @@ use crate::run::summarize;
 use crate::session::{LapRecord, Session, TickRecord};
 
 /// Re-runs the examples of recorded `ticks` through a fresh learner, in order, as the session
-/// learned them: the MQE series, eq. 3 and the period summaries, rebuilt from the ticks
+/// learned them (the teleoperation lap's readings observed first, as the session did): the MQE series, eq. 3 and the period summaries, rebuilt from the ticks
 /// alone. `finished` lists the recorded periods and whether each completed its lap; a
 /// period without a record (cut off) counts as unfinished.
 pub fn replay(
@@ -18,10 +18,13 @@ pub fn replay(
 ) -> Result<Session, TeachError> {
     let mut learner = Learner::new(&config.learner)?;
     let mut monitor = Monitor::new();
-    for t in ticks
-        .iter()
-        .filter(|t| t.under_control && (t.lap > 0 || config.feed_teleop))
-    {
+    for t in &ticks {
+        if t.lap == 0 && !config.feed_teleop {
+            learner.observe(&t.sensors);
+        }
+        if !(t.under_control && (t.lap > 0 || config.feed_teleop)) {
+            continue;
+        }
         let step = learner.learn(&Example {
             sensors: t.sensors,
             action: t.action,

@@ -254,6 +254,11 @@ impl SessionRun {
             None => executable(self.learner.act(&seen), sim),
         };
         let mut mqe = None;
+        if self.lap == 0 && !self.config.feed_teleop {
+            // The teleoperation lap's readings, not its examples: what a relevance-weighted
+            // learner sets its weights from (the paper's learner ignores them).
+            self.learner.observe(&seen);
+        }
         if under_control && (self.lap > 0 || self.config.feed_teleop) {
             let step = self.learner.learn(&Example {
                 sensors: seen,

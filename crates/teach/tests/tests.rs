@@ -3,4 +3,5 @@
 mod findings;
 mod mcap;
 mod records;
+mod relevance;
 mod switch;
