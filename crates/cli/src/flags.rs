@@ -8,6 +8,7 @@
 
 use std::fmt;
 
+use coherence_learn::Relevance;
 use coherence_teach::{Behavior, TeacherKind};
 
 /// A flag value that parses but that the library refuses: range, finiteness, products.
@@ -108,4 +109,12 @@ mod tests {
         assert!(is_usage(&e));
         assert!(!is_usage(&anyhow::anyhow!("missing.csv: no such file")));
     }
+}
+
+/// Parses `--relevance`: off (the paper's learner) or smoothness ([`Relevance`]).
+pub fn parse_relevance(text: &str) -> Result<Relevance, String> {
+    Relevance::from_name(text).ok_or_else(|| {
+        let names: Vec<&str> = Relevance::ALL.iter().map(|r| r.name()).collect();
+        format!("'{text}': expected {}", names.join(" or "))
+    })
 }

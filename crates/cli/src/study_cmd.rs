@@ -62,6 +62,14 @@ pub struct StudyArgs {
     /// examples), recent-vote (votes halve every 200 examples) or vote (the plurality of all).
     #[arg(long, value_enum, default_value = "recent-mean")]
     pub association: AssociationArg,
+    /// The learner's sensor weights: off (the paper's learner) or smoothness (each sensor
+    /// scaled by the lag-1 autocorrelation of its teleoperation-lap readings).
+    #[arg(long, default_value = "off", value_parser = crate::flags::parse_relevance)]
+    pub relevance: coherence_learn::Relevance,
+    /// Also write heldout.csv: the learner's next-lap action error beside predicting the
+    /// mean action taught so far, with its test in report.md.
+    #[arg(long)]
+    pub heldout: bool,
     /// Kind of synthetic teacher: band (keeps the wall inside the sensor range) or by-sight
     /// (drives a line seen on the map, as people at the teaching page do).
     #[arg(long, default_value = "band", value_parser = crate::flags::teacher_parser())]
@@ -172,6 +180,8 @@ impl TryFrom<&StudyArgs> for StudyConfig {
         }
         config.shard = args.shard;
         config.learner.association = args.association.into();
+        config.learner.relevance = args.relevance;
+        config.heldout = args.heldout;
         config.teacher_kind = args.teacher;
         config.validate().map_err(|e| {
             refused(

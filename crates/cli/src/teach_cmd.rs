@@ -46,6 +46,10 @@ pub struct TeachArgs {
     /// Also learn from the teleoperation lap.
     #[arg(long)]
     pub feed_teleop: bool,
+    /// The learner's sensor weights: off (the paper's learner) or smoothness (each sensor
+    /// scaled by the lag-1 autocorrelation of its teleoperation-lap readings).
+    #[arg(long, default_value = "off", value_parser = crate::flags::parse_relevance)]
+    pub relevance: coherence_learn::Relevance,
     /// Output folder.
     #[arg(long, default_value = "teach-out")]
     pub out: PathBuf,
@@ -83,6 +87,7 @@ impl TryFrom<&TeachArgs> for SessionConfig {
         let mut config = SessionConfig::new(args.behavior, args.case, args.seed);
         config.laps = args.laps;
         config.feed_teleop = args.feed_teleop;
+        config.learner.relevance = args.relevance;
         config.arena = Arena::by_name_or_path(&args.arena)?;
         config.validate().map_err(|e| match e {
             TeachError::Config {
@@ -90,6 +95,11 @@ impl TryFrom<&TeachArgs> for SessionConfig {
                 value,
                 expected,
             } => UsageError::new("--laps", value, format!("expected {expected}")).into(),
+            TeachError::Config {
+                field: "learner.relevance",
+                value,
+                expected,
+            } => UsageError::new("--relevance", value, format!("expected {expected}")).into(),
             other => anyhow::Error::new(other),
         })?;
         Ok(config)

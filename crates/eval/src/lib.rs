@@ -4,7 +4,8 @@
 //! - [`evaluation`]: a controller run alone for one lap from each of several fixed starts
 //!   ([`evaluate`], [`EvalSettings`], [`Evaluation`]).
 //! - [`reference`]: the reference controller whose distance and lap time give eq. 4's
-//!   weights ([`Reference`], [`Eq4Weights`]); the project's committed reference is built in.
+//!   weights ([`Reference`], [`Eq4Weights`]); the project's committed reference is built in,
+//!   and so is the bound of what case 2's view allows ([`CASE2_BOUND`]).
 //!
 //! The search that finds a reference (`evolve`) stays in `coherence-study`: it is the only
 //! user of the genetic algorithm and of rayon, and the server needs neither.
@@ -32,4 +33,4 @@ pub mod reference;
 
 pub use error::EvalError;
 pub use evaluation::{evaluate, EvalSettings, Evaluation};
-pub use reference::{Eq4Weights, LinearController, Reference, DEFAULT_REFERENCE};
+pub use reference::{Eq4Weights, LinearController, Reference, CASE2_BOUND, DEFAULT_REFERENCE};

@@ -96,6 +96,13 @@ pub struct Reference {
 /// The reference committed with the project (`crates/eval/reference/wall-following.json`).
 pub const DEFAULT_REFERENCE: &str = include_str!("../reference/wall-following.json");
 
+/// A controller evolved through case 2's sensors (sensors 4–6 replaced by U(0, 1024)), the
+/// bound of what a linear reactive controller reaches from the view the case-2 and case-4
+/// learners have (`crates/eval/reference/wall-following-case2.json`). Made by
+/// `coherence evolve --case 2 --out wall-following-case2.json` (seed 1, 40 generations × 48,
+/// the `paper` arena; 22 s on 2 cores): the same command gives the same bytes.
+pub const CASE2_BOUND: &str = include_str!("../reference/wall-following-case2.json");
+
 impl Reference {
     /// Parses and checks a reference file's text: the weights of eq. 4 must be what the
     /// measured distance and time make them, and every number finite.
@@ -122,6 +129,11 @@ impl Reference {
     /// The built-in reference.
     pub fn builtin() -> Result<Self, EvalError> {
         Self::from_json(DEFAULT_REFERENCE)
+    }
+
+    /// The built-in case-2 bound ([`CASE2_BOUND`]).
+    pub fn case2_bound() -> Result<Self, EvalError> {
+        Self::from_json(CASE2_BOUND)
     }
 
     fn validate(&self) -> Result<(), EvalError> {
@@ -174,6 +186,11 @@ mod tests {
     #[test]
     fn the_builtin_reference_holds_together() {
         assert!(Reference::builtin().is_ok());
+        let bound = Reference::case2_bound().unwrap();
+        // It was evolved on the reference's arena, and drives better than it can score 2.
+        assert_eq!(bound.arena, "paper");
+        let w = Reference::builtin().unwrap().weights;
+        assert!(w.score(bound.d_ref_mm, bound.t_ref_s) < 2.0);
     }
 
     #[test]

@@ -41,6 +41,22 @@ pub enum Relevance {
 }
 
 impl Relevance {
+    /// Every option, in the order the command line lists them.
+    pub const ALL: [Relevance; 2] = [Relevance::Off, Relevance::Smoothness];
+
+    /// Its name on the command line and in settings files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Relevance::Off => "off",
+            Relevance::Smoothness => "smoothness",
+        }
+    }
+
+    /// The option named `name`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|r| r.name() == name)
+    }
+
     /// Whether this is the paper's learner (the settings files leave it out then, so that
     /// they read as they always did).
     pub fn is_off(&self) -> bool {
@@ -192,6 +208,14 @@ mod tests {
             assert!(v < 0.1, "{w:?}");
         }
         assert_eq!((w[1], w[6], w[7]), (1.0, 1.0, 1.0), "constant: no evidence");
+    }
+
+    #[test]
+    fn names_round_trip() {
+        for r in Relevance::ALL {
+            assert_eq!(Relevance::from_name(r.name()), Some(r));
+        }
+        assert_eq!(Relevance::from_name("on"), None);
     }
 
     #[test]

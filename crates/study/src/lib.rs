@@ -8,6 +8,8 @@
 //! - [`analysis`]: Table II and the paper's findings, each with its statistic, spread and a
 //!   test across subjects; `stopping`: the stopping rule against baselines; [`sweep`]:
 //!   which findings hold over a grid of settings.
+//! - `allows`: what cases 2 and 4 allow — the learner against the bound of their view, and
+//!   the held-out prediction of the teacher against predicting the mean action.
 //! - [`output`]: the files of a study's output folder, written and read back — figs. 4–10
 //!   (`figures`), `report.md` (`report`) and the raw CSV tables with the merge of shards
 //!   ([`tables`]).
@@ -31,6 +33,7 @@
 //! ```
 #![deny(missing_docs)]
 
+mod allows;
 pub mod analysis;
 mod error;
 pub mod evolve;

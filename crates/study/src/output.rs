@@ -13,7 +13,7 @@ use coherence_sim::Arena;
 use crate::error::StudyError;
 use crate::protocol::StudyResults;
 use crate::tables::{self, StudyInfo};
-use crate::{analysis, figures, report, stopping};
+use crate::{allows, analysis, figures, report, stopping};
 
 /// Writes `results` into `dir`: the study's description and raw tables, and for a whole
 /// study (`shard: None` in `info`) Table II, the findings, the figures and the report, with
@@ -34,6 +34,11 @@ pub fn write_dir(
     if info.control_switch_lap.is_some() {
         write_atomic(&dir.join("control.csv"), |w| {
             tables::write_control(results, w)
+        })?;
+    }
+    if info.heldout {
+        write_atomic(&dir.join("heldout.csv"), |w| {
+            tables::write_heldout(results, w)
         })?;
     }
     write_atomic(&dir.join("mqe.csv"), |w| tables::write_mqe(results, w))?;
@@ -72,31 +77,12 @@ pub fn write_dir(
                 (&strategies, &excluded),
                 robustness,
                 &names,
-                &last_laps_text(results),
+                &allows::markdown(info, results),
             )
             .as_bytes(),
         )
     })?;
     Ok(())
-}
-
-/// The learner's median eq. 4 over the last three laps, per case.
-fn last_laps_text(results: &StudyResults) -> String {
-    let wf = coherence_teach::Behavior::WallFollowing;
-    let last = results.last_lap(wf);
-    coherence_learn::NoiseCase::ALL
-        .iter()
-        .filter_map(|&c| {
-            let v: Vec<f64> = results
-                .laps
-                .iter()
-                .filter(|r| r.behavior == wf && r.case == c && r.lap + 2 >= last && r.lap > 0)
-                .filter_map(|r| r.performance)
-                .collect();
-            crate::stats::quantile(&v, 0.5).map(|m| format!(" case {}: {m:.2}", c.number()))
-        })
-        .collect::<Vec<_>>()
-        .join(";")
 }
 
 /// Reads back what [`write_dir`] wrote into `dir`: the description and the raw tables.
@@ -118,9 +104,14 @@ pub fn read_dir(dir: &Path) -> Result<(StudyInfo, StudyResults), StudyError> {
         Some(_) => Some(open("control.csv")?),
         None => None,
     };
+    let heldout = if info.heldout {
+        Some(open("heldout.csv")?)
+    } else {
+        None
+    };
     let results = tables::read_results(
         open("sessions.csv")?,
-        control,
+        [control, heldout],
         open("mqe.csv")?,
         open("paths.csv")?,
         &name,

@@ -58,7 +58,8 @@ pub fn stopping_markdown(strategies: &[StrategyOutcome]) -> String {
     out
 }
 
-/// The whole report.
+/// The whole report; `allows` is the markdown of what cases 2 and 4 allow
+/// ([`crate::allows`]).
 pub fn report(
     info: &StudyInfo,
     table: &[Table2Row],
@@ -66,7 +67,7 @@ pub fn report(
     (strategies, excluded): (&[StrategyOutcome], &Exclusion),
     robustness: Option<&str>,
     figures: &[String],
-    learner_vs_bound: &str,
+    allows: &str,
 ) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "# Quantifying coherence: the study\n");
@@ -109,6 +110,13 @@ pub fn report(
         let _ = writeln!(
             out,
             "- positive control: each subject also teaches case 1 switching to case 2 at lap {lap}, and case 2 switching to case 1 (`control.csv`)"
+        );
+    }
+    if !info.relevance.is_off() {
+        let _ = writeln!(
+            out,
+            "- learner: relevance `{}` — each sensor scaled by the lag-1 autocorrelation of its teleoperation-lap readings, clamped to [0, 1], before the sensor map (not the paper's learner)",
+            info.relevance.name()
         );
     }
     let _ = writeln!(out, "- seed: {}", info.seed);
@@ -178,21 +186,7 @@ pub fn report(
         );
         out.push_str(table);
     }
-    if let Some(b) = &info.bound {
-        let _ = writeln!(out, "\n## What case {} allows\n", b.case);
-        let _ = writeln!(
-            out,
-            "A linear reactive controller evolved on case {}'s readings (`coherence evolve --case {}`) scores {:.2} on eq. 4 with this study's weights ({:.1} mm from the wall, {:.1} s a lap, {}/{} evaluation laps finished). The learner after its last three laps (median over subjects):{}\n",
-            b.case,
-            b.case,
-            b.performance,
-            b.distance_mm,
-            b.time_s,
-            b.finished.0,
-            b.finished.1,
-            learner_vs_bound
-        );
-    }
+    out.push_str(allows);
     let _ = writeln!(
         out,
         "\n## Table II — effect of applying the stopping rule\n"

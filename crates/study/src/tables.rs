@@ -45,6 +45,12 @@ pub struct StudyInfo {
     /// What a controller evolved on a noise case's readings reaches (`study --bound`).
     #[serde(default)]
     pub bound: Option<Bound>,
+    /// The learner's sensor weights (left out when off, the paper's learner).
+    #[serde(default, skip_serializing_if = "coherence_learn::Relevance::is_off")]
+    pub relevance: coherence_learn::Relevance,
+    /// Whether `heldout.csv` was written (`study --heldout`; left out when not).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub heldout: bool,
 }
 
 /// The best eq. 4 the search found for a controller driving through a noise case's sensors
@@ -68,17 +74,44 @@ impl Bound {
     /// The bound `evolved` (a reference from `coherence evolve --case case`) sets under
     /// `config`'s weights.
     pub fn of(case: u8, evolved: &coherence_eval::Reference, config: &StudyConfig) -> Self {
+        Self::scored(case, evolved, &config.reference.weights)
+    }
+
+    fn scored(
+        case: u8,
+        evolved: &coherence_eval::Reference,
+        weights: &coherence_eval::Eq4Weights,
+    ) -> Self {
         Self {
             case,
-            performance: config
-                .reference
-                .weights
-                .score(evolved.d_ref_mm, evolved.t_ref_s),
+            performance: weights.score(evolved.d_ref_mm, evolved.t_ref_s),
             distance_mm: evolved.d_ref_mm,
             time_s: evolved.t_ref_s,
             finished: (evolved.laps_finished, evolved.laps_started),
         }
     }
+
+    /// The bound a study's report sets the learner against: `info`'s (`study --bound`), or
+    /// else the built-in case-2 bound ([`coherence_eval::CASE2_BOUND`]) when the study's
+    /// eq. 4 has the built-in reference's weights (its `reference` description is the
+    /// built-in's); `None` for a study weighted by another reference.
+    pub fn for_study(info: &StudyInfo) -> Option<Self> {
+        if info.bound.is_some() {
+            return info.bound.clone();
+        }
+        let reference = coherence_eval::Reference::builtin().ok()?;
+        let evolved = coherence_eval::Reference::case2_bound().ok()?;
+        (info.reference == reference_text(&reference))
+            .then(|| Self::scored(2, &evolved, &reference.weights))
+    }
+}
+
+/// How `study.json` and `report.md` describe the reference of eq. 4.
+fn reference_text(r: &coherence_eval::Reference) -> String {
+    format!(
+        "evolved linear controller (seed {}, {} generations × {}): d_ref = {:.2} mm, t_ref = {:.2} s",
+        r.seed, r.generations, r.population, r.d_ref_mm, r.t_ref_s
+    )
 }
 
 impl StudyInfo {
@@ -88,23 +121,23 @@ impl StudyInfo {
             seed: config.seed,
             subjects: config.subjects,
             laps: config.laps,
-            behaviors: config.behaviors.iter().map(|b| b.name().to_string()).collect(),
+            behaviors: config
+                .behaviors
+                .iter()
+                .map(|b| b.name().to_string())
+                .collect(),
             expertise: (config.expertise_low, config.expertise_high),
             starts: config.eval.starts,
             shard: config.shard,
-            reference: format!(
-                "evolved linear controller (seed {}, {} generations × {}): d_ref = {:.2} mm, t_ref = {:.2} s",
-                config.reference.seed, config.reference.generations, config.reference.population, config.reference.d_ref_mm, config.reference.t_ref_s
-            ),
+            reference: reference_text(&config.reference),
             arena: config.arena.name().to_string(),
             seconds,
-            control_switch_lap: config
-                .control_arms()
-                .first()
-                .map(|&(_, _, lap)| lap),
+            control_switch_lap: config.control_arms().first().map(|&(_, _, lap)| lap),
             period_examples: config.period_examples,
             practice: config.practice,
             bound: None,
+            relevance: config.learner.relevance,
+            heldout: config.heldout,
         }
     }
 }
@@ -151,16 +184,21 @@ pub fn write_control<W: Write>(r: &StudyResults, out: W) -> Result<(), StudyErro
 pub fn write_mqe<W: Write>(r: &StudyResults, out: W) -> Result<(), StudyError> {
     write_rows(out, &r.mqe, "mqe.csv")
 }
+/// Writes `heldout.csv`.
+pub fn write_heldout<W: Write>(r: &StudyResults, out: W) -> Result<(), StudyError> {
+    write_rows(out, &r.heldout, "heldout.csv")
+}
 /// Writes `paths.csv`.
 pub fn write_paths<W: Write>(r: &StudyResults, out: W) -> Result<(), StudyError> {
     write_rows(out, &r.paths, "paths.csv")
 }
 
-/// Reads the tables back (`control` absent: a study without the positive control);
-/// `name(file)` labels errors (e.g. with the folder).
+/// Reads the tables back (`control` absent: a study without the positive control;
+/// `heldout` absent: one without `--heldout`); `name(file)` labels errors (e.g. with the
+/// folder).
 pub fn read_results<R: Read>(
     sessions: R,
-    control: Option<R>,
+    [control, heldout]: [Option<R>; 2],
     mqe: R,
     paths: R,
     name: &dyn Fn(&str) -> String,
@@ -173,6 +211,10 @@ pub fn read_results<R: Read>(
         },
         mqe: read_rows(mqe, &name("mqe.csv"))?,
         paths: read_rows(paths, &name("paths.csv"))?,
+        heldout: match heldout {
+            Some(h) => read_rows(h, &name("heldout.csv"))?,
+            None => Vec::new(),
+        },
     })
 }
 
@@ -194,6 +236,7 @@ pub fn merge(
             info.control_switch_lap,
             info.period_examples,
             info.practice,
+            (info.relevance, info.heldout),
         ) != (
             first.seed,
             first.subjects,
@@ -202,6 +245,7 @@ pub fn merge(
             first.control_switch_lap,
             first.period_examples,
             first.practice,
+            (first.relevance, first.heldout),
         ) {
             return Err(StudyError::Merge(format!(
                 "shard {:?} has seed {} / {} subjects / {} laps, the first has {} / {} / {}",
@@ -231,6 +275,7 @@ pub fn merge(
         all.control.extend(r.control);
         all.mqe.extend(r.mqe);
         all.paths.extend(r.paths);
+        all.heldout.extend(r.heldout);
     }
     all.sort();
     let info = StudyInfo {

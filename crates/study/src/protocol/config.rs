@@ -62,6 +62,9 @@ pub struct StudyConfig {
     /// Which kind of teacher every subject is (default band; by-sight drives a line seen
     /// on the map, as people at the teaching page do).
     pub teacher_kind: TeacherKind,
+    /// Also keep the held-out test's baseline ([`crate::protocol::HeldoutRow`],
+    /// `heldout.csv`): predicting the mean action taught so far (default false).
+    pub heldout: bool,
 }
 
 impl StudyConfig {
@@ -90,6 +93,7 @@ impl StudyConfig {
             period_examples: None,
             practice: None,
             teacher_kind: TeacherKind::Band,
+            heldout: false,
         }
     }
 

@@ -9,7 +9,7 @@ use coherence_teach::{
 use rayon::prelude::*;
 
 use super::capture;
-use super::{LapRow, StudyConfig, StudyResults};
+use super::{HeldoutRow, LapRow, StudyConfig, StudyResults};
 use crate::error::StudyError;
 
 struct Job {
@@ -88,6 +88,7 @@ pub fn run(config: &StudyConfig, job_done: &(dyn Fn() + Sync)) -> Result<StudyRe
         out.control.extend(p.control);
         out.mqe.extend(p.mqe);
         out.paths.extend(p.paths);
+        out.heldout.extend(p.heldout);
     }
     out.sort();
     Ok(out)
@@ -162,6 +163,22 @@ fn run_job(
             .get(rec.lap as usize)
             .and_then(Option::as_ref)
             .and_then(|l| next_lap_error(l, &session.ticks, rec.lap + 1));
+        let baseline = (config.heldout && job.switch.is_none())
+            .then(|| mean_action_error(&session.ticks, rec.lap))
+            .flatten();
+        if let (Some((examples, mean_action_error)), Some(learner_error)) =
+            (baseline, next_lap_action_error)
+        {
+            out.heldout.push(HeldoutRow {
+                behavior: job.behavior,
+                subject: job.subject,
+                case: job.case,
+                lap: rec.lap,
+                examples,
+                learner_error,
+                mean_action_error,
+            });
+        }
         let rows = if job.switch.is_some() {
             &mut out.control
         } else {
@@ -236,6 +253,29 @@ impl LapEval {
             censored: e.censored(&config.eval),
         }
     }
+}
+
+/// The baseline of the held-out test: predicting the mean action of every example of laps
+/// 1..=`lap` for each example of lap `lap + 1` (same metric as [`next_lap_error`]), with the
+/// number of those examples; `None` when either lap has none.
+fn mean_action_error(ticks: &[coherence_teach::TickRecord], lap: u32) -> Option<(u32, f64)> {
+    let examples = |laps: std::ops::RangeInclusive<u32>| {
+        ticks
+            .iter()
+            .filter(move |t| t.under_control && laps.contains(&t.lap))
+    };
+    let (l, r, n) = examples(1..=lap).fold((0.0, 0.0, 0usize), |(l, r, n), t| {
+        (l + t.action.left, r + t.action.right, n + 1)
+    });
+    if n == 0 {
+        return None;
+    }
+    let mean = (l / n as f64, r / n as f64);
+    let (sum, m) = examples(lap + 1..=lap + 1).fold((0.0, 0u32), |(sum, m), t| {
+        let e = ((mean.0 - t.action.left).abs() + (mean.1 - t.action.right).abs()) / 2.0;
+        (sum + e, m + 1)
+    });
+    (m > 0).then(|| (m, sum / f64::from(m)))
 }
 
 /// Mean absolute per-wheel difference between what `learner` would do and what the teacher

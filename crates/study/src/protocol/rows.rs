@@ -98,6 +98,29 @@ impl LapRow {
     }
 }
 
+/// The held-out test of one lap and its baseline: a row of `heldout.csv` (`study --heldout`).
+/// Both are scored on the teacher's examples of lap `lap + 1`, as mean absolute per-wheel
+/// differences in Khepera units.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HeldoutRow {
+    /// Behaviour.
+    pub behavior: Behavior,
+    /// Subject index.
+    pub subject: usize,
+    /// Case.
+    #[serde(with = "case_number")]
+    pub case: NoiseCase,
+    /// The lap whose learner is tested (≥ 1).
+    pub lap: u32,
+    /// Examples of lap `lap + 1` it is tested on.
+    pub examples: u32,
+    /// The learner after lap `lap` (`next_lap_action_error` of `sessions.csv`).
+    pub learner_error: f64,
+    /// Predicting the mean action of every example of laps 1..=`lap`: a learner that ignores
+    /// the sensors.
+    pub mean_action_error: f64,
+}
+
 /// The MQE of both maps after example `p` (from 1) of the figure subject's session, in
 /// lap `lap`: a row of `mqe.csv`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -140,6 +163,8 @@ pub struct StudyResults {
     pub mqe: Vec<MqeRow>,
     /// Paths of the figure subject.
     pub paths: Vec<PathRow>,
+    /// The held-out test beside its baseline, per lap (`study --heldout` only).
+    pub heldout: Vec<HeldoutRow>,
 }
 
 impl StudyResults {
@@ -157,6 +182,14 @@ impl StudyResults {
         };
         self.laps.sort_by(order);
         self.control.sort_by(order);
+        self.heldout.sort_by(|a, b| {
+            (a.behavior.name(), a.subject, a.case, a.lap).cmp(&(
+                b.behavior.name(),
+                b.subject,
+                b.case,
+                b.lap,
+            ))
+        });
         self.mqe.sort_by(|a, b| {
             (a.behavior.name(), a.case, a.p).cmp(&(b.behavior.name(), b.case, b.p))
         });
