@@ -107,7 +107,33 @@ fn info(shard: Option<(usize, usize)>) -> StudyInfo {
         period_examples: None,
         practice: None,
         bound: None,
+        relevance: coherence_learn::Relevance::Off,
+        heldout: false,
     }
+}
+
+#[test]
+fn shards_of_different_learners_do_not_merge() {
+    let mut other = info(Some((1, 2)));
+    other.relevance = coherence_learn::Relevance::Smoothness;
+    let e = merge(vec![(info(Some((0, 2))), results()), (other, results())]);
+    assert!(e.is_err());
+}
+
+#[test]
+fn the_report_bound_is_the_built_in_case_2_one_under_the_built_in_weights() {
+    let mut i = info(None);
+    assert_eq!(
+        coherence_study::tables::Bound::for_study(&i),
+        None,
+        "another reference's weights: no built-in bound"
+    );
+    let reference = coherence_eval::Reference::builtin().unwrap();
+    i.reference = StudyInfo::of(&coherence_study::StudyConfig::quick(reference, 1), 0.0).reference;
+    let b = coherence_study::tables::Bound::for_study(&i).unwrap();
+    assert_eq!((b.case, b.finished), (2, (5, 5)));
+    // What `coherence evolve --case 2` prints for it.
+    assert!((b.performance - 1.12).abs() < 0.005, "{}", b.performance);
 }
 
 #[test]

@@ -295,3 +295,42 @@ fn next_lap_error(
         });
     (n > 0).then(|| sum / n as f64)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use coherence_learn::Action;
+    use coherence_sim::Pose;
+    use coherence_teach::TickRecord;
+
+    fn tick(lap: u32, under_control: bool, left: f64, right: f64) -> TickRecord {
+        TickRecord {
+            tick: 0,
+            lap,
+            pose: Pose::new(0.0, 0.0, 0.0),
+            sensors: [0.0; 8],
+            action: Action { left, right },
+            under_control,
+            correcting: under_control,
+            collided: false,
+            clearance_mm: 0.0,
+        }
+    }
+
+    #[test]
+    fn the_mean_action_baseline_uses_laps_1_to_k_and_scores_lap_k_plus_1() {
+        let ticks = [
+            tick(0, true, 100.0, 100.0), // teleoperation: not taught
+            tick(1, true, 2.0, 4.0),
+            tick(1, false, 50.0, 50.0), // the robot's own action: not an example
+            tick(2, true, 6.0, 8.0),
+            tick(3, true, 4.0, 10.0),
+            tick(3, true, 4.0, 2.0),
+        ];
+        // Lap 1's mean (2, 4) against lap 2's (6, 8): (4 + 4) / 2.
+        assert_eq!(mean_action_error(&ticks, 1), Some((1, 4.0)));
+        // Laps 1–2's mean (4, 6) against lap 3: (0 + 4) / 2 and (0 + 4) / 2.
+        assert_eq!(mean_action_error(&ticks, 2), Some((2, 2.0)));
+        assert_eq!(mean_action_error(&ticks, 3), None, "no lap 4");
+    }
+}
