@@ -87,6 +87,14 @@ pub fn teacher_parser() -> impl clap::builder::TypedValueParser<Value = TeacherK
     )
 }
 
+/// Parses `--relevance`: off (the paper's learner) or smoothness ([`Relevance`]).
+pub fn parse_relevance(text: &str) -> Result<Relevance, String> {
+    Relevance::from_name(text).ok_or_else(|| {
+        let names: Vec<&str> = Relevance::ALL.iter().map(|r| r.name()).collect();
+        format!("'{text}': expected {}", names.join(" or "))
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -109,12 +117,4 @@ mod tests {
         assert!(is_usage(&e));
         assert!(!is_usage(&anyhow::anyhow!("missing.csv: no such file")));
     }
-}
-
-/// Parses `--relevance`: off (the paper's learner) or smoothness ([`Relevance`]).
-pub fn parse_relevance(text: &str) -> Result<Relevance, String> {
-    Relevance::from_name(text).ok_or_else(|| {
-        let names: Vec<&str> = Relevance::ALL.iter().map(|r| r.name()).collect();
-        format!("'{text}': expected {}", names.join(" or "))
-    })
 }
