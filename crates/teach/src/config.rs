@@ -121,7 +121,7 @@ impl SessionConfig {
             // example; a learner fed that lap has its first example at its first tick.
             return Err(bad(
                 "learner.relevance",
-                format!("{:?} with feed_teleop", self.learner.relevance),
+                format!("{} with feed_teleop", self.learner.relevance.name()),
                 "relevance off when the teleoperation lap is learned (its readings set the weights)",
             ));
         }
