@@ -8,6 +8,7 @@
 
 use std::fmt;
 
+use coherence_learn::Relevance;
 use coherence_teach::{Behavior, TeacherKind};
 
 /// A flag value that parses but that the library refuses: range, finiteness, products.
@@ -84,6 +85,14 @@ pub fn teacher_parser() -> impl clap::builder::TypedValueParser<Value = TeacherK
                 .ok_or_else(|| format!("expected {}", TeacherKind::expected()))
         },
     )
+}
+
+/// Parses `--relevance`: off (the paper's learner) or smoothness ([`Relevance`]).
+pub fn parse_relevance(text: &str) -> Result<Relevance, String> {
+    Relevance::from_name(text).ok_or_else(|| {
+        let names: Vec<&str> = Relevance::ALL.iter().map(|r| r.name()).collect();
+        format!("'{text}': expected {}", names.join(" or "))
+    })
 }
 
 #[cfg(test)]

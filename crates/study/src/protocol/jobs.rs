@@ -9,7 +9,7 @@ use coherence_teach::{
 use rayon::prelude::*;
 
 use super::capture;
-use super::{LapRow, StudyConfig, StudyResults};
+use super::{HeldoutRow, LapRow, StudyConfig, StudyResults};
 use crate::error::StudyError;
 
 struct Job {
@@ -88,6 +88,7 @@ pub fn run(config: &StudyConfig, job_done: &(dyn Fn() + Sync)) -> Result<StudyRe
         out.control.extend(p.control);
         out.mqe.extend(p.mqe);
         out.paths.extend(p.paths);
+        out.heldout.extend(p.heldout);
     }
     out.sort();
     Ok(out)
@@ -162,6 +163,22 @@ fn run_job(
             .get(rec.lap as usize)
             .and_then(Option::as_ref)
             .and_then(|l| next_lap_error(l, &session.ticks, rec.lap + 1));
+        let baseline = (config.heldout && job.switch.is_none())
+            .then(|| mean_action_error(&session.ticks, rec.lap))
+            .flatten();
+        if let (Some((examples, mean_action_error)), Some(learner_error)) =
+            (baseline, next_lap_action_error)
+        {
+            out.heldout.push(HeldoutRow {
+                behavior: job.behavior,
+                subject: job.subject,
+                case: job.case,
+                lap: rec.lap,
+                examples,
+                learner_error,
+                mean_action_error,
+            });
+        }
         let rows = if job.switch.is_some() {
             &mut out.control
         } else {
@@ -238,6 +255,29 @@ impl LapEval {
     }
 }
 
+/// The baseline of the held-out test: predicting the mean action of every example of laps
+/// 1..=`lap` for each example of lap `lap + 1` (same metric as [`next_lap_error`]), with the
+/// number of those examples; `None` when either lap has none.
+fn mean_action_error(ticks: &[coherence_teach::TickRecord], lap: u32) -> Option<(u32, f64)> {
+    let examples = |laps: std::ops::RangeInclusive<u32>| {
+        ticks
+            .iter()
+            .filter(move |t| t.under_control && laps.contains(&t.lap))
+    };
+    let (l, r, n) = examples(1..=lap).fold((0.0, 0.0, 0usize), |(l, r, n), t| {
+        (l + t.action.left, r + t.action.right, n + 1)
+    });
+    if n == 0 {
+        return None;
+    }
+    let mean = (l / n as f64, r / n as f64);
+    let (sum, m) = examples(lap + 1..=lap + 1).fold((0.0, 0u32), |(sum, m), t| {
+        let e = ((mean.0 - t.action.left).abs() + (mean.1 - t.action.right).abs()) / 2.0;
+        (sum + e, m + 1)
+    });
+    (m > 0).then(|| (m, sum / f64::from(m)))
+}
+
 /// Mean absolute per-wheel difference between what `learner` would do and what the teacher
 /// did, over the examples of lap `lap` (`None` without examples).
 fn next_lap_error(
@@ -254,4 +294,43 @@ fn next_lap_error(
             (sum + e, n + 1)
         });
     (n > 0).then(|| sum / n as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use coherence_learn::Action;
+    use coherence_sim::Pose;
+    use coherence_teach::TickRecord;
+
+    fn tick(lap: u32, under_control: bool, left: f64, right: f64) -> TickRecord {
+        TickRecord {
+            tick: 0,
+            lap,
+            pose: Pose::new(0.0, 0.0, 0.0),
+            sensors: [0.0; 8],
+            action: Action { left, right },
+            under_control,
+            correcting: under_control,
+            collided: false,
+            clearance_mm: 0.0,
+        }
+    }
+
+    #[test]
+    fn the_mean_action_baseline_uses_laps_1_to_k_and_scores_lap_k_plus_1() {
+        let ticks = [
+            tick(0, true, 100.0, 100.0), // teleoperation: not taught
+            tick(1, true, 2.0, 4.0),
+            tick(1, false, 50.0, 50.0), // the robot's own action: not an example
+            tick(2, true, 6.0, 8.0),
+            tick(3, true, 4.0, 10.0),
+            tick(3, true, 4.0, 2.0),
+        ];
+        // Lap 1's mean (2, 4) against lap 2's (6, 8): (4 + 4) / 2.
+        assert_eq!(mean_action_error(&ticks, 1), Some((1, 4.0)));
+        // Laps 1–2's mean (4, 6) against lap 3: (0 + 4) / 2 and (0 + 4) / 2.
+        assert_eq!(mean_action_error(&ticks, 2), Some((2, 2.0)));
+        assert_eq!(mean_action_error(&ticks, 3), None, "no lap 4");
+    }
 }
