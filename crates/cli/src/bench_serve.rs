@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result};
 use coherence_server::loadtest;
 
-use crate::flags::UsageError;
+use crate::flags::refused_flag;
 use crate::io::ScratchDir;
 use crate::sysinfo;
 
@@ -29,12 +29,7 @@ pub fn run(params: loadtest::LoadParams) -> Result<serde_json::Value> {
         ("session_seconds", "--session-seconds"),
     ];
     let test = params.validate().map_err(|e| -> anyhow::Error {
-        match flags.iter().find(|(field, _)| *field == e.field) {
-            Some((_, flag)) => {
-                UsageError::new(flag, e.value, format!("expected {}", e.expected)).into()
-            }
-            None => e.into(),
-        }
+        refused_flag(&flags, e.field, &e.value, &e.expected).map_or(e.into(), Into::into)
     })?;
     let clients = params.clients;
     // The server records into a private scratch folder, removed however the bench ends.

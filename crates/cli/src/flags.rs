@@ -41,6 +41,18 @@ impl fmt::Display for UsageError {
 
 impl std::error::Error for UsageError {}
 
+/// The usage error for a setting `field` that a library refused as `value` (it expected
+/// `expected`), when `flags` (setting, flag) names the flag that set it.
+pub fn refused_flag(
+    flags: &[(&str, &'static str)],
+    field: &str,
+    value: &str,
+    expected: &str,
+) -> Option<UsageError> {
+    let (_, flag) = flags.iter().find(|(f, _)| *f == field)?;
+    Some(UsageError::new(flag, value, format!("expected {expected}")))
+}
+
 /// Whether `e` (or one of its causes) is a [`UsageError`].
 pub fn is_usage(e: &anyhow::Error) -> bool {
     e.chain().any(|c| c.is::<UsageError>())

@@ -11,7 +11,7 @@ use coherence_sim::{Arena, SimConfig};
 use coherence_study::{output, tables, EvolveConfig, StudyConfig, StudyError};
 use coherence_teach::{Behavior, TeacherKind};
 
-use crate::flags::UsageError;
+use crate::flags::{refused_flag, UsageError};
 use crate::io::{bar, OutputDir};
 
 /// Flags of `coherence study`.
@@ -201,17 +201,14 @@ impl TryFrom<&StudyArgs> for StudyConfig {
 /// A configuration error as the user sees it: a [`UsageError`] naming the flag when one of
 /// `flags` (setting, flag) set the setting refused, else the study's own error.
 fn refused(e: StudyError, flags: &[(&str, &'static str)]) -> anyhow::Error {
-    if let StudyError::Config {
-        field,
-        value,
-        expected,
-    } = &e
-    {
-        if let Some((_, flag)) = flags.iter().find(|(f, _)| f == field) {
-            return UsageError::new(flag, value, format!("expected {expected}")).into();
-        }
+    match &e {
+        StudyError::Config {
+            field,
+            value,
+            expected,
+        } => refused_flag(flags, field, value, expected).map_or(e.into(), Into::into),
+        _ => e.into(),
     }
-    e.into()
 }
 
 pub fn run(args: StudyArgs) -> Result<()> {

@@ -13,7 +13,7 @@ use coherence_teach::{
     SyntheticTeacher, TeachError, TeacherKind, TeacherParams,
 };
 
-use crate::flags::UsageError;
+use crate::flags::refused_flag;
 use crate::io::{ensure_dir, OutputDir};
 
 /// Flags of `coherence teach`.
@@ -87,18 +87,14 @@ impl TryFrom<&TeachArgs> for SessionConfig {
         config.feed_teleop = args.feed_teleop;
         config.learner.relevance = args.relevance;
         config.arena = Arena::by_name_or_path(&args.arena)?;
-        config.validate().map_err(|e| match e {
+        let flags = [("laps", "--laps"), ("learner.relevance", "--relevance")];
+        config.validate().map_err(|e| match &e {
             TeachError::Config {
-                field: "laps",
+                field,
                 value,
                 expected,
-            } => UsageError::new("--laps", value, format!("expected {expected}")).into(),
-            TeachError::Config {
-                field: "learner.relevance",
-                value,
-                expected,
-            } => UsageError::new("--relevance", value, format!("expected {expected}")).into(),
-            other => anyhow::Error::new(other),
+            } => refused_flag(&flags, field, value, expected).map_or(e.into(), Into::into),
+            _ => anyhow::Error::new(e),
         })?;
         Ok(config)
     }
