@@ -20,6 +20,11 @@
 //! | 1 arena, by `MALLOC_ARENA_MAX=1` | 28 → 36; 28 → 36 |
 //! | 2 arenas, mmap threshold fixed at 128 KiB (`MALLOC_MMAP_THRESHOLD_=131072`) | 25 → 27, flat |
 //!
+//! The hour-long soak (`coherence bench serve --clients 100 --seconds 3600`, sessions of
+//! 300 s) held 350 MiB at 60 minutes with the arena cap alone, still rising; with the
+//! threshold fixed as well it held 165 MiB at 10 minutes and 174 at 60, never above 194
+//! (`docs/benchmarks.md`).
+//!
 //! So before it starts any thread the server caps the arenas at its cores' worth (sessions
 //! tick at 10 Hz and spend little of it in malloc, so more arenas than cores buy nothing
 //! here) and fixes the mmap threshold at glibc's own starting value, 128 KiB, which also
