@@ -102,9 +102,10 @@ impl DimensionSums {
         DimensionResiduals {
             refs: self.sums.into_iter().map(|s| s.references(som)).collect(),
             episodes: (0..ds)
-                .map(|_| GroupResiduals::new(episodes, false))
+                .map(|_| GroupResiduals::new(episodes, 1, false))
                 .collect(),
-            operators: operators.map(|o| (0..ds).map(|_| GroupResiduals::new(o, false)).collect()),
+            operators: operators
+                .map(|o| (0..ds).map(|_| GroupResiduals::new(o, 1, false)).collect()),
             groups: self.groups,
         }
     }
@@ -127,9 +128,9 @@ impl DimensionResiduals<'_> {
         debug_assert!((group as usize) < self.groups);
         for (d, refs) in self.refs.iter_mut().enumerate() {
             let row = refs.residual(masked[d], group, std::slice::from_ref(&s[d]), &[]);
-            self.episodes[d].add(episode, row);
+            self.episodes[d].add(episode, &row);
             if let (Some(ops), Some(o)) = (self.operators.as_mut(), operator) {
-                ops[d].add(o, row);
+                ops[d].add(o, &row);
             }
         }
     }

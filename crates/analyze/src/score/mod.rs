@@ -32,12 +32,14 @@
 //! an operator repeating a few clean actions at random is easy to quantize. So the ranking
 //! uses a different score, computed once the stream is done, from the final sensor map:
 //!
-//! **incoherence** of an episode = the RMS over its rows of the distance of its action from
-//! what the *other* episodes did in the same sensor state, in units of how much those others
-//! disagree among themselves there, action dimension by action dimension (see
-//! [`incoherence`]). About 1 means its actions differ from the rest as much as the rest
-//! differ among themselves; well above 1, its actions do not follow the sensors the way
-//! everyone else's do. Leaving the episode's own rows out keeps it from vouching for itself;
+//! **incoherence** of an episode = how much *extra* variance its actions have beyond what
+//! the *other* episodes disagree among themselves in the same sensor states, estimated by
+//! the score test of a Gaussian model that weights each row by the precision of its state
+//! (a state the sensors cannot tell apart counts little), action dimension by action
+//! dimension (derived in [`incoherence`]): √(1 + extra / typical disagreement). About 1
+//! means its actions differ from the rest as much as the rest differ among themselves; well
+//! above 1, its actions do not follow the sensors the way everyone else's do. Leaving the
+//! episode's own rows out keeps it from vouching for itself;
 //! with an operator column its operator's other episodes are left out too (they share its
 //! hand, and its robot's broken sensors), and an **operator** is scored against the *other
 //! operators* only, for the same reason. The score depends on

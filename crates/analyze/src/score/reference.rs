@@ -1,5 +1,5 @@
 //! What the other groups did in each sensor state, from per-node sums that stream: the
-//! reference action, the spread of each action dimension and the state gap of a row
+//! reference action, each action dimension's variance there and the state gap of a row
 //! ([`References::residual`]); [`super::incoherence`] turns them into scores.
 
 use std::collections::HashMap;
@@ -107,6 +107,7 @@ impl NodeSums {
                 .map(|(s, t)| (s / rows - (t / rows).powi(2)).max(0.0))
                 .collect(),
             fallback: HashMap::new(),
+            terms: Vec::with_capacity(da),
             som,
             sums: self,
         }
@@ -128,6 +129,8 @@ pub struct References<'a> {
     /// weight distance, ties by index) that one did; built when first needed, which is
     /// rare: most nodes have rows of several groups.
     fallback: HashMap<(u32, u32), Option<u32>>,
+    /// The last row's terms, one per action dimension.
+    terms: Vec<Term>,
 }
 
 /// The count of other groups' rows at `node`, with the node's sums and the group's own
@@ -171,24 +174,25 @@ impl References<'_> {
         found.map(|c| c as usize)
     }
 
-    /// The residual, the others' spread and the state gap of a row of `group` whose sensor
-    /// BMU is `node`; no residual and an infinite gap when no other group has any row (the gap
-    /// is ∞ without sensor sums).
+    /// The residual, each action dimension's term and the state gap of a row of `group`
+    /// whose sensor BMU is `node`; no terms and an infinite gap when no other group has any
+    /// row (the gap is ∞ without sensor sums).
     pub fn residual(
         &mut self,
         node: u32,
         group: u32,
         action: &[f64],
         sensors: &[f64],
-    ) -> RowResidual {
+    ) -> RowResidual<'_> {
+        self.terms.clear();
         let Some((count, all, own)) = self
             .reference_node(node as usize, group)
             .and_then(|at| others(&self.sums, at, group))
         else {
             return RowResidual {
                 residual: 0.0,
-                ratio: f64::NAN,
                 gap: f64::INFINITY,
+                terms: &self.terms,
             };
         };
         let mean = |c: usize| (all[c] - own.map_or(0.0, |p| p[c])) / count;
@@ -204,21 +208,23 @@ impl References<'_> {
         // Each action dimension's variance among the others, E a² − (E a)², shrunk toward the
         // data set's by PRIOR_ROWS rows' worth: one or two rows in a node agree with
         // themselves, which says nothing about how much operators agree there.
+        let prior = &self.prior;
         let variance = |d: usize| {
             let own = (mean(1 + da + d) - mean(1 + d).powi(2)).max(0.0);
-            (count * own + PRIOR_ROWS * self.prior[d]) / (count + PRIOR_ROWS)
+            let shrunk = (count * own + PRIOR_ROWS * prior[d]) / (count + PRIOR_ROWS);
+            shrunk.max(SPREAD_FLOOR * SPREAD_FLOOR)
         };
-        // Each action dimension in units of its own spread (a diagonal Mahalanobis distance,
-        // RMS over the dimensions): where the sensors cannot tell situations apart, the
-        // operators may disagree about one action (where to turn) and agree about another
-        // (full speed ahead); one spread for both would hide a shaky hand on the second in
-        // the disagreement about the first.
-        let z2: f64 = action
-            .iter()
-            .enumerate()
-            .map(|(d, v)| ((v - mean(1 + d)) / variance(d).sqrt().max(SPREAD_FLOOR)).powi(2))
-            .sum();
-        let ratio = (z2 / da.max(1) as f64).sqrt();
+        // Each action dimension in units of its own variance: where the sensors cannot tell
+        // situations apart, the operators may disagree about one action (where to turn) and
+        // agree about another (full speed ahead); one variance for both would hide a shaky
+        // hand on the second in the disagreement about the first.
+        self.terms.extend(action.iter().enumerate().map(|(d, v)| {
+            let variance = variance(d);
+            Term {
+                z2: (v - mean(1 + d)).powi(2) / variance,
+                variance,
+            }
+        }));
         let gap = if self.sums.ds > 0 {
             gap_of(1 + 2 * da, &sensors[..self.sums.ds])
         } else {
@@ -226,28 +232,36 @@ impl References<'_> {
         };
         RowResidual {
             residual,
-            ratio,
             gap,
+            terms: &self.terms,
         }
     }
 }
 
 /// What [`References::residual`] finds for one row.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RowResidual {
+pub struct RowResidual<'t> {
     /// Distance of the row's action from the others' mean action in its state.
     pub residual: f64,
-    /// The residual in units of how much the others disagree in that state (NaN when no
-    /// other group has any row).
-    pub ratio: f64,
     /// Distance of the row's sensors from the others' mean sensors there.
     pub gap: f64,
+    /// Per action dimension, the row's term (none when no other group has any row).
+    pub terms: &'t [Term],
+}
+
+/// One action dimension of a row against the others in its state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Term {
+    /// The squared distance from the others' mean, in units of their variance there.
+    pub z2: f64,
+    /// That variance (shrunk toward the data set's, floored at [`SPREAD_FLOOR`]²).
+    pub variance: f64,
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::score::incoherence::{term, RATIO_CAP};
+    use crate::score::incoherence::PRIOR_ROWS;
 
     fn one_node() -> Som {
         let params = coherence_som::SomParams::with_grid(1, 1).validate();
@@ -255,7 +269,7 @@ mod tests {
     }
 
     #[test]
-    fn the_others_spread_is_their_standard_deviation_shrunk_toward_the_data_sets() {
+    fn the_others_variance_is_shrunk_toward_the_data_sets() {
         let som = one_node();
         let mut sums = NodeSums::new(1, 3, 1, 1);
         // The others (groups 1 and 2) did 0 and 2 at the same node: mean 1, variance 1; all
@@ -265,13 +279,14 @@ mod tests {
         sums.add(0, 2, &[2.0], &[0.0]);
         let mut refs = sums.references(&som);
         let r = refs.residual(0, 0, &[5.0], &[0.0]);
-        let spread = ((2.0 * 1.0 + PRIOR_ROWS * 38.0 / 9.0) / (2.0 + PRIOR_ROWS)).sqrt();
-        assert_eq!((r.residual, r.gap), (4.0, 0.0));
-        assert!((r.ratio - 4.0 / spread).abs() < 1e-12, "{}", r.ratio);
+        let variance = (2.0 * 1.0 + PRIOR_ROWS * 38.0 / 9.0) / (2.0 + PRIOR_ROWS);
+        assert_eq!((r.residual, r.gap, r.terms.len()), (4.0, 0.0, 1));
+        assert!((r.terms[0].variance - variance).abs() < 1e-12, "{r:?}");
+        assert!((r.terms[0].z2 - 16.0 / variance).abs() < 1e-12, "{r:?}");
     }
 
     #[test]
-    fn each_action_dimension_is_judged_by_its_own_spread_and_unanimity_by_the_floor() {
+    fn each_action_dimension_is_judged_by_its_own_variance_and_unanimity_by_the_floor() {
         let som = one_node();
         // Many others agree on going ahead (1) and disagree on the turn (±0.5), so the
         // prior shrinkage hardly matters.
@@ -282,21 +297,27 @@ mod tests {
         }
         let mut refs = sums.references(&som);
         let shaky_turn = refs.residual(0, 0, &[1.0, 0.5], &[]);
+        // 0.5 off on the turn is one turn spread: z² ≈ 1 there, 0 ahead.
+        assert_eq!(shaky_turn.residual, 0.5);
+        let (ahead, turn) = (shaky_turn.terms[0], shaky_turn.terms[1]);
+        assert!(ahead.z2 == 0.0 && (turn.z2 - 1.0).abs() < 1e-2, "{turn:?}");
         let shaky_forward = refs.residual(0, 0, &[0.5, 0.0], &[]);
-        // Both are 0.5 from the reference (1, 0); the turn is one turn spread off, the
-        // forward 0.5 over the floor (the others are unanimous), RMS over two dimensions.
-        assert_eq!((shaky_turn.residual, shaky_forward.residual), (0.5, 0.5));
+        // 0.5 off ahead, where the others are unanimous: judged by the floor.
+        let ahead = shaky_forward.terms[0];
+        assert_eq!(ahead.variance, SPREAD_FLOOR * SPREAD_FLOOR);
         assert!(
-            (shaky_turn.ratio - (0.5_f64).sqrt()).abs() < 1e-2,
-            "{}",
-            shaky_turn.ratio
+            (ahead.z2 - (0.5 / SPREAD_FLOOR).powi(2)).abs() < 1e-6,
+            "{ahead:?}"
         );
-        let floored = (0.5 / SPREAD_FLOOR) / 2f64.sqrt();
-        assert!(
-            (shaky_forward.ratio - floored).abs() < 1e-9,
-            "{}",
-            shaky_forward.ratio
-        );
-        assert_eq!(term(&shaky_forward), RATIO_CAP * RATIO_CAP);
+    }
+
+    #[test]
+    fn without_another_group_there_is_no_term_and_no_support() {
+        let som = one_node();
+        let mut sums = NodeSums::new(1, 2, 1, 1);
+        sums.add(0, 0, &[1.0], &[0.0]);
+        let mut refs = sums.references(&som);
+        let r = refs.residual(0, 0, &[1.0], &[0.0]);
+        assert!(r.terms.is_empty() && r.gap.is_infinite(), "{r:?}");
     }
 }

@@ -175,14 +175,14 @@ pub fn score(
         .zip(others)
         .map(|(s, som)| s.references(som))
         .collect();
-    let mut ep_res = GroupResiduals::new(&groups.episodes, true);
+    let mut ep_res = GroupResiduals::new(&groups.episodes, da, true);
     let mut op_res = groups
         .operators
         .as_ref()
-        .map(|o| GroupResiduals::new(o, true));
+        .map(|o| GroupResiduals::new(o, da, true));
     let mut other_res: Vec<GroupResiduals> = others
         .iter()
-        .map(|_| GroupResiduals::new(&groups.episodes, false))
+        .map(|_| GroupResiduals::new(&groups.episodes, da, false))
         .collect();
     let mut dim_res = dim_sums.references(sensor, &groups.episodes, groups.operators.as_deref());
     let mut regions = main.regions;
@@ -206,10 +206,10 @@ pub fn score(
                     {
                         // The same row residual scores the episode and its operator.
                         let row = op_refs.residual(b, op[r], a, s);
-                        op_res.add(op[r], row);
-                        res.add(c.episode[r], row);
+                        op_res.add(op[r], &row);
+                        res.add(c.episode[r], &row);
                     } else {
-                        res.add(c.episode[r], refs.residual(b, c.episode[r], a, s));
+                        res.add(c.episode[r], &refs.residual(b, c.episode[r], a, s));
                     }
                     regions.deviate(b as usize, a, region_means);
                     *spread_sum += coherence_som::distance(a, mean_action);
@@ -228,7 +228,7 @@ pub fn score(
                     for r in 0..c.len() {
                         let (s, a) = row(r);
                         let b = refs.som().bmu(s).0 as u32;
-                        res.add(c.episode[r], refs.residual(b, reference_group(c, r), a, s));
+                        res.add(c.episode[r], &refs.residual(b, reference_group(c, r), a, s));
                     }
                     Ok(())
                 }),
