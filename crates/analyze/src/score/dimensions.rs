@@ -42,26 +42,45 @@ pub const OUTLIER_Z: f64 = 3.5;
 pub const MIN_SCORE: f64 = 1.5;
 
 /// The sensor map's nearest node to `s` with each dimension left out in turn, into `out`
-/// (ties to the lower index); `dist` is scratch space for one distance per node.
-pub fn masked_bmus(som: &Som, s: &[f64], dist: &mut Vec<f64>, out: &mut [u32]) {
-    dist.clear();
-    dist.extend((0..som.nodes()).map(|n| {
-        som.node(n)
-            .iter()
-            .zip(s)
-            .map(|(w, x)| (w - x) * (w - x))
-            .sum::<f64>()
-    }));
-    for (d, o) in out.iter_mut().enumerate() {
-        let mut best = (f64::INFINITY, 0);
-        for (n, &full) in dist.iter().enumerate() {
-            let masked = full - (som.node(n)[d] - s[d]).powi(2);
-            if masked < best.0 {
-                best = (masked, n);
+/// (ties to the lower index), and its nearest node with every dimension, as
+/// [`Som::bmu`] finds it (index and distance, to the bit: the same squares added in the same
+/// order, the same rule for ties), so the scoring passes search the map once a row for
+/// both. `scratch` holds one squared difference per node and dimension.
+pub fn masked_bmus(som: &Som, s: &[f64], scratch: &mut Vec<f64>, out: &mut [u32]) -> (usize, f64) {
+    let (u, ds) = (som.nodes(), s.len());
+    scratch.clear();
+    scratch.resize(u * (ds + 1), 0.0);
+    let (full, per_dim) = scratch.split_at_mut(u);
+    for (n, f) in full.iter_mut().enumerate() {
+        let mut sum = 0.0;
+        for (d, (w, x)) in som.node(n).iter().zip(s).enumerate() {
+            let e = (w - x) * (w - x);
+            per_dim[d * u + n] = e;
+            sum += e;
+        }
+        *f = sum;
+    }
+    let (mut best, mut best_sq) = ((0, f64::INFINITY), f64::INFINITY);
+    for (n, &sq) in full.iter().enumerate() {
+        if sq < best_sq {
+            let d = sq.sqrt();
+            if d < best.1 {
+                best = (n, d);
+                best_sq = sq;
             }
         }
-        *o = best.1 as u32;
     }
+    for (o, col) in out.iter_mut().zip(per_dim.chunks_exact(u)) {
+        let mut nearest = (f64::INFINITY, 0);
+        for (n, (&f, &e)) in full.iter().zip(col).enumerate() {
+            let masked = f - e;
+            if masked < nearest.0 {
+                nearest = (masked, n);
+            }
+        }
+        *o = nearest.1 as u32;
+    }
+    best
 }
 
 /// The first pass's sums: per dimension, the readings per (masked node, reference group).
@@ -233,7 +252,7 @@ mod tests {
             .unwrap_or_else(|e| panic!("{e}"));
         let (mut dist, mut out) = (Vec::new(), [0u32; 3]);
         for s in [[0.1, 0.9, 0.4], [0.5, 0.5, 0.5], [1.0, 0.0, 0.2]] {
-            masked_bmus(&som, &s, &mut dist, &mut out);
+            assert_eq!(masked_bmus(&som, &s, &mut dist, &mut out), som.bmu(&s));
             for (d, &got) in out.iter().enumerate() {
                 let masked = |n: usize| -> f64 {
                     (0..3)

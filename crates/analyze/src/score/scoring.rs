@@ -12,39 +12,6 @@ use super::passes::{finish_chunk, Groups, Pass, Scaling, Task, REGION_ROWS};
 use crate::error::AnalyzeError;
 use crate::input::Chunk;
 
-/// The per-dimension diagnosis's pass over `rows` rows as a task of its own: `f(row, masked
-/// BMUs, sensors)` for each row of `row(r).0`.
-fn diagnosis_task<'s, A>(
-    sensor: &'s Som,
-    rows: usize,
-    row: impl Fn(usize) -> (&'s [f64], A) + Send + 's,
-    f: impl FnMut(usize, &[u32], &'s [f64]) + Send + 's,
-) -> Task<'s> {
-    (
-        "dimension diagnosis",
-        Box::new(move || {
-            each_masked(sensor, rows, |r| row(r).0, f);
-            Ok(())
-        }),
-    )
-}
-
-/// `f(row, its masked nodes, its sensors)` for rows `0..rows` of sensors `row(r)`: the
-/// per-dimension diagnosis's view of a chunk in both passes.
-fn each_masked<'s>(
-    sensor: &Som,
-    rows: usize,
-    row: impl Fn(usize) -> &'s [f64],
-    mut f: impl FnMut(usize, &[u32], &'s [f64]),
-) {
-    let (mut dist, mut masked) = (Vec::new(), vec![0u32; sensor.dim()]);
-    for r in 0..rows {
-        let s = row(r);
-        masked_bmus(sensor, s, &mut dist, &mut masked);
-        f(r, &masked, s);
-    }
-}
-
 /// The group whose rows do not count as evidence for row `r`: its operator, or its episode
 /// without an operator column.
 fn reference_group(c: &Chunk<'_>, r: usize) -> u32 {
@@ -117,13 +84,16 @@ pub fn score(
         let (scaled, c) = (&scaling.apply(&c), &c);
         let row = |r: usize| scaled.row(r);
         let mut tasks: Vec<Task<'_>> = Vec::new();
-        let m = &mut main;
+        let (m, dims) = (&mut main, &mut dim_sums);
         tasks.push((
             "sensor map's scoring",
             Box::new(move || {
+                // One search of the map gives the row's node and the diagnosis's masked ones.
+                let (mut scratch, mut masked) = (Vec::new(), vec![0u32; sensor.dim()]);
                 for r in 0..c.len() {
                     let (s, a) = row(r);
-                    let (b, d) = sensor.bmu(s);
+                    let (b, d) = masked_bmus(sensor, s, &mut scratch, &mut masked);
+                    dims.add(&masked, reference_group(c, r), s);
                     m.distance += d;
                     let ep = c.episode[r];
                     m.episodes.add(b as u32, ep, a, s);
@@ -136,10 +106,6 @@ pub fn score(
                 Ok(())
             }),
         ));
-        let dims = &mut dim_sums;
-        tasks.push(diagnosis_task(sensor, c.len(), row, move |r, masked, s| {
-            dims.add(masked, reference_group(c, r), s);
-        }));
         let ad = &mut action_distance;
         tasks.push((
             "action map's",
@@ -195,12 +161,15 @@ pub fn score(
         let (refs, res, op_refs, op_res) = (&mut ep_refs, &mut ep_res, &mut op_refs, &mut op_res);
         let (regions, region_means, spread_sum, mean_action) =
             (&mut regions, &region_means, &mut spread_sum, &mean_action);
+        let dims = &mut dim_res;
         tasks.push((
             "sensor map's scoring",
             Box::new(move || {
+                let (mut scratch, mut masked) = (Vec::new(), vec![0u32; sensor.dim()]);
                 for r in 0..c.len() {
                     let (s, a) = row(r);
-                    let b = sensor.bmu(s).0 as u32;
+                    let b = masked_bmus(sensor, s, &mut scratch, &mut masked).0 as u32;
+                    dims.add(&masked, c.episode[r], c.operator.map(|o| o[r]), s);
                     if let (Some(op_refs), Some(op_res), Some(op)) =
                         (op_refs.as_mut(), op_res.as_mut(), c.operator)
                     {
@@ -217,10 +186,6 @@ pub fn score(
                 Ok(())
             }),
         ));
-        let dims = &mut dim_res;
-        tasks.push(diagnosis_task(sensor, c.len(), row, move |r, masked, s| {
-            dims.add(masked, c.episode[r], c.operator.map(|o| o[r]), s);
-        }));
         for (refs, res) in other_refs.iter_mut().zip(other_res.iter_mut()) {
             tasks.push((
                 "stability map's",
