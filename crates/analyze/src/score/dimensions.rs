@@ -48,7 +48,7 @@ pub const MIN_SCORE: f64 = 1.5;
 /// both. `scratch` holds one squared difference per node and dimension.
 pub fn masked_bmus(som: &Som, s: &[f64], scratch: &mut Vec<f64>, out: &mut [u32]) -> (usize, f64) {
     let (u, ds) = (som.nodes(), s.len());
-    scratch.clear();
+    // Every element is written below: sized once, not cleared for every row.
     scratch.resize(u * (ds + 1), 0.0);
     let (full, per_dim) = scratch.split_at_mut(u);
     for (n, f) in full.iter_mut().enumerate() {

@@ -3,10 +3,33 @@
 //! ([`References::residual`]); [`super::incoherence`] turns them into scores.
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use coherence_som::{distance, Som};
 
 use super::incoherence::{PRIOR_ROWS, SPREAD_FLOOR};
+
+/// The hash of a (node, group) pair: one multiply per word (the Fx hash), instead of the
+/// standard SipHash, whose protection against chosen keys buys nothing for node and group
+/// numbers and cost a tenth of a streamed run's time in the lookups of every row. Nothing is
+/// ever iterated in hash order, so the choice changes no output.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PairHasher(u64);
+
+impl Hasher for PairHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        bytes.iter().for_each(|&b| self.write_u32(u32::from(b)));
+    }
+    fn write_u32(&mut self, x: u32) {
+        self.0 = (self.0.rotate_left(5) ^ u64::from(x)).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
+/// A map keyed by (node, group) pairs.
+type PairMap<V> = HashMap<(u32, u32), V, BuildHasherDefault<PairHasher>>;
 
 /// Per node, and per (node, group) pair, the rows' count, action sum and — when state gaps
 /// are wanted — sensor sum. Memory grows with the pairs that occur, not with the rows.
@@ -16,7 +39,7 @@ pub struct NodeSums {
     ds: usize,
     groups: usize,
     node: Vec<f64>,
-    index: HashMap<(u32, u32), usize>,
+    index: PairMap<usize>,
     part: Vec<f64>,
 }
 
@@ -29,7 +52,7 @@ impl NodeSums {
             ds,
             groups,
             node: vec![0.0; nodes * (1 + 2 * da + ds)],
-            index: HashMap::new(),
+            index: PairMap::default(),
             part: Vec::new(),
         }
     }
@@ -106,7 +129,7 @@ impl NodeSums {
                 .zip(&total)
                 .map(|(s, t)| (s / rows - (t / rows).powi(2)).max(0.0))
                 .collect(),
-            fallback: HashMap::new(),
+            fallback: PairMap::default(),
             terms: Vec::with_capacity(da),
             som,
             sums: self,
@@ -128,7 +151,7 @@ pub struct References<'a> {
     /// For a (node, group) pair whose node no other group reached, the nearest node (by
     /// weight distance, ties by index) that one did; built when first needed, which is
     /// rare: most nodes have rows of several groups.
-    fallback: HashMap<(u32, u32), Option<u32>>,
+    fallback: PairMap<Option<u32>>,
     /// The last row's terms, one per action dimension.
     terms: Vec<Term>,
 }
@@ -155,11 +178,9 @@ impl References<'_> {
         self.som
     }
 
-    /// The node whose others' rows stand for `node`'s, for rows of `group`.
-    fn reference_node(&mut self, node: usize, group: u32) -> Option<usize> {
-        if others(&self.sums, node, group).is_some() {
-            return Some(node);
-        }
+    /// The node nearest `node` that another group than `group` reached, for a node none
+    /// did.
+    fn fallback_node(&mut self, node: usize, group: u32) -> Option<usize> {
         let (som, sums) = (self.som, &self.sums);
         let found = *self
             .fallback
@@ -185,10 +206,15 @@ impl References<'_> {
         sensors: &[f64],
     ) -> RowResidual<'_> {
         self.terms.clear();
-        let Some((count, all, own)) = self
-            .reference_node(node as usize, group)
-            .and_then(|at| others(&self.sums, at, group))
-        else {
+        // The row's own node when another group reached it (nearly always), else the nearest
+        // that one did.
+        let found = match others(&self.sums, node as usize, group) {
+            Some(o) => Some(o),
+            None => self
+                .fallback_node(node as usize, group)
+                .and_then(|at| others(&self.sums, at, group)),
+        };
+        let Some((count, all, own)) = found else {
             return RowResidual {
                 residual: 0.0,
                 gap: f64::INFINITY,
