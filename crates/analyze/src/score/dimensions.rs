@@ -10,21 +10,26 @@
 //! episodes: a decoupled sensor pulls the map toward its own operator's nodes, where that
 //! operator's other episodes (broken the same way) would vouch for it. A row's term is its
 //! reading's distance from that reference in units of how much the others' readings spread
-//! there, capped, squared ([`term`](super::incoherence::term)); an episode's (or operator's) **dimension
-//! score** is the RMS over its rows, about 1 for a sound sensor.
+//! there, and an episode's (or operator's) **dimension score** is the precision-weighted
+//! estimate of its readings' extra variance ([`GroupResiduals`]): about 1 or below for a sound
+//! sensor (below where few rows per node leave the variance shrunk toward the data set's).
 //!
 //! A dimension is **flagged** for a group when its score is an outlier among all groups'
 //! scores for that dimension — more than [`OUTLIER_Z`] robust standard deviations (1.4826 ×
 //! the median absolute deviation) above their median (3.5 is Iglewicz and Hoaglin's usual
 //! cutoff, fixed before any diagnosis was measured) — and at least [`MIN_SCORE`]. A broken
 //! sensor drags the masked states of its robot's sound ones: in `tests/dimensions.rs` a
-//! drifting s3 scored 3.6–4.2 and pulled the same episodes' other sensors to 0.6–1.35, against
-//! 0.3–0.6 elsewhere, outliers by the MAD among the sound episodes' near-identical values;
-//! the floor leaves them alone. On the benchmark's tuning seeds 101–105 (`coherence bench
-//! score --first-seed 101 --seeds 5`), decoupled / clean (episode, sensor) pairs flagged: no
-//! floor 86 % / 6.9 %, floor 1.2 86 % / 4.8 %, 1.5 80 % / 3.5 %, 2 71 % / 1.4 %; each score
-//! over its group's median score instead (so a group off in every dimension is not flagged)
-//! 50 % / 2.8 %. 1.5 keeps the false flags within the 5 % with a margin.
+//! drifting s3 scores 2.3–2.5 and pulls the same episodes' other sensors to 0.68–1.16, against
+//! 0.22–0.60 elsewhere, outliers by the MAD among the sound episodes' near-identical values;
+//! the floor leaves them alone. On the
+//! benchmark's tuning seeds 101–105 (`coherence bench score --first-seed 101 --seeds 5`),
+//! decoupled / clean (episode, sensor) pairs flagged, with that RMS score: no floor 86 % /
+//! 6.9 %, floor 1.2 86 % / 4.8 %, 1.5 80 % / 3.5 %, 2 71 % / 1.4 %; each score over its
+//! group's median score instead (so a group off in every dimension is not flagged) 50 % /
+//! 2.8 %; 1.5 kept the false flags within the 5 % with a margin. With the
+//! precision-weighted excess variance of [`super::incoherence`] (the episodes' estimator,
+//! a reading in place of an action): floor 1.2 97 % / 2.5 %, 1.5 96 % / 2.3 %, 2 92 % /
+//! 1.9 %; the floor hardly decides any more, and 1.5 stays.
 
 use coherence_som::Som;
 use serde::Serialize;
@@ -284,5 +289,28 @@ mod tests {
         assert!(f.flags[..20].iter().all(|g| g.iter().all(|&x| !x)));
         assert!(f.flags[21..].iter().all(|g| g.iter().all(|&x| !x)));
         assert_eq!(f.typical[1], 1.0);
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn the_full_nearest_node_is_the_maps_own_to_the_bit(
+            seed in 0u64..1000,
+            x in proptest::collection::vec(0.0f64..1.0, 5),
+        ) {
+            let params = coherence_som::SomParams {
+                seed,
+                ..coherence_som::SomParams::with_grid(3, 4)
+            };
+            let mut som = Som::new(params.validate().unwrap_or_else(|e| panic!("{e}")), 5)
+                .unwrap_or_else(|e| panic!("{e}"));
+            // A few steps of training, so that the nodes are not all near the centre.
+            let mut moved = Vec::new();
+            for k in 0..30 {
+                let y: Vec<f64> = x.iter().map(|v| (v + 0.37 * k as f64) % 1.0).collect();
+                som.train(&y, &mut moved).unwrap_or_else(|e| panic!("{e}"));
+            }
+            let (mut scratch, mut out) = (Vec::new(), [0u32; 5]);
+            proptest::prop_assert_eq!(masked_bmus(&som, &x, &mut scratch, &mut out), som.bmu(&x));
+        }
     }
 }
