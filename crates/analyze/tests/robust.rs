@@ -185,18 +185,23 @@ fn temporally_smooth_action_noise_ranks_like_white_noise_of_the_same_size() {
             .collect();
         v.iter().sum::<f64>() / v.len() as f64
     };
+    // The score is an excess variance over the others' (1 + v̂/σ̄², with an origin that is
+    // not 0), so "same size ⇒ same score" is judged against the gap between the two sizes,
+    // not as a ratio of scores.
+    let gap = (mean(1, false) + mean(1, true) - mean(0, false) - mean(0, true)) / 2.0;
     for level in [0, 1] {
         let (w, s) = (mean(level, false), mean(level, true));
         eprintln!(
-            "noise level {level}: white {w:.4}, smooth {s:.4}, ratio {:.3}",
-            s / w
+            "noise level {level}: white {w:.4}, smooth {s:.4}, difference {:.3} of the gap between the sizes",
+            (s - w) / gap
         );
         // Same size ⇒ same score. Smooth noise has fewer independent draws per episode
-        // (600 · (1 − ρ)/(1 + ρ) ≈ 15), so four episodes' mean |noise| varies by about 10 %;
-        // ±25 % is 2.5 of those.
+        // (600 · (1 − ρ)/(1 + ρ) ≈ 15), so four episodes' mean noise variance varies by about
+        // √(2/15/4) ≈ 18 %: at the larger size (variance 0.0144 against 0.0016) about 20 % of
+        // the gap, at the smaller 2 %. Half the gap is 2.5 of those at the larger size.
         assert!(
-            (0.8..=1.25).contains(&(s / w)),
-            "level {level}: smooth {s} vs white {w}"
+            (s - w).abs() <= 0.5 * gap,
+            "level {level}: smooth {s} vs white {w}, gap {gap}"
         );
     }
     // And the size decides the order, whatever the kind of noise.

@@ -12,24 +12,30 @@
 //! reading's distance from that reference in units of how much the others' readings spread
 //! there, and an episode's (or operator's) **dimension score** is the precision-weighted
 //! estimate of its readings' extra variance ([`GroupResiduals`]): about 1 or below for a sound
-//! sensor (below where few rows per node leave the variance shrunk toward the data set's).
+//! sensor (below where few rows per node leave the variance shrunk toward the data set's, or
+//! where a broken sensor elsewhere inflates the others' variance).
 //!
 //! A dimension is **flagged** for a group when its score is an outlier among all groups'
 //! scores for that dimension — more than [`OUTLIER_Z`] robust standard deviations (1.4826 ×
 //! the median absolute deviation) above their median (3.5 is Iglewicz and Hoaglin's usual
 //! cutoff, fixed before any diagnosis was measured) — and at least [`MIN_SCORE`]. A broken
 //! sensor drags the masked states of its robot's sound ones: in `tests/dimensions.rs` a
-//! drifting s3 scores 2.3–2.5 and pulls the same episodes' other sensors to 0.68–1.16, against
-//! 0.22–0.60 elsewhere, outliers by the MAD among the sound episodes' near-identical values;
-//! the floor leaves them alone. On the
+//! drifting s3 scores 5.4–6.1 and pulls the same episodes' other sensors to 0.46–1.34, against
+//! 0.05–0.35 elsewhere, outliers by the MAD among the sound episodes' near-identical values;
+//! the floor leaves them alone. (The sound episodes' s3 scores −3.0 to −2.0: the others'
+//! readings there include the drifting ones, so their variance is large.) On the
 //! benchmark's tuning seeds 101–105 (`coherence bench score --first-seed 101 --seeds 5`),
 //! decoupled / clean (episode, sensor) pairs flagged, with that RMS score: no floor 86 % /
 //! 6.9 %, floor 1.2 86 % / 4.8 %, 1.5 80 % / 3.5 %, 2 71 % / 1.4 %; each score over its
 //! group's median score instead (so a group off in every dimension is not flagged) 50 % /
 //! 2.8 %; 1.5 kept the false flags within the 5 % with a margin. With the
 //! precision-weighted excess variance of [`super::incoherence`] (the episodes' estimator,
-//! a reading in place of an action): floor 1.2 97 % / 2.5 %, 1.5 96 % / 2.3 %, 2 92 % /
-//! 1.9 %; the floor hardly decides any more, and 1.5 stays.
+//! a reading in place of an action), as √(1 + excess) clipped at 0: floor 1.2 97 % / 2.5 %,
+//! 1.5 96 % / 2.3 %, 2 92 % / 1.9 %. Unclipped, 1 + excess (a variance ratio, so 1.5 spreads
+//! is 2.25): floor 1.5 98 % / 2.9 %, 2.25 97 % / 2.5 % (kept: the old floor's meaning), 3
+//! 97 % / 2.1 %. The clipped form tied many sound sensors at 0, which made each dimension's
+//! column bimodal and its MAD large: a drifting sensor scoring 3.08 stayed under a limit of
+//! 3.16 (benchmark seed 1).
 
 use coherence_som::Som;
 use serde::Serialize;
@@ -40,11 +46,13 @@ use super::rank::median;
 /// A dimension score this many robust standard deviations above the median is flagged.
 pub const OUTLIER_Z: f64 = 3.5;
 
-/// A flagged dimension also scores at least this much (its readings 1.5 times as far from the
-/// others' as they read from each other): an outlier by the MAD among near-identical groups
-/// can be a small difference, and a sensor unrelated to the rest of its robot's senses is no
-/// small difference. Chosen on the benchmark's tuning seeds (see the module docs).
-pub const MIN_SCORE: f64 = 1.5;
+/// A flagged dimension also scores at least this much (its readings' variance about the
+/// others' 2.25 = 1.5² times as large as theirs among themselves): an outlier by the MAD
+/// among near-identical groups can be a small difference, and a sensor unrelated to the rest
+/// of its robot's senses is no small difference. Chosen on the benchmark's tuning seeds as
+/// 1.5 spreads when the score was in spreads (see the module docs), and kept in that sense
+/// now that it is in variances.
+pub const MIN_SCORE: f64 = 2.25;
 
 /// The sensor map's nearest node to `s` with each dimension left out in turn, into `out`
 /// (ties to the lower index), and its nearest node with every dimension, as

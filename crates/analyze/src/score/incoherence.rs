@@ -29,11 +29,15 @@
 //! states compare. Robust: each z² counts at most [`Z2_CAP`] (Huber-style clipping of the
 //! score's terms), so a few rows far off do not decide.
 //!
-//! A group's **incoherence** is √(1 + v̂ / σ̄²), where σ̄² = Σ w / Σ w² over every row and
+//! A group's **incoherence** is 1 + v̂ / σ̄², where σ̄² = Σ w / Σ w² over every row and
 //! dimension of the data set is the variance a row of typical weight is judged against: 1 =
-//! no extra variance, √2 = as much extra variance as the typical state's disagreement; below
-//! 1 = closer to the others than they are to each other (clipped at 0). Monotone in v̂, so it
-//! ranks as v̂ does, and unitless, so it compares across data sets.
+//! no extra variance, 2 = as much extra variance as the typical state's disagreement, below
+//! 1 = closer to the others than they are to each other (it can fall below 0: the others'
+//! disagreement includes their own noise, so a careful operator's excess is negative). It is
+//! not clipped: v̂ is a difference of variances, and clipping it (or taking √(1 + v̂/σ̄²) with
+//! the negative part clipped, as first tried) ties the most careful episodes at 0 and, in
+//! the diagnosis, makes each dimension's column of scores bimodal, which inflates the MAD
+//! the outlier test needs. Unitless, so it compares across data sets.
 //!
 //! Tuned on the benchmark's seeds 101–105 only (`coherence bench score --first-seed 101
 //! --seeds 5`): the RMS of per-row ratios this replaced had median ρ 0.847, minimum 0.812,
@@ -49,6 +53,14 @@
 //! / 0.822 (cap 9). The median variance comes out too small where each operator has few rows
 //! in a node (the median of a few squared distances is about half their mean), which
 //! inflates every z² there and lets the cap flatten the differences; neither is kept.
+//! Reported unclipped (above) instead of √ clipped at 0: 0.888 / 0.852, 4 of 5 (seed 104
+//! ties the KSG baseline at 0.852), and the diagnosis's decoupled sensors flagged 97 %
+//! instead of 96 %.
+//! Also tried: each action's change from the episode's previous row as two more action
+//! dimensions (white AR(1) innovations give many more independent draws than the smooth
+//! noise itself): 0.888 / 0.682, bad share 85 % — the changes' small variances dominate
+//! Σ w², and a robot with decoupled sensors acting like the noise-free operator changes its
+//! actions as smoothly as it does; not kept.
 //!
 //! **Support.** A row whose state gap is more than [`SUPPORT_FACTOR`] times the data set's
 //! median gap is *unsupported*: the others never visited a state like it, and the nearest
@@ -198,7 +210,7 @@ impl GroupResiduals {
                 let excess = relative_excess(sums, typical);
                 GroupScore {
                     rows: self.rows[g],
-                    incoherence: excess.map_or(0.0, |x| (1.0 + x).max(0.0).sqrt()),
+                    incoherence: excess.map_or(0.0, |x| 1.0 + x),
                     support: supported[g] as f64 / n,
                 }
             })
@@ -327,7 +339,7 @@ mod tests {
         let v1 = (Z2_CAP - 1.0) / w2;
         let got = r.finish();
         for (g, v) in [(0, v0), (1, v1)] {
-            let expected = (1.0 + v / typical).sqrt();
+            let expected = 1.0 + v / typical;
             assert!(
                 (got[g].incoherence - expected).abs() < 1e-12,
                 "{got:?} {expected}"

@@ -36,7 +36,7 @@
 //! the *other* episodes disagree among themselves in the same sensor states, estimated by
 //! the score test of a Gaussian model that weights each row by the precision of its state
 //! (a state the sensors cannot tell apart counts little), action dimension by action
-//! dimension (derived in [`incoherence`]): √(1 + extra / typical disagreement). About 1
+//! dimension (derived in [`incoherence`]): 1 + extra / typical disagreement. About 1
 //! means its actions differ from the rest as much as the rest differ among themselves; well
 //! above 1, its actions do not follow the sensors the way everyone else's do. Leaving the
 //! episode's own rows out keeps it from vouching for itself;
