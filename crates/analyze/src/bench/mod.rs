@@ -23,39 +23,47 @@
 //! no lower; flagged = share of (episode, sensor) pairs the per-dimension diagnosis flags among
 //! the decoupled ones and among all others. Tuned on seeds 101–105 only; seeds 1–10 reported.
 //!
-//! Measured 2026-12-17 (`coherence bench score --seeds 10 --markdown`, release build).
+//! Measured 2026-12-18 (`coherence bench score --seeds 10 --markdown`, release build).
 //!
-//! **The targets are met for the bad operators only**: bad share 96 % (target ≥ 90 %);
-//! median ρ 0.81 (≥ 0.95), minimum 0.68 (≥ 0.90), beats all three baselines on 7 of 10 seeds (≥ 9;
-//! it loses to the robust k-NN on seed 5, 0.874 against 0.880, and to the KSG baseline on seeds 9
-//! and 10), decoupled sensors flagged 78 % (≥ 90 %) with 3.9 % of clean ones (≤ 5 %, met). Judging
-//! each action dimension by its own spread and each episode against the other operators' rows
-//! (`crates/analyze/src/score/incoherence.rs`) raised the tuning seeds' minimum ρ from 0.74 to
-//! 0.81 and their bad share from 85 % to 98 %; on seeds 1–10 the bad share rose from 89 % to 96 %
-//! and ρ stayed where it was (median 0.806 before). The issue's own robust k-NN recipe, 0.96–0.98
-//! on the held-out sets, scores median 0.70 here. Why, measured on the tuning seeds
-//! 101–105: in the wandering task 61–65 % of the sound operators' rows see nothing (every reading
-//! 0; 53–56 % of all rows, the decoupled robot's stuck sensor never reads 0; wall following
-//! 9–13 %), and there the careful operators' turns follow a goal the sensors cannot see (the
-//! noise-free operator's blind turn has a standard deviation of 0.26–0.29), so graded noise of
-//! 0.08–0.32 hides in that ambiguity; the robust k-NN's ρ within wall following alone is 0.79–0.93
-//! (median 0.86), within wandering alone 0.20–0.86 (median 0.58). That blindness is the
-//! simulator's: its wandering teacher driving every tick in the paper arena sees nothing in
-//! 58–69 % of the ticks, with a blind turn spread of 0.19–0.29 (the generator's module docs).
+//! **Met: bad share 90 % (target ≥ 90 %, no margin), beats all three baselines on 9 of 10 seeds
+//! (≥ 9; it loses to the KSG baseline on seed 10, 0.814 against 0.817), decoupled sensors flagged
+//! 94 % (≥ 90 %) with 2.5 % of clean ones (≤ 5 %). Not met: median ρ 0.861 (≥ 0.95), minimum
+//! 0.754 (≥ 0.90).** The score is the precision-weighted estimate of each episode's extra action
+//! variance, the score test of a Gaussian model (derived in
+//! `crates/analyze/src/score/incoherence.rs`): a row in a state the sensors cannot tell apart
+//! counts little, a row where the others agree counts much. Against the RMS of per-row ratios it
+//! replaced (same seeds): median ρ 0.805 → 0.861, minimum 0.684 → 0.754, beats all three 7 → 9 of
+//! 10, decoupled sensors flagged 78 % → 94 %, clean ones 3.9 % → 2.5 %; the bad share fell from
+//! 96 % to 90 %: the robot with decoupled sensors acts like the noise-free operator, and in wall
+//! following its five sound sensors still place its rows among the others' states, where its
+//! clean actions agree with them (on seed 1 its three wall-following episodes scored lowest of
+//! that task's 21). The issue's own robust k-NN recipe, 0.96–0.98 on the held-out sets,
+//! scores median 0.70 here. Why ρ stays under 0.95, measured on the tuning seeds 101–105: in the
+//! wandering task 61–65 % of the sound operators' rows see nothing (every reading 0; wall
+//! following 9–13 %), and there the careful operators' turns follow a goal the sensors cannot see
+//! (the noise-free operator's blind turn has a standard deviation of 0.26–0.29), so graded noise
+//! of 0.08–0.32 hides in that ambiguity; the robust k-NN's ρ within wall following alone is
+//! 0.79–0.93 (median 0.86), within wandering alone 0.20–0.86 (median 0.58). The smoothness of the
+//! noise is not what stops it: an oracle that sees each graded episode's AR(1) noise exactly and
+//! ranks by its mean square reaches ρ median 0.984 (5th percentile 0.973, minimum 0.962) over 400
+//! simulated sets of this design (30 episodes, lengths 150–400, ρ_AR 0.9); what is lost is
+//! knowing the clean action from the sensors alone. That blindness is the simulator's: its
+//! wandering teacher driving every tick in the paper arena sees nothing in 58–69 % of the ticks,
+//! with a blind turn spread of 0.19–0.29 (the generator's module docs).
 //!
 //! | seed | coherence ρ | coherence bad | knn_mean ρ | knn_mean bad | knn_robust ρ | knn_robust bad | ksg_mi ρ | ksg_mi bad | beats all | decoupled flagged | clean flagged |
 //! |---|---|---|---|---|---|---|---|---|---|---|---|
-//! | 1 | 0.787 | 92 % | 0.436 | 75 % | 0.738 | 75 % | 0.776 | 17 % | yes | 83 % | 4.4 % |
-//! | 2 | 0.869 | 100 % | 0.515 | 92 % | 0.743 | 92 % | 0.705 | 17 % | yes | 72 % | 5.3 % |
-//! | 3 | 0.817 | 100 % | 0.452 | 83 % | 0.387 | 42 % | 0.746 | 25 % | yes | 89 % | 2.8 % |
-//! | 4 | 0.863 | 100 % | 0.716 | 75 % | 0.602 | 83 % | 0.743 | 25 % | yes | 61 % | 4.7 % |
-//! | 5 | 0.874 | 100 % | 0.547 | 92 % | 0.880 | 92 % | 0.836 | 25 % | no | 89 % | 5.0 % |
-//! | 6 | 0.880 | 83 % | 0.310 | 67 % | 0.773 | 75 % | 0.536 | 33 % | yes | 61 % | 1.9 % |
-//! | 7 | 0.776 | 100 % | 0.479 | 83 % | 0.648 | 75 % | 0.645 | 42 % | yes | 94 % | 3.1 % |
-//! | 8 | 0.754 | 100 % | 0.468 | 100 % | 0.681 | 83 % | 0.645 | 17 % | yes | 89 % | 6.0 % |
-//! | 9 | 0.684 | 83 % | 0.362 | 75 % | 0.368 | 42 % | 0.760 | 33 % | no | 67 % | 1.9 % |
-//! | 10 | 0.792 | 100 % | 0.403 | 100 % | 0.719 | 100 % | 0.817 | 17 % | no | 78 % | 4.1 % |
-//! | median (min) | 0.805 (0.684) | 96 % | 0.460 (0.310) | 84 % | 0.700 (0.368) | 76 % | 0.745 (0.536) | 25 % | 7 of 10 | 78 % | 3.9 % |
+//! | 1 | 0.869 | 75 % | 0.436 | 75 % | 0.738 | 75 % | 0.776 | 17 % | yes | 94 % | 2.5 % |
+//! | 2 | 0.885 | 92 % | 0.515 | 92 % | 0.743 | 92 % | 0.705 | 17 % | yes | 89 % | 4.1 % |
+//! | 3 | 0.795 | 83 % | 0.452 | 83 % | 0.387 | 42 % | 0.746 | 25 % | yes | 100 % | 2.5 % |
+//! | 4 | 0.937 | 100 % | 0.716 | 75 % | 0.602 | 83 % | 0.743 | 25 % | yes | 100 % | 2.2 % |
+//! | 5 | 0.904 | 92 % | 0.547 | 92 % | 0.880 | 92 % | 0.836 | 25 % | yes | 94 % | 2.8 % |
+//! | 6 | 0.863 | 83 % | 0.310 | 67 % | 0.773 | 75 % | 0.536 | 33 % | yes | 67 % | 1.9 % |
+//! | 7 | 0.754 | 92 % | 0.479 | 83 % | 0.648 | 75 % | 0.645 | 42 % | yes | 100 % | 2.2 % |
+//! | 8 | 0.852 | 100 % | 0.468 | 100 % | 0.681 | 83 % | 0.645 | 17 % | yes | 100 % | 3.5 % |
+//! | 9 | 0.858 | 83 % | 0.362 | 75 % | 0.368 | 42 % | 0.760 | 33 % | yes | 94 % | 1.6 % |
+//! | 10 | 0.814 | 100 % | 0.403 | 100 % | 0.719 | 100 % | 0.817 | 17 % | no | 100 % | 1.6 % |
+//! | median (min) | 0.861 (0.754) | 90 % | 0.460 (0.310) | 84 % | 0.700 (0.368) | 76 % | 0.745 (0.536) | 25 % | 9 of 10 | 94 % | 2.5 % |
 
 pub mod baselines;
 pub mod generate;

@@ -191,7 +191,7 @@ impl DimensionResiduals<'_> {
 /// Every group's dimension scores and flags.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Flagged {
-    /// Per group, per dimension: the RMS of its readings' capped ratios (about 1 if sound).
+    /// Per group, per dimension: the precision-weighted excess-variance score of its readings (about 1 or below if sound).
     pub scores: Vec<Vec<f64>>,
     /// Per dimension, the median of the groups' scores.
     pub typical: Vec<f64>,
