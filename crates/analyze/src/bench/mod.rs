@@ -46,7 +46,8 @@
 //! 0.79–0.93 (median 0.86), within wandering alone 0.20–0.86 (median 0.58). The smoothness of the
 //! noise is not what stops it: an oracle that sees each graded episode's AR(1) noise exactly and
 //! ranks by its mean square reaches ρ median 0.984 (5th percentile 0.973, minimum 0.962) over 400
-//! simulated sets of this design (30 episodes, lengths 150–400, ρ_AR 0.9); what is lost is
+//! simulated sets of this design (30 episodes, lengths 150–400, ρ_AR 0.9;
+//! `scripts/score-oracle.py`); what is lost is
 //! knowing the clean action from the sensors alone. That blindness is the simulator's: its
 //! wandering teacher driving every tick in the paper arena sees nothing in 58–69 % of the ticks,
 //! with a blind turn spread of 0.19–0.29 (the generator's module docs).
