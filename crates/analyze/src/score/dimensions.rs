@@ -58,23 +58,23 @@ pub const MIN_SCORE: f64 = 2.25;
 /// (ties to the lower index), and its nearest node with every dimension, as
 /// [`Som::bmu`] finds it (index and distance, to the bit: the same squares added in the same
 /// order, the same rule for ties), so the scoring passes search the map once a row for
-/// both. `scratch` holds one squared difference per node and dimension.
+/// both. One sweep over the nodes: a node's squared differences give its full distance and,
+/// less one of them, each masked one. `scratch` holds a node's squared differences and the
+/// best masked distances so far.
 pub fn masked_bmus(som: &Som, s: &[f64], scratch: &mut Vec<f64>, out: &mut [u32]) -> (usize, f64) {
-    let (u, ds) = (som.nodes(), s.len());
-    // Every element is written below: sized once, not cleared for every row.
-    scratch.resize(u * (ds + 1), 0.0);
-    let (full, per_dim) = scratch.split_at_mut(u);
-    for (n, f) in full.iter_mut().enumerate() {
-        let mut sum = 0.0;
-        for (d, (w, x)) in som.node(n).iter().zip(s).enumerate() {
-            let e = (w - x) * (w - x);
-            per_dim[d * u + n] = e;
-            sum += e;
-        }
-        *f = sum;
-    }
+    let ds = s.len();
+    scratch.clear();
+    scratch.resize(ds, 0.0);
+    scratch.resize(2 * ds, f64::INFINITY);
+    let (e, nearest) = scratch.split_at_mut(ds);
+    out.fill(0);
     let (mut best, mut best_sq) = ((0, f64::INFINITY), f64::INFINITY);
-    for (n, &sq) in full.iter().enumerate() {
+    for n in 0..som.nodes() {
+        let mut sq = 0.0;
+        for ((e, w), x) in e.iter_mut().zip(som.node(n)).zip(s) {
+            *e = (w - x) * (w - x);
+            sq += *e;
+        }
         if sq < best_sq {
             let d = sq.sqrt();
             if d < best.1 {
@@ -82,16 +82,13 @@ pub fn masked_bmus(som: &Som, s: &[f64], scratch: &mut Vec<f64>, out: &mut [u32]
                 best_sq = sq;
             }
         }
-    }
-    for (o, col) in out.iter_mut().zip(per_dim.chunks_exact(u)) {
-        let mut nearest = (f64::INFINITY, 0);
-        for (n, (&f, &e)) in full.iter().zip(col).enumerate() {
-            let masked = f - e;
-            if masked < nearest.0 {
-                nearest = (masked, n);
+        for ((o, near), &e) in out.iter_mut().zip(nearest.iter_mut()).zip(e.iter()) {
+            let masked = sq - e;
+            if masked < *near {
+                *near = masked;
+                *o = n as u32;
             }
         }
-        *o = nearest.1 as u32;
     }
     best
 }
