@@ -50,9 +50,10 @@
 //! means, each weighted by its rows, and the variance the weighted median of their mean
 //! squared distances from it, so one careless operator moves neither: 0.774 / 0.448; only
 //! the median reference, with the plain variance about it: 0.880 / 0.833 (cap 25) and 0.892
-//! / 0.822 (cap 9). The median variance comes out too small where each operator has few rows
-//! in a node (the median of a few squared distances is about half their mean), which
-//! inflates every z² there and lets the cap flatten the differences; neither is kept.
+//! / 0.822 (cap 9). A likely reason, not measured: where each operator has few rows in a
+//! node the median of their few squared distances is well under their mean (for one row
+//! each, about half), which inflates every z² there and lets the cap flatten the
+//! differences. Neither is kept.
 //! Reported unclipped (above) instead of √ clipped at 0: 0.888 / 0.852, 4 of 5 (seed 104
 //! ties the KSG baseline at 0.852), and the diagnosis's decoupled sensors flagged 97 %
 //! instead of 96 %.
