@@ -10,21 +10,32 @@
 //! episodes: a decoupled sensor pulls the map toward its own operator's nodes, where that
 //! operator's other episodes (broken the same way) would vouch for it. A row's term is its
 //! reading's distance from that reference in units of how much the others' readings spread
-//! there, capped, squared ([`term`](super::incoherence::term)); an episode's (or operator's) **dimension
-//! score** is the RMS over its rows, about 1 for a sound sensor.
+//! there, and an episode's (or operator's) **dimension score** is the precision-weighted
+//! estimate of its readings' extra variance ([`GroupResiduals`]): about 1 or below for a sound
+//! sensor (below where few rows per node leave the variance shrunk toward the data set's, or
+//! where a broken sensor elsewhere inflates the others' variance).
 //!
 //! A dimension is **flagged** for a group when its score is an outlier among all groups'
 //! scores for that dimension — more than [`OUTLIER_Z`] robust standard deviations (1.4826 ×
 //! the median absolute deviation) above their median (3.5 is Iglewicz and Hoaglin's usual
 //! cutoff, fixed before any diagnosis was measured) — and at least [`MIN_SCORE`]. A broken
 //! sensor drags the masked states of its robot's sound ones: in `tests/dimensions.rs` a
-//! drifting s3 scored 3.6–4.2 and pulled the same episodes' other sensors to 0.6–1.35, against
-//! 0.3–0.6 elsewhere, outliers by the MAD among the sound episodes' near-identical values;
-//! the floor leaves them alone. On the benchmark's tuning seeds 101–105 (`coherence bench
-//! score --first-seed 101 --seeds 5`), decoupled / clean (episode, sensor) pairs flagged: no
-//! floor 86 % / 6.9 %, floor 1.2 86 % / 4.8 %, 1.5 80 % / 3.5 %, 2 71 % / 1.4 %; each score
-//! over its group's median score instead (so a group off in every dimension is not flagged)
-//! 50 % / 2.8 %. 1.5 keeps the false flags within the 5 % with a margin.
+//! drifting s3 scores 5.4–6.1 and pulls the same episodes' other sensors to 0.46–1.34, against
+//! 0.05–0.35 elsewhere, outliers by the MAD among the sound episodes' near-identical values;
+//! the floor leaves them alone. (The sound episodes' s3 scores −3.0 to −2.0: the others'
+//! readings there include the drifting ones, so their variance is large.) On the
+//! benchmark's tuning seeds 101–105 (`coherence bench score --first-seed 101 --seeds 5`),
+//! decoupled / clean (episode, sensor) pairs flagged, with that RMS score: no floor 86 % /
+//! 6.9 %, floor 1.2 86 % / 4.8 %, 1.5 80 % / 3.5 %, 2 71 % / 1.4 %; each score over its
+//! group's median score instead (so a group off in every dimension is not flagged) 50 % /
+//! 2.8 %; 1.5 kept the false flags within the 5 % with a margin. With the
+//! precision-weighted excess variance of [`super::incoherence`] (the episodes' estimator,
+//! a reading in place of an action), as √(1 + excess) clipped at 0: floor 1.2 97 % / 2.5 %,
+//! 1.5 96 % / 2.3 %, 2 92 % / 1.9 %. Unclipped, 1 + excess (a variance ratio, so 1.5 spreads
+//! is 2.25): floor 1.5 98 % / 2.9 %, 2.25 97 % / 2.5 % (kept: the old floor's meaning), 3
+//! 97 % / 2.1 %. The clipped form tied many sound sensors at 0, which made each dimension's
+//! column bimodal and its MAD large: a drifting sensor scoring 3.08 stayed under a limit of
+//! 3.16 (benchmark seed 1).
 
 use coherence_som::Som;
 use serde::Serialize;
@@ -35,33 +46,51 @@ use super::rank::median;
 /// A dimension score this many robust standard deviations above the median is flagged.
 pub const OUTLIER_Z: f64 = 3.5;
 
-/// A flagged dimension also scores at least this much (its readings 1.5 times as far from the
-/// others' as they read from each other): an outlier by the MAD among near-identical groups
-/// can be a small difference, and a sensor unrelated to the rest of its robot's senses is no
-/// small difference. Chosen on the benchmark's tuning seeds (see the module docs).
-pub const MIN_SCORE: f64 = 1.5;
+/// A flagged dimension also scores at least this much (its readings' variance about the
+/// others' 2.25 = 1.5² times as large as theirs among themselves): an outlier by the MAD
+/// among near-identical groups can be a small difference, and a sensor unrelated to the rest
+/// of its robot's senses is no small difference. Chosen on the benchmark's tuning seeds as
+/// 1.5 spreads when the score was in spreads (see the module docs), and kept in that sense
+/// now that it is in variances.
+pub const MIN_SCORE: f64 = 2.25;
 
 /// The sensor map's nearest node to `s` with each dimension left out in turn, into `out`
-/// (ties to the lower index); `dist` is scratch space for one distance per node.
-pub fn masked_bmus(som: &Som, s: &[f64], dist: &mut Vec<f64>, out: &mut [u32]) {
-    dist.clear();
-    dist.extend((0..som.nodes()).map(|n| {
-        som.node(n)
-            .iter()
-            .zip(s)
-            .map(|(w, x)| (w - x) * (w - x))
-            .sum::<f64>()
-    }));
-    for (d, o) in out.iter_mut().enumerate() {
-        let mut best = (f64::INFINITY, 0);
-        for (n, &full) in dist.iter().enumerate() {
-            let masked = full - (som.node(n)[d] - s[d]).powi(2);
-            if masked < best.0 {
-                best = (masked, n);
+/// (ties to the lower index), and its nearest node with every dimension, as
+/// [`Som::bmu`] finds it (index and distance, to the bit: the same squares added in the same
+/// order, the same rule for ties), so the scoring passes search the map once a row for
+/// both. One sweep over the nodes: a node's squared differences give its full distance and,
+/// less one of them, each masked one. `scratch` holds a node's squared differences and the
+/// best masked distances so far.
+pub fn masked_bmus(som: &Som, s: &[f64], scratch: &mut Vec<f64>, out: &mut [u32]) -> (usize, f64) {
+    let ds = s.len();
+    scratch.clear();
+    scratch.resize(ds, 0.0);
+    scratch.resize(2 * ds, f64::INFINITY);
+    let (e, nearest) = scratch.split_at_mut(ds);
+    out.fill(0);
+    let (mut best, mut best_sq) = ((0, f64::INFINITY), f64::INFINITY);
+    for n in 0..som.nodes() {
+        let mut sq = 0.0;
+        for ((e, w), x) in e.iter_mut().zip(som.node(n)).zip(s) {
+            *e = (w - x) * (w - x);
+            sq += *e;
+        }
+        if sq < best_sq {
+            let d = sq.sqrt();
+            if d < best.1 {
+                best = (n, d);
+                best_sq = sq;
             }
         }
-        *o = best.1 as u32;
+        for ((o, near), &e) in out.iter_mut().zip(nearest.iter_mut()).zip(e.iter()) {
+            let masked = sq - e;
+            if masked < *near {
+                *near = masked;
+                *o = n as u32;
+            }
+        }
     }
+    best
 }
 
 /// The first pass's sums: per dimension, the readings per (masked node, reference group).
@@ -102,9 +131,10 @@ impl DimensionSums {
         DimensionResiduals {
             refs: self.sums.into_iter().map(|s| s.references(som)).collect(),
             episodes: (0..ds)
-                .map(|_| GroupResiduals::new(episodes, false))
+                .map(|_| GroupResiduals::new(episodes, 1, false))
                 .collect(),
-            operators: operators.map(|o| (0..ds).map(|_| GroupResiduals::new(o, false)).collect()),
+            operators: operators
+                .map(|o| (0..ds).map(|_| GroupResiduals::new(o, 1, false)).collect()),
             groups: self.groups,
         }
     }
@@ -127,9 +157,9 @@ impl DimensionResiduals<'_> {
         debug_assert!((group as usize) < self.groups);
         for (d, refs) in self.refs.iter_mut().enumerate() {
             let row = refs.residual(masked[d], group, std::slice::from_ref(&s[d]), &[]);
-            self.episodes[d].add(episode, row);
+            self.episodes[d].add(episode, &row);
             if let (Some(ops), Some(o)) = (self.operators.as_mut(), operator) {
-                ops[d].add(o, row);
+                ops[d].add(o, &row);
             }
         }
     }
@@ -158,7 +188,7 @@ impl DimensionResiduals<'_> {
 /// Every group's dimension scores and flags.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Flagged {
-    /// Per group, per dimension: the RMS of its readings' capped ratios (about 1 if sound).
+    /// Per group, per dimension: the precision-weighted excess-variance score of its readings (about 1 or below if sound).
     pub scores: Vec<Vec<f64>>,
     /// Per dimension, the median of the groups' scores.
     pub typical: Vec<f64>,
@@ -232,7 +262,7 @@ mod tests {
             .unwrap_or_else(|e| panic!("{e}"));
         let (mut dist, mut out) = (Vec::new(), [0u32; 3]);
         for s in [[0.1, 0.9, 0.4], [0.5, 0.5, 0.5], [1.0, 0.0, 0.2]] {
-            masked_bmus(&som, &s, &mut dist, &mut out);
+            assert_eq!(masked_bmus(&som, &s, &mut dist, &mut out), som.bmu(&s));
             for (d, &got) in out.iter().enumerate() {
                 let masked = |n: usize| -> f64 {
                     (0..3)
@@ -264,5 +294,28 @@ mod tests {
         assert!(f.flags[..20].iter().all(|g| g.iter().all(|&x| !x)));
         assert!(f.flags[21..].iter().all(|g| g.iter().all(|&x| !x)));
         assert_eq!(f.typical[1], 1.0);
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn the_full_nearest_node_is_the_maps_own_to_the_bit(
+            seed in 0u64..1000,
+            x in proptest::collection::vec(0.0f64..1.0, 5),
+        ) {
+            let params = coherence_som::SomParams {
+                seed,
+                ..coherence_som::SomParams::with_grid(3, 4)
+            };
+            let mut som = Som::new(params.validate().unwrap_or_else(|e| panic!("{e}")), 5)
+                .unwrap_or_else(|e| panic!("{e}"));
+            // A few steps of training, so that the nodes are not all near the centre.
+            let mut moved = Vec::new();
+            for k in 0..30 {
+                let y: Vec<f64> = x.iter().map(|v| (v + 0.37 * k as f64) % 1.0).collect();
+                som.train(&y, &mut moved).unwrap_or_else(|e| panic!("{e}"));
+            }
+            let (mut scratch, mut out) = (Vec::new(), [0u32; 5]);
+            proptest::prop_assert_eq!(masked_bmus(&som, &x, &mut scratch, &mut out), som.bmu(&x));
+        }
     }
 }
