@@ -45,8 +45,12 @@ pub struct Som {
     steps: u64,
 }
 
-/// Nodes whose squared distances are summed side by side (a stack buffer of this many).
-const BLOCK: usize = 64;
+/// Nodes whose squared distances are summed side by side: eight sums fit the registers of
+/// even a baseline x86-64 (four of two lanes), so they stay there across the dimensions.
+const LANES: usize = 8;
+
+/// Nodes whose squared distances are held at once on the stack.
+const CHUNK: usize = 64;
 
 /// A node moved by one update: its index and how far it moved.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -96,28 +100,46 @@ impl Som {
             .collect();
     }
 
-    /// Calls `f(i, ‖m_i − x‖²)` for every node i in order. Each node's sum runs over the
-    /// dimensions in order from 0, exactly as [`squared_distance`] adds them, so the values
-    /// are bit-identical to it; only the nodes are taken [`BLOCK`] at a time, side by side.
+    /// Writes `‖m_i − x‖²` for the nodes `start..start + out.len()` into `out`. Each node's
+    /// sum runs over the dimensions in order from 0, exactly as [`squared_distance`] adds
+    /// them, so the values are bit-identical to it; only the nodes are taken [`LANES`] at a
+    /// time, side by side, their sums held in registers while the dimensions go by.
     #[inline]
-    pub(crate) fn each_squared(&self, x: &[f64], mut f: impl FnMut(usize, f64)) {
+    pub(crate) fn squared_into(&self, x: &[f64], start: usize, out: &mut [f64]) {
         let u = self.nodes();
-        let mut acc = [0.0f64; BLOCK];
-        let mut start = 0;
-        while start < u {
-            let len = BLOCK.min(u - start);
-            let acc = &mut acc[..len];
+        let mut lanes = out.chunks_exact_mut(LANES);
+        let mut first = start;
+        for acc in &mut lanes {
             acc.fill(0.0);
             for (d, &xd) in x.iter().enumerate() {
-                let col = &self.columns[d * u + start..d * u + start + len];
+                let col = &self.columns[d * u + first..d * u + first + LANES];
                 for (a, &w) in acc.iter_mut().zip(col) {
                     *a += (w - xd) * (w - xd);
                 }
             }
-            for (k, &sq) in acc.iter().enumerate() {
-                f(start + k, sq);
+            first += LANES;
+        }
+        for (k, a) in lanes.into_remainder().iter_mut().enumerate() {
+            let i = first + k;
+            *a = x.iter().enumerate().fold(0.0, |sum, (d, &xd)| {
+                let w = self.columns[d * u + i];
+                sum + (w - xd) * (w - xd)
+            });
+        }
+    }
+
+    /// Calls `f(i, ‖m_i − x‖²)` for every node i in order, the values of
+    /// [`Som::squared_into`] taken [`CHUNK`] nodes at a time.
+    #[inline]
+    pub(crate) fn each_squared(&self, x: &[f64], mut f: impl FnMut(usize, f64)) {
+        let u = self.nodes();
+        let mut buf = [0.0f64; CHUNK];
+        for start in (0..u).step_by(CHUNK) {
+            let sq = &mut buf[..CHUNK.min(u - start)];
+            self.squared_into(x, start, sq);
+            for (k, &v) in sq.iter().enumerate() {
+                f(start + k, v);
             }
-            start += len;
         }
     }
 
@@ -165,22 +187,29 @@ impl Som {
 
     /// The best-matching unit of `x` and its distance; ties go to the lowest node index.
     ///
-    /// The square root is taken only for a node whose squared distance beats the best so far:
-    /// `sqrt` is monotonic, so a node that does not beat it squared cannot beat it after the
-    /// root, and the comparisons on roots — hence ties — are exactly those of comparing every
-    /// node's [`distance`].
+    /// Exactly the first node at the least [`distance`], found without a root per node: per
+    /// [`CHUNK`] of nodes the least squared distance `m` is a plain minimum, and the first
+    /// node whose root equals `√m` is the chunk's winner (`sqrt` is monotonic, so no smaller
+    /// root exists, and a root equal to `√m` needs a square within a few units in the last
+    /// place of `m`, hence the cheap pre-test). A later chunk wins only with a strictly
+    /// smaller root, so ties across chunks also go to the lower index.
     pub fn bmu(&self, x: &[f64]) -> (usize, f64) {
+        let u = self.nodes();
         let mut best = (0, f64::INFINITY);
-        let mut best_sq = f64::INFINITY;
-        self.each_squared(x, |i, sq| {
-            if sq < best_sq {
-                let d = sq.sqrt();
-                if d < best.1 {
-                    best = (i, d);
-                    best_sq = sq;
+        let mut buf = [0.0f64; CHUNK];
+        for start in (0..u).step_by(CHUNK) {
+            let sq = &mut buf[..CHUNK.min(u - start)];
+            self.squared_into(x, start, sq);
+            let m = sq.iter().copied().fold(f64::INFINITY, f64::min);
+            let root = m.sqrt();
+            if root < best.1 {
+                let near = m * (1.0 + 1e-15);
+                // The node at `m` itself always matches, so this finds one.
+                if let Some(k) = sq.iter().position(|&v| v <= near && v.sqrt() == root) {
+                    best = (start + k, root);
                 }
             }
-        });
+        }
         best
     }
 

@@ -47,7 +47,12 @@ proptest! {
 
     #[test]
     fn bmu_and_best_two_equal_the_definition(
-        (width, height, dim) in (1usize..5, 1usize..5, 1usize..5),
+        // Small maps, and maps of more than one chunk of 64 nodes, so that ties fall
+        // within a chunk and across two.
+        (width, height, dim) in prop_oneof![
+            (1usize..5, 1usize..5, 1usize..5),
+            (8usize..13, 6usize..13, 1usize..4),
+        ],
         seed in prop::collection::vec(pooled(), 100),
         points in prop::collection::vec(prop::collection::vec(pooled(), 4), 1..20),
     ) {

@@ -144,6 +144,8 @@ pub(super) struct Scratch {
     pub(super) beyond: Vec<f64>,
     pub(super) candidates_ready: Vec<bool>,
     pub(super) pending: Vec<Reassign>,
+    /// The new distances of one moved node's members.
+    pub(super) fresh: Vec<f64>,
     /// One example's values, while it moves between two nodes' lists.
     pub(super) row: Vec<f64>,
     pub(super) dirty: Vec<bool>,

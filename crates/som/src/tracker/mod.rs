@@ -7,8 +7,9 @@
 //!
 //! - **Examples of a moved node** get their distance recomputed (n operations). Each example
 //!   keeps a lower bound on its distance to every *other* node (Hamerly's k-means bound); all
-//!   bounds shrink by the largest displacement of each step, which is kept as one global
-//!   running `drift` so that untouched examples cost nothing. If the new distance is below the
+//!   bounds shrink by how far any node may have moved since they were set, kept as running
+//!   sums per epoch of `u` steps (the `drift` module) so that untouched examples cost nothing
+//!   and a node that wins once counts once. If the new distance is below the
 //!   bound, the BMU stands. It also stands if the node's nearest other node is more than twice
 //!   that distance away (Elkan's lemma), or if the BMU came no farther and no other *moved*
 //!   node is as near (the nodes that did not move are where they were when it beat them).
@@ -37,12 +38,14 @@
 //! `f32` bound in its node's list — 24 bytes per example, plus the unused capacity of lists
 //! that grow by an eighth (see [`MqeTracker::memory_bytes`]).
 
+mod drift;
 mod members;
 mod revisit;
 
 use crate::config::SomConfig;
 use crate::error::SomError;
 use crate::map::{distance, Moved, Som};
+use drift::Drift;
 use members::{grow, Members, Scratch};
 
 /// The outcome of one training example.
@@ -80,7 +83,7 @@ pub struct MqeTracker {
     sorted: Vec<bool>,
     /// Scans of a node since it last changed, while unsorted.
     unsorted_scans: Vec<u32>,
-    drift: f64,
+    drift: Drift,
     mqe: f64,
     changes: Vec<BmuChange>,
     scratch: Scratch,
@@ -113,7 +116,7 @@ impl MqeTracker {
             node_radius: vec![0.0; u],
             sorted: vec![true; u],
             unsorted_scans: vec![0; u],
-            drift: 0.0,
+            drift: Drift::new(u),
             mqe: 0.0,
             changes: Vec::new(),
             scratch: Scratch {
@@ -167,7 +170,7 @@ impl MqeTracker {
         let per = self.bmu.capacity() * 4 + self.slot.capacity() * 4;
         let lists: usize = self.members.iter().map(Members::overhead_bytes).sum();
         let spare = self.scratch.spare.overhead_bytes() + self.scratch.spare.x.len() * 8;
-        per + lists + spare + self.node_sum.len() * 21
+        per + lists + spare + self.node_sum.len() * 29
     }
 
     /// Trains on one example and returns its BMU and the new MQE.
@@ -233,9 +236,7 @@ impl MqeTracker {
     /// the new `rows`; returns the BMU of the last one.
     fn refresh(&mut self, rows: &[f64], s: &mut Scratch) -> usize {
         self.changes.clear();
-        let max_move = s.moved.iter().map(|m| m.displacement).fold(0.0, f64::max);
-        // Inflate slightly so the running sum's own rounding can only make bounds looser.
-        self.drift += max_move * (1.0 + 1e-9) + self.drift * 1e-15;
+        self.drift.step(&s.moved);
         self.prepare(s);
         self.revisit_moved(s);
         self.revisit_unmoved(s);
@@ -261,17 +262,18 @@ impl MqeTracker {
             let start = s.moved_to_node.len();
             s.moved_to_node.resize(start + u, 0.0);
             let row = &mut s.moved_to_node[start..];
-            let (a, mut gap) = (m.node as usize, f64::INFINITY);
-            // Bit-identical to `distance(a, node(b))`, computed for all nodes side by side.
-            self.som.each_squared(self.som.node(a), |b, sq| {
-                let d = sq.sqrt();
-                row[b] = d;
-                if b != a {
-                    gap = gap.min(d);
-                }
-            });
+            let a = m.node as usize;
+            // Bit-identical to `distance(a, node(b))`, computed for all nodes side by side,
+            // the roots in a loop of their own so that they vectorise.
+            self.som.squared_into(self.som.node(a), 0, row);
+            for d in row.iter_mut() {
+                *d = d.sqrt();
+            }
+            // Minima do not depend on the order they are taken in; `a` itself is left out.
+            let own = std::mem::replace(&mut row[a], f64::INFINITY);
+            let gap = row.iter().copied().fold(f64::INFINITY, f64::min);
+            row[a] = own;
             s.nearest_gap.push(gap);
-            // A minimum does not depend on the order it is taken in.
             for (near, &d) in s.nearest_moved.iter_mut().zip(row.iter()) {
                 *near = near.min(d);
             }
@@ -297,7 +299,7 @@ impl MqeTracker {
         grow(&mut self.slot, 1);
         self.bmu.push(b as u32);
         self.slot.push(self.members[b].len() as u32);
-        self.members[b].push(k, d, d2 + self.drift, x);
+        self.members[b].push(k, d, d2 + self.drift.anchor(), x);
         mark(s, b as u32);
         b
     }

@@ -29,21 +29,23 @@ impl MqeTracker {
     pub(super) fn revisit_moved(&mut self, s: &mut Scratch) {
         let u = self.som.nodes();
         let n = self.som.dim();
-        let drift = self.drift;
+        let (drift, anchor) = (self.drift.now(), self.drift.anchor());
+        let mut fresh = std::mem::take(&mut s.fresh);
         for mi in 0..s.moved.len() {
             let a = s.moved[mi].node as usize;
             let wa = self.som.node(a);
             let mem = &mut self.members[a];
-            for at in 0..mem.len() {
+            // Every member's new distance first, in loops free of branches, so that the
+            // sums of many members are under way at once and the roots vectorise.
+            fresh.clear();
+            fresh.extend(mem.x.chunks_exact(n).map(|xk| squared_distance(wa, xk)));
+            for d in fresh.iter_mut() {
+                *d = d.sqrt();
+            }
+            for (at, &d) in fresh.iter().enumerate() {
                 let xk = mem.row(at, n);
-                let d2 = squared_distance(wa, xk);
                 let lb = mem.bound(at, drift);
-                // The bound test on squares, with the slack of a distance as large as the
-                // bound itself (never smaller than the one of `d` when the test passes), so
-                // that the root is off the path the branch waits for.
-                let t = lb - bound_slack(drift, lb);
-                let d = d2.sqrt();
-                if t > 0.0 && d2 < t * t * (1.0 - 1e-12) {
+                if d < lb - bound_slack(drift, d) {
                     mem.dist[at] = d;
                     continue;
                 }
@@ -52,7 +54,7 @@ impl MqeTracker {
                 let gap = s.nearest_gap[mi];
                 if 2.0 * d < gap - tri_slack(gap, d) {
                     mem.dist[at] = d;
-                    mem.lower[at] = round_down((gap - d).max(lb) + drift);
+                    mem.lower[at] = round_down((gap - d).max(lb) + anchor);
                     continue;
                 }
                 // The BMU came no farther: the nodes that did not move are where they were
@@ -112,24 +114,25 @@ impl MqeTracker {
                 second = second.min(unscanned.max(lb));
                 if best == a {
                     mem.dist[at] = d;
-                    mem.lower[at] = round_down(second + drift);
+                    mem.lower[at] = round_down(second + anchor);
                 } else {
                     s.pending.push(Reassign {
                         example: mem.id[at],
                         to: best as u32,
                         dist: best_d,
-                        lower: second + drift,
+                        lower: second + anchor,
                     });
                 }
             }
         }
+        s.fresh = fresh;
     }
 
     /// Examples of nodes that did not move: only a moved node can have taken them.
     pub(super) fn revisit_unmoved(&mut self, s: &mut Scratch) {
         let u = self.som.nodes();
         let n = self.som.dim();
-        let drift = self.drift;
+        let (drift, anchor) = (self.drift.now(), self.drift.anchor());
         for b in 0..u {
             if s.is_moved[b] || self.members[b].is_empty() {
                 continue;
@@ -190,7 +193,7 @@ impl MqeTracker {
                         example: mem.id[at],
                         to: best as u32,
                         dist: best_d,
-                        lower: second.min(lb) + drift,
+                        lower: second.min(lb) + anchor,
                     });
                 }
             }
