@@ -112,11 +112,12 @@ impl DimensionSums {
         }
     }
 
-    /// Adds a row of reference group `group` with masked nodes `masked` and readings `s`.
-    pub fn add(&mut self, masked: &[u32], group: u32, s: &[f64]) {
-        for ((sums, &node), x) in self.sums.iter_mut().zip(masked).zip(s) {
-            sums.add(node, group, std::slice::from_ref(x), &[]);
-        }
+    /// Each dimension's sums, apart, so that the dimensions are summed on threads of their
+    /// own: dimension `d`'s get each row's reading of `d` under the row's reference group
+    /// (its operator, or its episode without them) at the row's `d`-masked node, in row
+    /// order.
+    pub fn per_dimension(&mut self) -> std::slice::IterMut<'_, NodeSums> {
+        self.sums.iter_mut()
     }
 
     /// The second pass's accumulators, for `episodes` (their rows) and, with an operator
@@ -149,19 +150,44 @@ pub struct DimensionResiduals<'a> {
     groups: usize,
 }
 
-impl DimensionResiduals<'_> {
+/// One dimension's share of [`DimensionResiduals`], so that the dimensions' terms are summed
+/// on threads of their own.
+pub struct DimensionTerms<'r, 'a> {
+    refs: &'r mut References<'a>,
+    episodes: &'r mut GroupResiduals,
+    operators: Option<&'r mut GroupResiduals>,
+    groups: usize,
+}
+
+impl DimensionTerms<'_, '_> {
     /// Adds a row of `episode` (and `operator`, its reference group when there are operators)
-    /// with masked nodes `masked` and readings `s`.
-    pub fn add(&mut self, masked: &[u32], episode: u32, operator: Option<u32>, s: &[f64]) {
+    /// whose node with this dimension masked is `node` and whose reading of it is `x`.
+    pub fn add(&mut self, node: u32, episode: u32, operator: Option<u32>, x: f64) {
         let group = operator.unwrap_or(episode);
         debug_assert!((group as usize) < self.groups);
-        for (d, refs) in self.refs.iter_mut().enumerate() {
-            let row = refs.residual(masked[d], group, std::slice::from_ref(&s[d]), &[]);
-            self.episodes[d].add(episode, &row);
-            if let (Some(ops), Some(o)) = (self.operators.as_mut(), operator) {
-                ops[d].add(o, &row);
-            }
+        let row = self.refs.residual(node, group, &[x], &[]);
+        self.episodes.add(episode, &row);
+        if let (Some(ops), Some(o)) = (self.operators.as_deref_mut(), operator) {
+            ops.add(o, &row);
         }
+    }
+}
+
+impl<'a> DimensionResiduals<'a> {
+    /// Each dimension's share, in dimension order.
+    pub fn per_dimension(&mut self) -> Vec<DimensionTerms<'_, 'a>> {
+        let groups = self.groups;
+        let mut operators = self.operators.as_mut().map(|o| o.iter_mut());
+        self.refs
+            .iter_mut()
+            .zip(self.episodes.iter_mut())
+            .map(|(refs, episodes)| DimensionTerms {
+                refs,
+                episodes,
+                operators: operators.as_mut().and_then(Iterator::next),
+                groups,
+            })
+            .collect()
     }
 
     /// The diagnosis.

@@ -8,7 +8,7 @@ use coherence_som::Som;
 
 use super::dimensions::{masked_bmus, DimensionSums, Dimensions};
 use super::incoherence::{spread_of, GroupResiduals, GroupScore, NodeSums};
-use super::passes::{finish_chunk, Groups, Pass, Scaling, Task, REGION_ROWS};
+use super::passes::{finish_chunk, run_all, Groups, Pass, Scaling, Task, REGION_ROWS};
 use crate::error::AnalyzeError;
 use crate::input::Chunk;
 
@@ -16,6 +16,66 @@ use crate::input::Chunk;
 /// without an operator column.
 fn reference_group(c: &Chunk<'_>, r: usize) -> u32 {
     c.operator.map_or(c.episode[r], |o| o[r])
+}
+
+/// Rows searched at a time within a chunk: the window's masked nodes (4 bytes per row and
+/// sensor dimension) are all the searches hold, so a window keeps that small (under 0.4 MiB
+/// at 8 dimensions) while its threads still start rarely (every 8 192 rows).
+const WINDOW: usize = 8_192;
+
+/// The `(start, end)` rows of each window of a chunk of `rows` rows.
+fn windows(rows: usize) -> impl Iterator<Item = (usize, usize)> {
+    (0..rows)
+        .step_by(WINDOW)
+        .map(move |lo| (lo, (lo + WINDOW).min(rows)))
+}
+
+/// A window's sensor-map searches: every row's node, its distance, and its node with each
+/// dimension masked ([`masked_bmus`]).
+#[derive(Debug, Default)]
+struct Searched {
+    node: Vec<u32>,
+    distance: Vec<f64>,
+    masked: Vec<u32>,
+}
+
+impl Searched {
+    /// Searches the rows of row-major `sensors` (the map's dimension each), split over as
+    /// many threads as there are cores: the searches are the sensor map's largest cost and
+    /// each row's is on its own, so sharing them out gives the same nodes and distances.
+    fn search(&mut self, som: &Som, sensors: &[f64]) -> Result<(), AnalyzeError> {
+        let ds = som.dim();
+        let rows = sensors.len() / ds;
+        self.node.resize(rows, 0);
+        self.distance.resize(rows, 0.0);
+        self.masked.resize(rows * ds, 0);
+        if rows == 0 {
+            return Ok(());
+        }
+        let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
+        let per = rows.div_ceil(threads);
+        let tasks: Vec<Task<'_>> = sensors
+            .chunks(per * ds)
+            .zip(self.node.chunks_mut(per))
+            .zip(self.distance.chunks_mut(per))
+            .zip(self.masked.chunks_mut(per * ds))
+            .map(|(((xs, nodes), distances), masked)| -> Task<'_> {
+                (
+                    "sensor map's search",
+                    Box::new(move || {
+                        let mut scratch = Vec::new();
+                        let rows = xs.chunks_exact(ds).zip(masked.chunks_exact_mut(ds));
+                        for (((x, out), n), d) in rows.zip(nodes).zip(distances) {
+                            let (b, dist) = masked_bmus(som, x, &mut scratch, out);
+                            (*n, *d) = (b as u32, dist);
+                        }
+                        Ok(())
+                    }),
+                )
+            })
+            .collect();
+        run_all(tasks)
+    }
 }
 
 /// What the scoring passes find.
@@ -88,20 +148,43 @@ pub fn score(
         tasks.push((
             "sensor map's scoring",
             Box::new(move || {
-                // One search of the map gives the row's node and the diagnosis's masked ones.
-                let (mut scratch, mut masked) = (Vec::new(), vec![0u32; sensor.dim()]);
-                for r in 0..c.len() {
-                    let (s, a) = row(r);
-                    let (b, d) = masked_bmus(sensor, s, &mut scratch, &mut masked);
-                    dims.add(&masked, reference_group(c, r), s);
-                    m.distance += d;
-                    let ep = c.episode[r];
-                    m.episodes.add(b as u32, ep, a, s);
-                    if let (Some(sums), Some(op)) = (m.operators.as_mut(), c.operator) {
-                        sums.add(b as u32, op[r], a, s);
-                        m.first_operator[ep as usize].get_or_insert(op[r]);
+                let mut found = Searched::default();
+                for (lo, hi) in windows(c.len()) {
+                    found.search(sensor, &scaled.sensors[lo * ds..hi * ds])?;
+                    let found = &found;
+                    let mut tasks: Vec<Task<'_>> = Vec::new();
+                    for (d, sums) in dims.per_dimension().enumerate() {
+                        tasks.push((
+                            "diagnosis's sums",
+                            Box::new(move || {
+                                for (i, r) in (lo..hi).enumerate() {
+                                    let (node, x) = (found.masked[i * ds + d], row(r).0[d]);
+                                    sums.add(node, reference_group(c, r), &[x], &[]);
+                                }
+                                Ok(())
+                            }),
+                        ));
                     }
-                    m.regions.count(b, c.source_row[r], a);
+                    let m = &mut *m;
+                    tasks.push((
+                        "sensor map's sums",
+                        Box::new(move || {
+                            for (i, r) in (lo..hi).enumerate() {
+                                let (s, a) = row(r);
+                                let b = found.node[i];
+                                m.distance += found.distance[i];
+                                let ep = c.episode[r];
+                                m.episodes.add(b, ep, a, s);
+                                if let (Some(sums), Some(op)) = (m.operators.as_mut(), c.operator) {
+                                    sums.add(b, op[r], a, s);
+                                    m.first_operator[ep as usize].get_or_insert(op[r]);
+                                }
+                                m.regions.count(b as usize, c.source_row[r], a);
+                            }
+                            Ok(())
+                        }),
+                    ));
+                    run_all(tasks)?;
                 }
                 Ok(())
             }),
@@ -165,23 +248,49 @@ pub fn score(
         tasks.push((
             "sensor map's scoring",
             Box::new(move || {
-                let (mut scratch, mut masked) = (Vec::new(), vec![0u32; sensor.dim()]);
-                for r in 0..c.len() {
-                    let (s, a) = row(r);
-                    let b = masked_bmus(sensor, s, &mut scratch, &mut masked).0 as u32;
-                    dims.add(&masked, c.episode[r], c.operator.map(|o| o[r]), s);
-                    if let (Some(op_refs), Some(op_res), Some(op)) =
-                        (op_refs.as_mut(), op_res.as_mut(), c.operator)
-                    {
-                        // The same row residual scores the episode and its operator.
-                        let row = op_refs.residual(b, op[r], a, s);
-                        op_res.add(op[r], &row);
-                        res.add(c.episode[r], &row);
-                    } else {
-                        res.add(c.episode[r], &refs.residual(b, c.episode[r], a, s));
+                let mut found = Searched::default();
+                for (lo, hi) in windows(c.len()) {
+                    found.search(sensor, &scaled.sensors[lo * ds..hi * ds])?;
+                    let found = &found;
+                    let mut tasks: Vec<Task<'_>> = Vec::new();
+                    for (d, mut terms) in dims.per_dimension().into_iter().enumerate() {
+                        tasks.push((
+                            "diagnosis's terms",
+                            Box::new(move || {
+                                for (i, r) in (lo..hi).enumerate() {
+                                    let (node, x) = (found.masked[i * ds + d], row(r).0[d]);
+                                    terms.add(node, c.episode[r], c.operator.map(|o| o[r]), x);
+                                }
+                                Ok(())
+                            }),
+                        ));
                     }
-                    regions.deviate(b as usize, a, region_means);
-                    *spread_sum += coherence_som::distance(a, mean_action);
+                    let (refs, res, op_refs, op_res) =
+                        (&mut *refs, &mut *res, &mut *op_refs, &mut *op_res);
+                    let (regions, spread_sum) = (&mut *regions, &mut *spread_sum);
+                    tasks.push((
+                        "sensor map's residuals",
+                        Box::new(move || {
+                            for (i, r) in (lo..hi).enumerate() {
+                                let (s, a) = row(r);
+                                let b = found.node[i];
+                                if let (Some(op_refs), Some(op_res), Some(op)) =
+                                    (op_refs.as_mut(), op_res.as_mut(), c.operator)
+                                {
+                                    // The same row residual scores the episode and its operator.
+                                    let row = op_refs.residual(b, op[r], a, s);
+                                    op_res.add(op[r], &row);
+                                    res.add(c.episode[r], &row);
+                                } else {
+                                    res.add(c.episode[r], &refs.residual(b, c.episode[r], a, s));
+                                }
+                                regions.deviate(b as usize, a, region_means);
+                                *spread_sum += coherence_som::distance(a, mean_action);
+                            }
+                            Ok(())
+                        }),
+                    ));
+                    run_all(tasks)?;
                 }
                 Ok(())
             }),
@@ -220,4 +329,118 @@ pub fn score(
         mqe: (mqe(main.distance, sensor), mqe(action_distance, action)),
         dimensions: dim_res.finish(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::input::{Sink, Table};
+    use crate::score::passes::shape;
+    use crate::score::Normalize;
+
+    fn map(seed: u64, dim: usize) -> Som {
+        let params = coherence_som::SomParams {
+            seed,
+            ..coherence_som::SomParams::with_grid(4, 3)
+        };
+        Som::new(params.validate().unwrap_or_else(|e| panic!("{e}")), dim)
+            .unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// Rows of 3 sensors and 1 action over 5 episodes of 2 operators, from a fixed sequence.
+    fn table(rows: usize) -> Table {
+        let mut t = Table {
+            sensor_names: vec!["s0".into(), "s1".into(), "s2".into()],
+            action_names: vec!["a".into()],
+            episode_names: (0..5).map(|e| format!("ep{e}")).collect(),
+            operator: Some(Vec::new()),
+            operator_names: vec!["x".into(), "y".into()],
+            ..Table::default()
+        };
+        for k in 0..rows {
+            let u = |m: usize| ((k * m) % 1009) as f64 / 1009.0;
+            t.sensors.extend([u(7), u(31), u(7) * u(31)]);
+            t.actions.push(u(7) + 0.1 * u(97));
+            let ep = (k * 5 / rows) as u32;
+            t.episode.push(ep);
+            if let Some(o) = t.operator.as_mut() {
+                o.push(ep % 2);
+            }
+            t.source_row.push(k + 1);
+        }
+        t
+    }
+
+    /// The scores of `t` handed on in chunks of `size` rows.
+    fn scored(t: &Table, size: usize) -> String {
+        let (ds, da) = (t.sensor_dim(), t.action_dim());
+        let mut pass = |sink: Sink<'_>| -> Result<Table, AnalyzeError> {
+            for lo in (0..t.len()).step_by(size) {
+                let hi = (lo + size).min(t.len());
+                sink(Chunk {
+                    ds,
+                    da,
+                    sensors: &t.sensors[lo * ds..hi * ds],
+                    actions: &t.actions[lo * da..hi * da],
+                    episode: &t.episode[lo..hi],
+                    operator: t.operator.as_deref().map(|o| &o[lo..hi]),
+                    source_row: &t.source_row[lo..hi],
+                })?;
+            }
+            Ok(t.meta())
+        };
+        let shape = shape(&mut pass).unwrap_or_else(|e| panic!("{e}"));
+        let scaling = shape
+            .scaling(Normalize::Minmax)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let (sensor, action, others) = (map(1, ds), map(2, da), [map(3, ds)]);
+        let s = score(
+            &mut pass,
+            &scaling,
+            (&sensor, &action, &others),
+            &shape.groups,
+            &mut |_| {},
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+        // Debug prints every f64 so that it reads back to the same bits.
+        format!("{s:?}")
+    }
+
+    #[test]
+    fn windows_cover_every_row_once_in_order() {
+        let rows: Vec<(usize, usize)> = windows(2 * WINDOW + 5).collect();
+        assert_eq!(
+            rows,
+            [
+                (0, WINDOW),
+                (WINDOW, 2 * WINDOW),
+                (2 * WINDOW, 2 * WINDOW + 5)
+            ]
+        );
+        assert_eq!(windows(0).count(), 0);
+    }
+
+    #[test]
+    fn the_shared_out_searches_are_each_rows_own() {
+        let som = map(5, 3);
+        let t = table(7);
+        let mut found = Searched::default();
+        found
+            .search(&som, &t.sensors)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let (mut scratch, mut masked) = (Vec::new(), [0u32; 3]);
+        for (r, x) in t.sensors.chunks_exact(3).enumerate() {
+            let (b, d) = masked_bmus(&som, x, &mut scratch, &mut masked);
+            assert_eq!((found.node[r], found.distance[r]), (b as u32, d));
+            assert_eq!(found.masked[r * 3..(r + 1) * 3], masked);
+        }
+    }
+
+    #[test]
+    fn window_and_chunk_boundaries_change_no_score() {
+        // One chunk of several windows against chunks smaller than a window, which end
+        // the windows elsewhere.
+        let t = table(2 * WINDOW + 123);
+        assert_eq!(scored(&t, t.len()), scored(&t, 1000));
+    }
 }
