@@ -88,6 +88,46 @@ fn is_list(t: &DataType) -> bool {
     )
 }
 
+/// Appends the rows `range` of `inner` (a list cell's elements) to `out` and returns how
+/// many; the error names the first element that is null, not numeric or not finite, counted
+/// from the cell's first. Floats with no nulls in the child array are read off its buffer
+/// directly, the common case (LeRobot's float32 vectors); every other type cell by cell.
+fn elements(
+    inner: &dyn Array,
+    range: std::ops::Range<usize>,
+    out: &mut Vec<f64>,
+) -> Result<usize, String> {
+    let n = range.len();
+    let finite = |j: usize, v: f64| -> Result<f64, String> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(format!("element {j} is {v}, not a finite number"))
+        }
+    };
+    if inner.null_count() == 0 {
+        if let Some(p) = inner.as_primitive_opt::<Float32Type>() {
+            for (j, &v) in p.values()[range].iter().enumerate() {
+                out.push(finite(j, f64::from(v))?);
+            }
+            return Ok(n);
+        }
+        if let Some(p) = inner.as_primitive_opt::<Float64Type>() {
+            for (j, &v) in p.values()[range].iter().enumerate() {
+                out.push(finite(j, v)?);
+            }
+            return Ok(n);
+        }
+    }
+    for (j, k) in range.enumerate() {
+        match scalar(inner, k) {
+            Some(v) => out.push(finite(j, v)?),
+            None => return Err(format!("element {j} is null or not numeric")),
+        }
+    }
+    Ok(n)
+}
+
 struct BatchRow<'a> {
     batch: &'a RecordBatch,
     i: usize,
@@ -100,10 +140,28 @@ impl Cells for BatchRow<'_> {
         if array.is_null(i) {
             return Err("null value".into());
         }
-        let inner = match array.data_type() {
-            DataType::List(_) => array.as_list::<i32>().value(i),
-            DataType::LargeList(_) => array.as_list::<i64>().value(i),
-            DataType::FixedSizeList(_, _) => array.as_fixed_size_list().value(i),
+        // The list's elements as a range of its child array's rows, not as a slice of it:
+        // a slice builds an array per cell (a buffer and a reference count each), and each
+        // element's type was looked up again; in a streamed run both showed in the profile.
+        let (inner, range): (&dyn Array, std::ops::Range<usize>) = match array.data_type() {
+            DataType::List(_) => {
+                let list = array.as_list::<i32>();
+                let o = list.value_offsets();
+                (list.values().as_ref(), o[i] as usize..o[i + 1] as usize)
+            }
+            DataType::LargeList(_) => {
+                let list = array.as_list::<i64>();
+                let o = list.value_offsets();
+                (list.values().as_ref(), o[i] as usize..o[i + 1] as usize)
+            }
+            DataType::FixedSizeList(_, _) => {
+                let list = array.as_fixed_size_list();
+                let start = list.value_offset_at(i);
+                (
+                    list.values().as_ref(),
+                    start..start + list.value_length() as usize,
+                )
+            }
             t => {
                 return match scalar(array.as_ref(), i) {
                     Some(v) if v.is_finite() => {
@@ -115,14 +173,7 @@ impl Cells for BatchRow<'_> {
                 }
             }
         };
-        for j in 0..inner.len() {
-            match scalar(inner.as_ref(), j) {
-                Some(v) if v.is_finite() => out.push(v),
-                Some(v) => return Err(format!("element {j} is {v}, not a finite number")),
-                None => return Err(format!("element {j} is null or not numeric")),
-            }
-        }
-        Ok(inner.len())
+        elements(inner, range, out)
     }
 
     fn text(&self, c: usize) -> String {
@@ -202,4 +253,31 @@ pub(crate) fn column_names(path: &Path) -> Result<Vec<String>, AnalyzeError> {
         .iter()
         .map(|f| f.name().clone())
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use arrow_array::{Float32Array, Float64Array, Int16Array};
+
+    #[test]
+    fn list_elements_are_read_from_their_range_and_bad_ones_named() {
+        let mut out = Vec::new();
+        let floats = Float32Array::from(vec![9.0, 1.5, 2.5, 9.0]);
+        assert_eq!(elements(&floats, 1..3, &mut out), Ok(2));
+        assert_eq!(out, [1.5, 2.5]);
+        let ints = Int16Array::from(vec![7, -3]);
+        assert_eq!(elements(&ints, 0..2, &mut out), Ok(2));
+        assert_eq!(out[2..], [7.0, -3.0]);
+        let nan = Float32Array::from(vec![0.0, 1.0, f32::NAN]);
+        assert_eq!(
+            elements(&nan, 1..3, &mut out),
+            Err("element 1 is NaN, not a finite number".into())
+        );
+        let null = Float64Array::from(vec![Some(1.0), None]);
+        assert_eq!(
+            elements(&null, 0..2, &mut out),
+            Err("element 1 is null or not numeric".into())
+        );
+    }
 }
