@@ -93,8 +93,14 @@ impl Table {
 }
 
 /// Rows per [`Chunk`] when streaming: large enough that per-chunk work (spawning a thread per
-/// map) is negligible, small enough (a few MiB) to leave memory to the data set's statistics.
-pub const CHUNK_ROWS: usize = 65_536;
+/// map) is negligible, small enough to leave memory to the data set's statistics. A streamed
+/// chunk is held up to four times: as the reader fills it, as handed over and as taken
+/// (`score::passes::read_ahead`; 96 bytes a row each at 8 + 2 dimensions with an operator
+/// column), and scaled (80). In a streamed 1 M-row run (`/usr/bin/time`, one run each on a
+/// contended machine) the peak was 74 MB on main, at 65 536 rows and without reading ahead;
+/// 66 MB at 32 768 rows without it, 73 MB with it; 70 MB at 16 384 with it, for a tenth more
+/// CPU time. The scores do not depend on the chunks (`score::scoring`'s tests).
+pub const CHUNK_ROWS: usize = 32_768;
 
 /// Consecutive rows in stream order, as a [`Table`] holds them.
 #[derive(Debug, Clone, Copy)]

@@ -70,7 +70,7 @@ pub use rank::Stability;
 
 use crate::error::AnalyzeError;
 use crate::input::{Chunk, Sink, Table};
-use passes::{Feeds, Pass};
+use passes::{Feeds, SendPass};
 use report::{assemble, Assembly};
 
 /// The MQE of both maps after a row.
@@ -248,14 +248,17 @@ pub struct StreamProgress {
 pub const STREAM_PASSES: usize = 4;
 
 /// Analyses a data set streamed by `pass` (each call reads it once, in order, and returns
-/// the table's names with no rows) without holding it; see the module docs. Returns the
+/// the table's names with no rows; it runs on a thread of its own, reading ahead of the
+/// scoring) without holding it; see the module docs. Returns the
 /// analysis and the table's names.
 pub fn analyze_stream(
-    pass: Pass<'_>,
+    pass: SendPass<'_>,
     config: &AnalyzeConfig,
     progress: &mut dyn FnMut(StreamProgress),
 ) -> Result<(Analysis, Table), AnalyzeError> {
     config.validate()?;
+    // Each pass reads on a thread of its own while this one scores (see `read_ahead`).
+    let mut pass = |sink: Sink<'_>| passes::read_ahead(&mut *pass, sink);
     let mut counting = |rows| {
         progress(StreamProgress {
             pass: 1,

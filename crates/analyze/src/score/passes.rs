@@ -13,6 +13,81 @@ use crate::input::{Chunk, Sink, Table};
 /// table's names (no rows).
 pub type Pass<'a> = &'a mut dyn FnMut(Sink<'_>) -> Result<Table, AnalyzeError>;
 
+/// A pass that can run on a thread of its own: what [`read_ahead`] takes.
+pub type SendPass<'a> = &'a mut (dyn FnMut(Sink<'_>) -> Result<Table, AnalyzeError> + Send);
+
+/// A chunk's rows, owned, to be handed from the reading thread to the one that takes them.
+struct Owned {
+    ds: usize,
+    da: usize,
+    sensors: Vec<f64>,
+    actions: Vec<f64>,
+    episode: Vec<u32>,
+    operator: Option<Vec<u32>>,
+    source_row: Vec<usize>,
+}
+
+impl Owned {
+    fn of(c: &Chunk<'_>) -> Self {
+        Self {
+            ds: c.ds,
+            da: c.da,
+            sensors: c.sensors.to_vec(),
+            actions: c.actions.to_vec(),
+            episode: c.episode.to_vec(),
+            operator: c.operator.map(<[u32]>::to_vec),
+            source_row: c.source_row.to_vec(),
+        }
+    }
+
+    fn chunk(&self) -> Chunk<'_> {
+        Chunk {
+            ds: self.ds,
+            da: self.da,
+            sensors: &self.sensors,
+            actions: &self.actions,
+            episode: &self.episode,
+            operator: self.operator.as_deref(),
+            source_row: &self.source_row,
+        }
+    }
+}
+
+/// Runs `pass` on a thread of its own, which reads and decodes the next chunk while `sink`
+/// takes this one: the reading was a tenth of a streamed run's work, done while every
+/// scoring thread waited. The chunks reach `sink` in the same order, so nothing else
+/// changes. The hand-over waits for `sink` to take each chunk, so one more chunk than
+/// before is held (the one handed over) besides the one the reader is filling. An error of
+/// `sink` stops the reading and is the one returned (the reader's, then, only follows
+/// from it).
+pub fn read_ahead(pass: SendPass<'_>, sink: Sink<'_>) -> Result<Table, AnalyzeError> {
+    let (tx, rx) = std::sync::mpsc::sync_channel::<Owned>(0);
+    std::thread::scope(|scope| {
+        let reader = scope.spawn(move || {
+            pass(&mut |c: Chunk<'_>| {
+                tx.send(Owned::of(&c))
+                    .map_err(|_| AnalyzeError::Internal("the rows were no longer taken".into()))
+            })
+        });
+        let mut taken = Ok(());
+        for owned in rx.iter() {
+            taken = sink(owned.chunk());
+            if taken.is_err() {
+                break;
+            }
+        }
+        drop(rx);
+        let read = reader.join().unwrap_or_else(|p| {
+            Err(AnalyzeError::Internal(format!(
+                "the reading thread panicked: {}",
+                panic_message(p.as_ref())
+            )))
+        });
+        taken?;
+        read
+    })
+}
+
 /// Region rows kept per node, for `regions.csv`.
 pub const REGION_ROWS: usize = 50;
 
@@ -287,5 +362,66 @@ impl Groups {
                 (None, None) => true,
                 _ => false,
             }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn read_ahead_hands_on_every_chunk_in_order_and_stops_at_the_takers_error() {
+        let t = Table {
+            sensor_names: vec!["s".into()],
+            action_names: vec!["a".into()],
+            episode_names: vec!["e".into()],
+            sensors: (0..10).map(f64::from).collect(),
+            actions: (0..10).map(|k| f64::from(k) / 2.0).collect(),
+            episode: vec![0; 10],
+            source_row: (1..=10).collect(),
+            ..Table::default()
+        };
+        let mut pass = |sink: Sink<'_>| -> Result<Table, AnalyzeError> {
+            for lo in (0..10).step_by(3) {
+                let hi = (lo + 3).min(10);
+                sink(Chunk {
+                    ds: 1,
+                    da: 1,
+                    sensors: &t.sensors[lo..hi],
+                    actions: &t.actions[lo..hi],
+                    episode: &t.episode[lo..hi],
+                    operator: None,
+                    source_row: &t.source_row[lo..hi],
+                })?;
+            }
+            Ok(t.meta())
+        };
+        let mut seen = Vec::new();
+        let names = read_ahead(&mut pass, &mut |c| {
+            seen.extend(c.source_row.iter().zip(c.actions).map(|(&r, &a)| (r, a)));
+            Ok(())
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(names, t.meta());
+        let all: Vec<(usize, f64)> = t
+            .source_row
+            .iter()
+            .copied()
+            .zip(t.actions.clone())
+            .collect();
+        assert_eq!(seen, all);
+        let mut taken = 0;
+        let stopped = read_ahead(&mut pass, &mut |_| {
+            taken += 1;
+            if taken == 2 {
+                return Err(AnalyzeError::Usage("stop".into()));
+            }
+            Ok(())
+        });
+        assert!(
+            matches!(&stopped, Err(AnalyzeError::Usage(m)) if m == "stop"),
+            "{stopped:?}"
+        );
+        assert_eq!(taken, 2);
     }
 }
