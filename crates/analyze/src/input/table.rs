@@ -96,11 +96,12 @@ impl Table {
 /// map) is negligible, small enough to leave memory to the data set's statistics. A streamed
 /// chunk is held up to four times: as the reader fills it, as handed over and as taken
 /// (`score::passes::read_ahead`; 96 bytes a row each at 8 + 2 dimensions with an operator
-/// column), and scaled (80). In a streamed 1 M-row run (`/usr/bin/time`, one run each on a
-/// contended machine) the peak was 74 MB on main, at 65 536 rows and without reading ahead;
-/// 66 MB at 32 768 rows without it, 73 MB with it; 70 MB at 16 384 with it, for a tenth more
-/// CPU time. The scores do not depend on the chunks (`score::scoring`'s tests).
-pub const CHUNK_ROWS: usize = 32_768;
+/// column), and scaled (80). The scoring's threads also keep freed memory of their own, more
+/// the larger the chunks. In a streamed 1 M-row run (`coherence analyze --stream`, contended
+/// machine, load 1.6–3) the peak was 70–75 MiB on main (65 536 rows, no reading ahead);
+/// here 71–85 MiB at 32 768 rows, 66–71 MiB at 16 384. The scores do not depend on the
+/// chunks (`score::scoring`'s tests).
+pub const CHUNK_ROWS: usize = 16_384;
 
 /// Consecutive rows in stream order, as a [`Table`] holds them.
 #[derive(Debug, Clone, Copy)]

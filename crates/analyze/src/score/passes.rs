@@ -17,6 +17,7 @@ pub type Pass<'a> = &'a mut dyn FnMut(Sink<'_>) -> Result<Table, AnalyzeError>;
 pub type SendPass<'a> = &'a mut (dyn FnMut(Sink<'_>) -> Result<Table, AnalyzeError> + Send);
 
 /// A chunk's rows, owned, to be handed from the reading thread to the one that takes them.
+#[derive(Default)]
 struct Owned {
     ds: usize,
     da: usize,
@@ -28,15 +29,20 @@ struct Owned {
 }
 
 impl Owned {
-    fn of(c: &Chunk<'_>) -> Self {
-        Self {
-            ds: c.ds,
-            da: c.da,
-            sensors: c.sensors.to_vec(),
-            actions: c.actions.to_vec(),
-            episode: c.episode.to_vec(),
-            operator: c.operator.map(<[u32]>::to_vec),
-            source_row: c.source_row.to_vec(),
+    /// Holds a copy of `c`, in the buffers it already has.
+    fn fill(&mut self, c: &Chunk<'_>) {
+        fn copy<T: Copy>(to: &mut Vec<T>, from: &[T]) {
+            to.clear();
+            to.extend_from_slice(from);
+        }
+        (self.ds, self.da) = (c.ds, c.da);
+        copy(&mut self.sensors, c.sensors);
+        copy(&mut self.actions, c.actions);
+        copy(&mut self.episode, c.episode);
+        copy(&mut self.source_row, c.source_row);
+        match c.operator {
+            Some(o) => copy(self.operator.get_or_insert_with(Vec::new), o),
+            None => self.operator = None,
         }
     }
 
@@ -62,10 +68,15 @@ impl Owned {
 /// from it).
 pub fn read_ahead(pass: SendPass<'_>, sink: Sink<'_>) -> Result<Table, AnalyzeError> {
     let (tx, rx) = std::sync::mpsc::sync_channel::<Owned>(0);
+    // Taken chunks go back to the reader to be filled again: new buffers for every chunk,
+    // allocated on one thread and freed on another, left more memory resident.
+    let (back, taken_back) = std::sync::mpsc::sync_channel::<Owned>(2);
     std::thread::scope(|scope| {
         let reader = scope.spawn(move || {
             pass(&mut |c: Chunk<'_>| {
-                tx.send(Owned::of(&c))
+                let mut owned = taken_back.try_recv().unwrap_or_default();
+                owned.fill(&c);
+                tx.send(owned)
                     .map_err(|_| AnalyzeError::Internal("the rows were no longer taken".into()))
             })
         });
@@ -75,6 +86,8 @@ pub fn read_ahead(pass: SendPass<'_>, sink: Sink<'_>) -> Result<Table, AnalyzeEr
             if taken.is_err() {
                 break;
             }
+            // The reader holds at most two, so there is room; if not, the buffers go.
+            let _ = back.try_send(owned);
         }
         drop(rx);
         let read = reader.join().unwrap_or_else(|p| {
