@@ -8,7 +8,7 @@
 //! - [`reference`]: what the others did in each sensor state, from sums that stream;
 //! - [`passes`]: chunked passes over the rows — column statistics and plain map training —
 //!   and [`scoring`] the two scoring passes, shared by a table in memory and a streamed data
-//!   set;
+//!   set (streamed, each pass reads a chunk ahead on a thread of its own);
 //! - [`dimensions`]: which sensor dimensions of an episode or operator read unlike the same
 //!   dimension elsewhere;
 //! - [`rank`]: ranks, and the ranking's stability across sensor-map seeds.

@@ -1,7 +1,8 @@
 //! Passes over the rows, a chunk at a time, with one thread per map: the statistics that
 //! scale the data and the training of plain maps; [`scoring`](super::scoring) has the two
 //! scoring passes. The same code serves a table held in memory (one
-//! chunk) and a data set streamed from its files (many), so both give the same scores.
+//! chunk) and a data set streamed from its files (many), so both give the same scores. A
+//! streamed pass reads on a thread of its own, a chunk ahead of the work ([`read_ahead`]).
 
 use coherence_som::Som;
 

@@ -2,6 +2,13 @@
 //! sums of [`incoherence`](super::incoherence) and [`dimensions`](super::dimensions) in the
 //! first, every row's residuals in the second. They run through the same [`Pass`] for a
 //! table in memory and a streamed data set, so both give the same scores bit for bit.
+//!
+//! The reported sensor map's task was a streamed run's longest (its every row is searched
+//! once per dimension masked, and the diagnosis sums a term per dimension), and the other
+//! maps' threads finished and waited for it: so it takes the rows a window at a time
+//! (`WINDOW` rows), shares the window's searches over the cores, then sums on one thread per
+//! sensor dimension and one for the rest. Every sum still adds its rows in row order, so
+//! the outputs do not change.
 
 use coherence_learn::{Region, RegionStats};
 use coherence_som::Som;
