@@ -1,7 +1,8 @@
 //! Passes over the rows, a chunk at a time, with one thread per map: the statistics that
 //! scale the data and the training of plain maps; [`scoring`](super::scoring) has the two
 //! scoring passes. The same code serves a table held in memory (one
-//! chunk) and a data set streamed from its files (many), so both give the same scores.
+//! chunk) and a data set streamed from its files (many), so both give the same scores. A
+//! streamed pass reads on a thread of its own, a chunk ahead of the work ([`read_ahead`]).
 
 use coherence_som::Som;
 
@@ -12,6 +13,94 @@ use crate::input::{Chunk, Sink, Table};
 /// One full pass over the data set: every chunk, in stream order, into the sink; returns the
 /// table's names (no rows).
 pub type Pass<'a> = &'a mut dyn FnMut(Sink<'_>) -> Result<Table, AnalyzeError>;
+
+/// A pass that can run on a thread of its own: what [`read_ahead`] takes.
+pub type SendPass<'a> = &'a mut (dyn FnMut(Sink<'_>) -> Result<Table, AnalyzeError> + Send);
+
+/// A chunk's rows, owned, to be handed from the reading thread to the one that takes them.
+#[derive(Default)]
+struct Owned {
+    ds: usize,
+    da: usize,
+    sensors: Vec<f64>,
+    actions: Vec<f64>,
+    episode: Vec<u32>,
+    operator: Option<Vec<u32>>,
+    source_row: Vec<usize>,
+}
+
+impl Owned {
+    /// Holds a copy of `c`, in the buffers it already has.
+    fn fill(&mut self, c: &Chunk<'_>) {
+        fn copy<T: Copy>(to: &mut Vec<T>, from: &[T]) {
+            to.clear();
+            to.extend_from_slice(from);
+        }
+        (self.ds, self.da) = (c.ds, c.da);
+        copy(&mut self.sensors, c.sensors);
+        copy(&mut self.actions, c.actions);
+        copy(&mut self.episode, c.episode);
+        copy(&mut self.source_row, c.source_row);
+        match c.operator {
+            Some(o) => copy(self.operator.get_or_insert_with(Vec::new), o),
+            None => self.operator = None,
+        }
+    }
+
+    fn chunk(&self) -> Chunk<'_> {
+        Chunk {
+            ds: self.ds,
+            da: self.da,
+            sensors: &self.sensors,
+            actions: &self.actions,
+            episode: &self.episode,
+            operator: self.operator.as_deref(),
+            source_row: &self.source_row,
+        }
+    }
+}
+
+/// Runs `pass` on a thread of its own, which reads and decodes the next chunk while `sink`
+/// takes this one: the reading was a tenth of a streamed run's work, done while every
+/// scoring thread waited. The chunks reach `sink` in the same order, so nothing else
+/// changes. The hand-over waits for `sink` to take each chunk, so one more chunk than
+/// before is held (the one handed over) besides the one the reader is filling. An error of
+/// `sink` stops the reading and is the one returned (the reader's, then, only follows
+/// from it).
+pub fn read_ahead(pass: SendPass<'_>, sink: Sink<'_>) -> Result<Table, AnalyzeError> {
+    let (tx, rx) = std::sync::mpsc::sync_channel::<Owned>(0);
+    // Taken chunks go back to the reader to be filled again: new buffers for every chunk,
+    // allocated on one thread and freed on another, left more memory resident.
+    let (back, taken_back) = std::sync::mpsc::sync_channel::<Owned>(2);
+    std::thread::scope(|scope| {
+        let reader = scope.spawn(move || {
+            pass(&mut |c: Chunk<'_>| {
+                let mut owned = taken_back.try_recv().unwrap_or_default();
+                owned.fill(&c);
+                tx.send(owned)
+                    .map_err(|_| AnalyzeError::Internal("the rows were no longer taken".into()))
+            })
+        });
+        let mut taken = Ok(());
+        for owned in rx.iter() {
+            taken = sink(owned.chunk());
+            if taken.is_err() {
+                break;
+            }
+            // The reader holds at most two, so there is room; if not, the buffers go.
+            let _ = back.try_send(owned);
+        }
+        drop(rx);
+        let read = reader.join().unwrap_or_else(|p| {
+            Err(AnalyzeError::Internal(format!(
+                "the reading thread panicked: {}",
+                panic_message(p.as_ref())
+            )))
+        });
+        taken?;
+        read
+    })
+}
 
 /// Region rows kept per node, for `regions.csv`.
 pub const REGION_ROWS: usize = 50;
@@ -287,5 +376,66 @@ impl Groups {
                 (None, None) => true,
                 _ => false,
             }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn read_ahead_hands_on_every_chunk_in_order_and_stops_at_the_takers_error() {
+        let t = Table {
+            sensor_names: vec!["s".into()],
+            action_names: vec!["a".into()],
+            episode_names: vec!["e".into()],
+            sensors: (0..10).map(f64::from).collect(),
+            actions: (0..10).map(|k| f64::from(k) / 2.0).collect(),
+            episode: vec![0; 10],
+            source_row: (1..=10).collect(),
+            ..Table::default()
+        };
+        let mut pass = |sink: Sink<'_>| -> Result<Table, AnalyzeError> {
+            for lo in (0..10).step_by(3) {
+                let hi = (lo + 3).min(10);
+                sink(Chunk {
+                    ds: 1,
+                    da: 1,
+                    sensors: &t.sensors[lo..hi],
+                    actions: &t.actions[lo..hi],
+                    episode: &t.episode[lo..hi],
+                    operator: None,
+                    source_row: &t.source_row[lo..hi],
+                })?;
+            }
+            Ok(t.meta())
+        };
+        let mut seen = Vec::new();
+        let names = read_ahead(&mut pass, &mut |c| {
+            seen.extend(c.source_row.iter().zip(c.actions).map(|(&r, &a)| (r, a)));
+            Ok(())
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(names, t.meta());
+        let all: Vec<(usize, f64)> = t
+            .source_row
+            .iter()
+            .copied()
+            .zip(t.actions.clone())
+            .collect();
+        assert_eq!(seen, all);
+        let mut taken = 0;
+        let stopped = read_ahead(&mut pass, &mut |_| {
+            taken += 1;
+            if taken == 2 {
+                return Err(AnalyzeError::Usage("stop".into()));
+            }
+            Ok(())
+        });
+        assert!(
+            matches!(&stopped, Err(AnalyzeError::Usage(m)) if m == "stop"),
+            "{stopped:?}"
+        );
+        assert_eq!(taken, 2);
     }
 }
