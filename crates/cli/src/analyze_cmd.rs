@@ -177,8 +177,9 @@ pub fn execute(args: &AnalyzeArgs, progress: bool) -> Result<output::Summary> {
     let mut shown = String::new();
     let summary = command::execute(&run, &mut |p| {
         let (done, of) = p.position();
-        if p.stage() != shown {
-            shown = p.stage();
+        let stage = p.stage();
+        if stage != shown {
+            shown = stage;
             if let (Progress::Held { of, .. }, true) = (p, progress) {
                 if let Some(note) = command::long_run_note(of, &run.config) {
                     bar.suspend(|| eprintln!("note: {note}"));

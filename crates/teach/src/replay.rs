@@ -38,7 +38,8 @@ impl MqeAgreement {
 }
 
 /// Re-runs the examples of recorded `ticks` through a fresh learner, in order, as the session
-/// learned them (the teleoperation lap's readings observed first, as the session did): the MQE series, eq. 3 and the period summaries, rebuilt from the ticks
+/// learned them (the teleoperation lap's readings observed first, as the session did): the
+/// MQE series, eq. 3 and the period summaries, rebuilt from the ticks
 /// alone. `finished` lists the recorded periods and whether each completed its lap; a
 /// period without a record (cut off) counts as unfinished.
 pub fn replay(
