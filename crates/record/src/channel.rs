@@ -137,26 +137,19 @@ pub struct ControlMsg {
     pub correcting: Option<bool>,
 }
 
-impl Message for PoseMsg {
-    const CHANNEL: Channel = Channel::Pose;
-    fn sample() -> Self {
-        Self::default()
-    }
+/// Message types whose default value already has every field present.
+macro_rules! sampled_by_default {
+    ($($ty:ty => $channel:ident),* $(,)?) => {
+        $(impl Message for $ty {
+            const CHANNEL: Channel = Channel::$channel;
+            fn sample() -> Self {
+                Self::default()
+            }
+        })*
+    };
 }
 
-impl Message for IrMsg {
-    const CHANNEL: Channel = Channel::Ir;
-    fn sample() -> Self {
-        Self::default()
-    }
-}
-
-impl Message for StickMsg {
-    const CHANNEL: Channel = Channel::Stick;
-    fn sample() -> Self {
-        Self::default()
-    }
-}
+sampled_by_default!(PoseMsg => Pose, IrMsg => Ir, StickMsg => Stick, LapRecord => Laps);
 
 impl Message for ControlMsg {
     const CHANNEL: Channel = Channel::Control;
@@ -177,13 +170,6 @@ impl Message for MqePoint {
             mqe_sensor: 0.0,
             mqe_action: 0.0,
         }
-    }
-}
-
-impl Message for LapRecord {
-    const CHANNEL: Channel = Channel::Laps;
-    fn sample() -> Self {
-        Self::default()
     }
 }
 

@@ -8,6 +8,7 @@ use std::io::{BufWriter, Write};
 use std::path::Path;
 
 use coherence_learn::MqePoint;
+use serde::Serialize;
 
 use crate::columns;
 use crate::error::RecordError;
@@ -62,24 +63,29 @@ pub fn write_examples<W: Write>(
     w.flush().map_err(|x| e(x.into()))
 }
 
-/// Writes `mqe.csv`.
-pub fn write_mqe<W: Write>(points: &[MqePoint], out: W) -> Result<(), RecordError> {
-    let e = err(SessionDir::MQE);
-    let mut w = table(out, &columns::MQE, SessionDir::MQE)?;
-    for p in points {
-        w.serialize(p).map_err(&e)?;
+/// Writes `rows` under `header` as the table `what`, each row serialised by its fields.
+fn write_rows<W: Write, T: Serialize>(
+    rows: &[T],
+    out: W,
+    header: &[&str],
+    what: &'static str,
+) -> Result<(), RecordError> {
+    let e = err(what);
+    let mut w = table(out, header, what)?;
+    for row in rows {
+        w.serialize(row).map_err(&e)?;
     }
     w.flush().map_err(|x| e(x.into()))
 }
 
+/// Writes `mqe.csv`.
+pub fn write_mqe<W: Write>(points: &[MqePoint], out: W) -> Result<(), RecordError> {
+    write_rows(points, out, &columns::MQE, SessionDir::MQE)
+}
+
 /// Writes `laps.csv`.
 pub fn write_laps<W: Write>(laps: &[LapRecord], out: W) -> Result<(), RecordError> {
-    let e = err(SessionDir::LAPS);
-    let mut w = table(out, &columns::LAPS, SessionDir::LAPS)?;
-    for l in laps {
-        w.serialize(l).map_err(&e)?;
-    }
-    w.flush().map_err(|x| e(x.into()))
+    write_rows(laps, out, &columns::LAPS, SessionDir::LAPS)
 }
 
 /// Writes the three tables into `dir`, each file whole or not at all.

@@ -269,15 +269,7 @@ pub fn merge(
     if let Some(k) = seen.iter().position(|s| !s) {
         return Err(StudyError::Merge(format!("shard {k}/{n} is missing")));
     }
-    let mut all = StudyResults::default();
-    for (_, r) in parts {
-        all.laps.extend(r.laps);
-        all.control.extend(r.control);
-        all.mqe.extend(r.mqe);
-        all.paths.extend(r.paths);
-        all.heldout.extend(r.heldout);
-    }
-    all.sort();
+    let all = StudyResults::combined(parts.into_iter().map(|(_, r)| r));
     let info = StudyInfo {
         shard: None,
         seconds: 0.0,

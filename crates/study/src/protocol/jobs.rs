@@ -81,17 +81,9 @@ pub fn run(config: &StudyConfig, job_done: &(dyn Fn() + Sync)) -> Result<StudyRe
             r
         })
         .collect();
-    let mut out = StudyResults::default();
-    for p in parts {
-        let p = p?;
-        out.laps.extend(p.laps);
-        out.control.extend(p.control);
-        out.mqe.extend(p.mqe);
-        out.paths.extend(p.paths);
-        out.heldout.extend(p.heldout);
-    }
-    out.sort();
-    Ok(out)
+    Ok(StudyResults::combined(
+        parts.into_iter().collect::<Result<Vec<_>, _>>()?,
+    ))
 }
 
 fn run_job(

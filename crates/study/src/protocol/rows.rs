@@ -168,6 +168,21 @@ pub struct StudyResults {
 }
 
 impl StudyResults {
+    /// The rows of `parts` together, in canonical order ([`StudyResults::sort`]), as a whole
+    /// run gives them: the jobs of one study, or the shards a merge reads.
+    pub fn combined(parts: impl IntoIterator<Item = StudyResults>) -> Self {
+        let mut all = StudyResults::default();
+        for p in parts {
+            all.laps.extend(p.laps);
+            all.control.extend(p.control);
+            all.mqe.extend(p.mqe);
+            all.paths.extend(p.paths);
+            all.heldout.extend(p.heldout);
+        }
+        all.sort();
+        all
+    }
+
     /// Puts the rows in their canonical order (behaviour, subject, case, lap / example), so a
     /// study and the merge of its shards write the same tables. Paths keep their order.
     pub fn sort(&mut self) {
