@@ -28,28 +28,40 @@ pub const KNN_ROBUST_K: usize = 20;
 /// estimates; DemInf uses the estimator's usual small k).
 pub const KSG_K: usize = 5;
 
-/// Rows scaled to [0, 1] per column (a constant column becomes 0).
-pub fn minmax(values: &[f64], dim: usize) -> Vec<f64> {
-    let mut lo = vec![f64::INFINITY; dim];
-    let mut hi = vec![f64::NEG_INFINITY; dim];
+/// Each column's smallest and largest value.
+pub fn bounds(values: &[f64], dim: usize) -> Vec<(f64, f64)> {
+    let mut b = vec![(f64::INFINITY, f64::NEG_INFINITY); dim];
     for row in values.chunks_exact(dim) {
-        for c in 0..dim {
-            lo[c] = lo[c].min(row[c]);
-            hi[c] = hi[c].max(row[c]);
+        for (c, v) in b.iter_mut().zip(row) {
+            *c = (c.0.min(*v), c.1.max(*v));
         }
     }
+    b
+}
+
+/// Rows mapped by `bounds` onto [0, 1] per column (a constant column becomes 0; values
+/// outside the bounds fall outside [0, 1]).
+pub fn scale(values: &[f64], bounds: &[(f64, f64)]) -> Vec<f64> {
     let mut out = values.to_vec();
-    for row in out.chunks_exact_mut(dim) {
-        for c in 0..dim {
-            let w = hi[c] - lo[c];
-            row[c] = if w > 0.0 { (row[c] - lo[c]) / w } else { 0.0 };
+    for row in out.chunks_exact_mut(bounds.len()) {
+        for (v, &(lo, hi)) in row.iter_mut().zip(bounds) {
+            let w = hi - lo;
+            *v = if w > 0.0 { (*v - lo) / w } else { 0.0 };
         }
     }
     out
 }
 
+/// Rows scaled to [0, 1] per column (a constant column becomes 0).
+pub fn minmax(values: &[f64], dim: usize) -> Vec<f64> {
+    scale(values, &bounds(values, dim))
+}
+
 /// `f(row)` for every row, split over the machine's threads in fixed blocks.
-fn per_row<T: Send + Default + Clone>(n: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
+pub(crate) fn per_row<T: Send + Default + Clone>(
+    n: usize,
+    f: impl Fn(usize) -> T + Sync,
+) -> Vec<T> {
     let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
     let block = n.div_ceil(threads.max(1)).max(1);
     let mut out = vec![T::default(); n];
@@ -66,14 +78,19 @@ fn per_row<T: Send + Default + Clone>(n: usize, f: impl Fn(usize) -> T + Sync) -
     out
 }
 
-fn squared(a: &[f64], b: &[f64]) -> f64 {
+pub(crate) fn squared(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
 }
 
-/// The `k` rows nearest row `i` (squared Euclidean distance, ties by index) among the rows
-/// `keep` accepts, nearest first.
-fn nearest(x: &[f64], dim: usize, i: usize, k: usize, keep: impl Fn(usize) -> bool) -> Vec<usize> {
-    let me = &x[i * dim..(i + 1) * dim];
+/// The `k` rows of `x` nearest `me` (squared Euclidean distance, ties by index) among the
+/// rows `keep` accepts, nearest first.
+pub(crate) fn nearest(
+    x: &[f64],
+    dim: usize,
+    me: &[f64],
+    k: usize,
+    keep: impl Fn(usize) -> bool,
+) -> Vec<usize> {
     let mut best: Vec<(f64, usize)> = Vec::with_capacity(k + 1);
     for (j, row) in x.chunks_exact(dim).enumerate() {
         if !keep(j) {
@@ -91,7 +108,7 @@ fn nearest(x: &[f64], dim: usize, i: usize, k: usize, keep: impl Fn(usize) -> bo
 }
 
 /// Per episode, the mean of the rows' values.
-fn episode_means(t: &Table, row_values: &[f64]) -> Vec<f64> {
+pub(crate) fn episode_means(t: &Table, row_values: &[f64]) -> Vec<f64> {
     let ne = t.episode_names.len();
     let (mut sum, mut n) = (vec![0.0; ne], vec![0usize; ne]);
     for (&e, &v) in t.episode.iter().zip(row_values) {
@@ -109,7 +126,9 @@ pub fn knn_mean(t: &Table) -> Vec<f64> {
     let (ds, da) = (t.sensor_dim(), t.action_dim());
     let (s, a) = (minmax(&t.sensors, ds), minmax(&t.actions, da));
     let residual = per_row(t.len(), |i| {
-        let near = nearest(&s, ds, i, KNN_MEAN_K, |j| t.episode[j] != t.episode[i]);
+        let near = nearest(&s, ds, &s[i * ds..(i + 1) * ds], KNN_MEAN_K, |j| {
+            t.episode[j] != t.episode[i]
+        });
         let mean: Vec<f64> = (0..da)
             .map(|c| near.iter().map(|&j| a[j * da + c]).sum::<f64>() / near.len().max(1) as f64)
             .collect();
@@ -124,19 +143,28 @@ pub fn knn_robust(t: &Table) -> Vec<f64> {
     let (ds, da) = (t.sensor_dim(), t.action_dim());
     let (s, a) = (minmax(&t.sensors, ds), minmax(&t.actions, da));
     let ratio = per_row(t.len(), |i| {
-        let near = nearest(&s, ds, i, KNN_ROBUST_K, |j| t.episode[j] != t.episode[i]);
-        let centre: Vec<f64> = (0..da)
-            .map(|c| median(&mut near.iter().map(|&j| a[j * da + c]).collect::<Vec<f64>>()))
-            .collect();
-        let mut spread: Vec<f64> = near
-            .iter()
-            .map(|&j| squared(&a[j * da..(j + 1) * da], &centre).sqrt())
-            .collect();
-        // A floor of 1 % of the action range keeps unanimous neighbours from dividing by 0.
-        let spread = median(&mut spread).max(0.01);
+        let near = nearest(&s, ds, &s[i * ds..(i + 1) * ds], KNN_ROBUST_K, |j| {
+            t.episode[j] != t.episode[i]
+        });
+        let (centre, spread) = robust_fit(&a, da, &near);
         squared(&a[i * da..(i + 1) * da], &centre).sqrt() / spread
     });
     episode_means(t, &ratio)
+}
+
+/// The per-dimension median of the actions `near` (rows of row-major `a`), and those
+/// actions' median distance from it, floored at 1 % of the action range so that unanimous
+/// neighbours do not divide by 0.
+pub(crate) fn robust_fit(a: &[f64], da: usize, near: &[usize]) -> (Vec<f64>, f64) {
+    let centre: Vec<f64> = (0..da)
+        .map(|c| median(&mut near.iter().map(|&j| a[j * da + c]).collect::<Vec<f64>>()))
+        .collect();
+    let mut spread: Vec<f64> = near
+        .iter()
+        .map(|&j| squared(&a[j * da..(j + 1) * da], &centre).sqrt())
+        .collect();
+    let spread = median(&mut spread).max(0.01);
+    (centre, spread)
 }
 
 /// The digamma function ψ(x) for x ≥ 1 (recurrence up to 10, then the asymptotic series,
@@ -211,8 +239,8 @@ mod tests {
     #[test]
     fn nearest_skips_excluded_rows_and_sorts() {
         let x = [0.0, 0.1, 0.5, 0.2, 0.9];
-        assert_eq!(nearest(&x, 1, 0, 2, |j| j != 0), vec![1, 3]);
-        assert_eq!(nearest(&x, 1, 0, 2, |j| j > 1), vec![3, 2]);
+        assert_eq!(nearest(&x, 1, &x[..1], 2, |j| j != 0), vec![1, 3]);
+        assert_eq!(nearest(&x, 1, &[0.0], 2, |j| j > 1), vec![3, 2]);
     }
 
     #[test]

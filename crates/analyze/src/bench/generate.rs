@@ -279,7 +279,12 @@ impl Ar1 {
 }
 
 /// One episode's rows: sensors (8 per row) and actions (2 per row).
-fn episode(kind: Kind, b: Behaviour, len: usize, rng: &mut SmallRng) -> (Vec<f64>, Vec<f64>) {
+pub(crate) fn episode(
+    kind: Kind,
+    b: Behaviour,
+    len: usize,
+    rng: &mut SmallRng,
+) -> (Vec<f64>, Vec<f64>) {
     let margin = RADIUS + 5.0;
     let mut p = Pose {
         x: rng.random_range(margin..ARENA - margin),

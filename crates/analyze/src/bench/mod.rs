@@ -67,6 +67,7 @@
 //! | median (min) | 0.861 (0.754) | 90 % | 0.460 (0.310) | 84 % | 0.700 (0.368) | 76 % | 0.745 (0.536) | 25 % | 9 of 10 | 94 % | 2.5 % |
 
 pub mod baselines;
+pub mod ceiling;
 pub mod generate;
 pub mod whole_run;
 
@@ -118,6 +119,8 @@ pub struct SeedResult {
     pub beats_all: bool,
     /// The per-dimension diagnosis.
     pub diagnosis: Diagnosed,
+    /// What the sensors allow ([`ceiling`]).
+    pub ceiling: ceiling::Ceiling,
 }
 
 /// Spearman and bad share of `score` (by episode) against the truth.
@@ -287,6 +290,7 @@ pub fn run_seed(seed: u64, config: &BenchConfig) -> Result<SeedResult, AnalyzeEr
         scorers,
         beats_all,
         diagnosis: diagnose(&found.flagged, &truth),
+        ceiling: ceiling::ceiling(seed, config.size, &table, &truth),
     })
 }
 
@@ -310,6 +314,12 @@ pub struct Report {
     pub seeds: Vec<SeedResult>,
     /// Per scorer over all seeds.
     pub overall: Vec<Overall>,
+    /// Per ceiling statistic over all seeds.
+    pub ceiling: Vec<Overall>,
+    /// Median over seeds of each seed's best ceiling statistic.
+    pub sensor_ceiling_median: f64,
+    /// The smallest.
+    pub sensor_ceiling_min: f64,
     /// Seeds on which our score beats all three baselines.
     pub beats_all_seeds: usize,
     /// Decoupled pairs flagged, averaged over seeds.
@@ -328,17 +338,14 @@ pub fn run(config: &BenchConfig, progress: &mut dyn FnMut(usize)) -> Result<Repo
     let overall = SCORERS
         .iter()
         .enumerate()
-        .map(|(k, &scorer)| {
-            let mut rho: Vec<f64> = seeds.iter().map(|s| s.scorers[k].spearman).collect();
-            let bad = seeds.iter().map(|s| s.scorers[k].bad_share).sum::<f64>();
-            Overall {
-                scorer,
-                spearman_min: rho.iter().copied().fold(f64::INFINITY, f64::min),
-                spearman_median: crate::score::rank::median(&mut rho),
-                bad_share: bad / seeds.len().max(1) as f64,
-            }
-        })
+        .map(|(k, &scorer)| over_seeds(scorer, &seeds, |s| &s.scorers[k]))
         .collect();
+    let ceiling = ceiling::STATISTICS
+        .iter()
+        .enumerate()
+        .map(|(k, &scorer)| over_seeds(scorer, &seeds, |s| &s.ceiling.statistics[k]))
+        .collect();
+    let mut best: Vec<f64> = seeds.iter().map(|s| s.ceiling.sensor_ceiling).collect();
     let pooled = |f: fn(&Diagnosed) -> f64| {
         seeds.iter().map(|s| f(&s.diagnosis)).sum::<f64>() / seeds.len().max(1) as f64
     };
@@ -347,8 +354,27 @@ pub fn run(config: &BenchConfig, progress: &mut dyn FnMut(usize)) -> Result<Repo
         decoupled_flagged: pooled(|d| d.decoupled_flagged),
         clean_flagged: pooled(|d| d.clean_flagged),
         overall,
+        ceiling,
+        sensor_ceiling_min: best.iter().copied().fold(f64::INFINITY, f64::min),
+        sensor_ceiling_median: crate::score::rank::median(&mut best),
         seeds,
     })
+}
+
+/// One scorer's Spearman median and minimum over the seeds, and its pooled bad share.
+fn over_seeds(
+    scorer: &'static str,
+    seeds: &[SeedResult],
+    of: impl Fn(&SeedResult) -> &Judged,
+) -> Overall {
+    let mut rho: Vec<f64> = seeds.iter().map(|s| of(s).spearman).collect();
+    let bad = seeds.iter().map(|s| of(s).bad_share).sum::<f64>();
+    Overall {
+        scorer,
+        spearman_min: rho.iter().copied().fold(f64::INFINITY, f64::min),
+        spearman_median: crate::score::rank::median(&mut rho),
+        bad_share: bad / seeds.len().max(1) as f64,
+    }
 }
 
 impl Report {
@@ -359,9 +385,10 @@ impl Report {
         for name in SCORERS {
             s.push_str(&format!(" {name} ρ | {name} bad |"));
         }
-        s.push_str(" beats all | decoupled flagged | clean flagged |\n|---|");
+        s.push_str(" beats all | decoupled flagged | clean flagged |");
+        s.push_str(" sensor ceiling ρ (robust / iid / AR(1)) |\n|---|");
         s.push_str(&"---|---|".repeat(SCORERS.len()));
-        s.push_str("---|---|---|\n");
+        s.push_str("---|---|---|---|\n");
         for r in &self.seeds {
             s.push_str(&format!("| {} |", r.seed));
             for j in &r.scorers {
@@ -371,11 +398,14 @@ impl Report {
                     100.0 * j.bad_share
                 ));
             }
+            let each: Vec<f64> = r.ceiling.statistics.iter().map(|j| j.spearman).collect();
             s.push_str(&format!(
-                " {} | {:.0} % | {:.1} % |\n",
+                " {} | {:.0} % | {:.1} % | {:.3} ({}) |\n",
                 if r.beats_all { "yes" } else { "no" },
                 100.0 * r.diagnosis.decoupled_flagged,
-                100.0 * r.diagnosis.clean_flagged
+                100.0 * r.diagnosis.clean_flagged,
+                r.ceiling.sensor_ceiling,
+                three(&each),
             ));
         }
         s.push_str("| median (min) |");
@@ -387,13 +417,23 @@ impl Report {
                 100.0 * o.bad_share
             ));
         }
+        let medians: Vec<f64> = self.ceiling.iter().map(|o| o.spearman_median).collect();
         s.push_str(&format!(
-            " {} of {} | {:.0} % | {:.1} % |\n",
+            " {} of {} | {:.0} % | {:.1} % | {:.3} ({:.3}) ({}) |\n",
             self.beats_all_seeds,
             self.seeds.len(),
             100.0 * self.decoupled_flagged,
-            100.0 * self.clean_flagged
+            100.0 * self.clean_flagged,
+            self.sensor_ceiling_median,
+            self.sensor_ceiling_min,
+            three(&medians),
         ));
         s
     }
+}
+
+/// Spearmans as "a / b / c".
+fn three(rho: &[f64]) -> String {
+    let each: Vec<String> = rho.iter().map(|r| format!("{r:.3}")).collect();
+    each.join(" / ")
 }
