@@ -11,36 +11,47 @@
 //! state space (a state that at least that many reference rows share exactly, as the
 //! all-zero state of a robot far from every wall, takes all of them: the index order of a
 //! tie says nothing) give the clean conditional median action and, per action dimension,
-//! the clean conditional variance σ² about it (floored at
-//! [`SPREAD_FLOOR`]²); z = (a − median) / σ, counted at most 3 spreads either way.
+//! the clean conditional variance σ² about it (floored at [`SPREAD_FLOOR`]²). The row's
+//! residual r is its action minus that median, in action units (where the generator's
+//! noise has one variance in both dimensions).
 //!
 //! **Three statistics**, each episode's score (higher = noisier):
 //! - `robust`: the robust k-NN baseline's rule (the episode's mean distance from the median
 //!   over the neighbours' median distance), against the clean reference instead of the other
 //!   episodes;
-//! - `iid`: the score test of rows independent given their state, the analyzer's own
-//!   statistic ([`crate::score::incoherence`]): v̂ = Σ w (z² − 1) / Σ w², w = 1/σ²;
-//! - `ar1`: the score test of AR(1) noise (the generator's, correlation [`AR_RHO`], which
-//!   the ceiling knows) of variance v on top of a clean conditional spread independent from
-//!   row to row. With residuals r ~ N(0, W⁻¹ + vR), R_ij = ρ^|i−j|, the log-likelihood's
-//!   slope at v = 0 is ½ (xᵀRx − Σ w) with x = W r, and its Fisher information
-//!   ½ Σ_ij w_i w_j ρ^2|i−j|: the locally most powerful statistic adds the products of
-//!   neighbouring rows' standardised residuals, weighted by how much the noise carries from
-//!   one to the next, and v̂ = U / I as before. Both sums run forward in one pass
-//!   ([`score_sums`]).
+//! - `iid`: the maximum-likelihood noise variance v̂ when r_t ~ N(0, σ²_t + v) independently;
+//! - `ar1`: the same when the noise is the generator's, AR(1) of correlation [`AR_RHO`] and
+//!   variance v, on top of a clean spread independent from row to row: r ~ N(0, D + vR),
+//!   D = diag(σ²), R_ij = ρ^|i−j|, whose exact likelihood the Kalman filter of the noise gives
+//!   row by row ([`log_likelihood`]).
 //!
-//! `sensor_ceiling` is the best of the three on each seed.
+//! Both maximise the likelihood over v (a grid in log v, then golden sections;
+//! [`noise_variance`]); where it falls from v = 0 on, the episode scores the score test's one
+//! step from 0, U / I ≤ 0 ([`score_sums`]), so the calmest episodes do not tie at 0. The
+//! score test alone (the analyzer's own statistic, one step from v = 0 with z² capped at 9) is
+//! what was tried first, and it fails here: against the clean behaviour σ² is tiny wherever the
+//! sensors see a wall (a careful operator's forward speed is nearly certain), every noisy
+//! row there reaches the cap, and the episodes tie; on the tuning seeds 101–105 it gave median
+//! ρ 0.722 (`iid`) and 0.534 (`ar1`) where the likelihood gives 0.945 and 0.942. v ≫ σ² is
+//! where a local test at v = 0 stops being the best one.
 //!
-//! **What it bounds, and what not.** It is the best these statistics do when the clean
-//! behaviour's conditional distribution given the *current* sensor state is known exactly
-//! instead of estimated from noisy operators: what any scorer of this kind — each row judged
-//! against what is done in its state, as the analyzer and both k-NN baselines are — can
-//! hope for, and below it the rest is lost to what the sensors cannot tell apart. It does
-//! not bound a scorer that reads an episode's history to infer what the sensors do not show
-//! (the wandering robot's unseen goal, its heading in the blind middle): such a scorer could
-//! do better, and the oracle that sees the noise itself (0.984, `scripts/score-oracle.py`)
-//! bounds everything. Nor is it a bound on the bad-operator share: the reference knows only
-//! how a careful operator acts.
+//! `sensor_ceiling` is the best of the three on each seed (a per-seed choice, so slightly
+//! optimistic, as a ceiling should be).
+//!
+//! **What it bounds, and what not.** It is no theorem: it estimates how well a scorer that
+//! judges each row against what is done in the row's *current* sensor state — as the
+//! analyzer and both k-NN baselines do — ranks the episodes when that state's clean
+//! conditional action is known (up to [`CEILING_K`] neighbours among about 27 000 clean
+//! rows) instead of estimated from the other, noisy operators. What such a scorer loses
+//! below it is lost to what it does not know of the clean behaviour; what the ceiling loses
+//! below 1 is lost to what the sensors cannot tell apart (the wandering robot's unseen goal)
+//! and to the episodes' finite length. It does not bound a scorer that reads an episode's
+//! history to infer what the sensors do not show: such a scorer could do better, and the
+//! oracle that sees the noise itself (median 0.984, `scripts/score-oracle.py`) bounds
+//! everything. Nor does it bound the bad-operator share: the reference knows only how a
+//! careful operator acts. The reference's states are the clean operator's, not the noisy
+//! ones': where noise pushes a robot where a careful one never goes, the nearest clean rows
+//! are farther away, which costs the ceiling, not the scorers.
 
 use std::collections::HashMap;
 
@@ -349,6 +360,39 @@ mod tests {
     }
 
     #[test]
+    fn without_correlation_the_filter_gives_the_independent_likelihood() {
+        let runs = vec![vec![(0.3, 0.02), (-0.1, 0.05)], vec![(0.2, 0.01)]];
+        let v = 0.04;
+        let direct: f64 = runs
+            .iter()
+            .flatten()
+            .map(|&(r, var): &(f64, f64)| -0.5 * ((var + v).ln() + r * r / (var + v)))
+            .sum();
+        assert!((log_likelihood(&runs, v, 0.0) - direct).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_likelihood_finds_smooth_noise_under_white_spread() {
+        // 20 000 rows of white spread σ² = 0.02 and AR(1) noise of variance 0.01: the
+        // estimate within 10 % of it (its standard error is about 3 %); without the noise,
+        // an estimate under a tenth of it.
+        let mut rng = SmallRng::seed_from_u64(4);
+        let gauss = |rng: &mut SmallRng| -> f64 { rng.sample(rand_distr::StandardNormal) };
+        let (mut noisy, mut clean) = (Vec::new(), Vec::new());
+        let mut n = 0.1 * gauss(&mut rng);
+        for _ in 0..20_000 {
+            n = AR_RHO * n + (1.0 - AR_RHO * AR_RHO).sqrt() * 0.1 * gauss(&mut rng);
+            let c = 0.02f64.sqrt() * gauss(&mut rng);
+            noisy.push((n + c, 0.02));
+            clean.push((c, 0.02));
+        }
+        let v = noise_variance(&[noisy], AR_RHO);
+        assert!((v - 0.01).abs() < 0.001, "{v}");
+        let none = noise_variance(&[clean], AR_RHO);
+        assert!(none < 0.001, "{none}");
+    }
+
+    #[test]
     fn without_correlation_the_ar1_test_is_the_independent_one() {
         let rows = [(1.0, 2.0), (-0.5, 1.0), (2.0, 4.0)];
         let (u, i) = score_sums(&rows, 0.0);
@@ -357,12 +401,16 @@ mod tests {
     }
 
     #[test]
-    fn noisier_episodes_score_higher_against_the_clean_reference() {
-        // Two episodes per level 0, 0.16, 0.32 of wall following: against the exact clean
-        // behaviour every statistic must put each noisier pair above the quieter one.
+    fn noisy_episodes_score_above_clean_ones_against_the_clean_reference() {
+        // Three clean wall-following episodes and three with the largest noise (0.32, v =
+        // 0.1), 300 rows each. Smooth noise of ρ 0.9 gives about 300 · 0.1 / 1.9 ≈ 16
+        // independent draws an episode, so a noisy episode's variance estimate is within a
+        // factor 3 of v with near certainty, far above what a clean episode's imperfect
+        // neighbourhoods leave (σ of a few 0.01): every statistic must put each noisy
+        // episode above each clean one.
         let size = Size {
             episodes_per_operator: 2,
-            lengths: (150, 150),
+            lengths: (300, 300),
         };
         let reference = reference(7, Behaviour::WallFollowing, 20, size);
         let mut rng = SmallRng::seed_from_u64(8);
@@ -371,25 +419,28 @@ mod tests {
             action_names: vec!["forward".into(), "turn".into()],
             ..Table::default()
         };
-        for (e, level) in [0.0, 0.0, 0.16, 0.16, 0.32, 0.32].into_iter().enumerate() {
-            let (s, a) = episode(Kind::Graded(level), Behaviour::WallFollowing, 150, &mut rng);
+        let levels = [0.0, 0.32, 0.0, 0.32, 0.0, 0.32];
+        for (e, level) in levels.into_iter().enumerate() {
+            let (s, a) = episode(Kind::Graded(level), Behaviour::WallFollowing, 300, &mut rng);
             t.sensors.extend(s);
             t.actions.extend(a);
             t.episode_names.push(format!("ep{e}"));
-            for k in 0..150 {
+            for k in 0..300 {
                 t.episode.push(e as u32);
-                t.source_row.push(e * 150 + k + 1);
+                t.source_row.push(e * 300 + k + 1);
             }
         }
         let c = ceiling_scores(&t, &reference);
         for scores in [&c.robust, &c.iid, &c.ar1] {
-            let worst_quiet = scores[0].max(scores[1]);
-            let best_mid = scores[2].min(scores[3]);
-            let worst_mid = scores[2].max(scores[3]);
-            assert!(
-                worst_quiet < best_mid && worst_mid < scores[4].min(scores[5]),
-                "{scores:?}"
-            );
+            let of = |noisy: bool| {
+                let picked = levels.iter().zip(scores.iter());
+                picked
+                    .filter(move |(l, _)| (**l > 0.0) == noisy)
+                    .map(|(_, s)| *s)
+            };
+            let loudest_clean = of(false).fold(f64::NEG_INFINITY, f64::max);
+            let quietest_noisy = of(true).fold(f64::INFINITY, f64::min);
+            assert!(loudest_clean < quietest_noisy, "{scores:?}");
         }
     }
 }
