@@ -81,8 +81,8 @@ pub enum BenchCommand {
         stream: bool,
     },
     /// The analyzer's incoherence against three baselines (two k-NN, DemInf-style KSG mutual
-    /// information) on generated data sets of known incoherence, per seed: JSON, or the
-    /// Markdown table with `--markdown`.
+    /// information) and the sensor ceiling on generated data sets of known incoherence, per
+    /// seed: JSON, or the Markdown table with `--markdown`.
     Score {
         /// Data sets, seeded FIRST_SEED, FIRST_SEED + 1, ….
         #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]

@@ -11,7 +11,9 @@
 //! Our score *beats* a baseline on a seed when its Spearman is higher and its bad share no
 //! lower. Each task (behaviour) is scored on its own ([`scores`]). The per-dimension
 //! diagnosis is checked on the decoupled sensors: the share of (episode, sensor) pairs
-//! flagged among the decoupled ones, and among all the others.
+//! flagged among the decoupled ones, and among all the others. Beside them, the sensor
+//! ceiling ([`ceiling`]): how well a scorer that knew the noise-free behaviour ranks the
+//! graded episodes.
 //!
 //! Seven operators × 6 episodes (3 per task) per data set, of known incoherence (the generator is
 //! `crates/analyze/src/bench/generate.rs`: a range-sensor robot in a square arena, every reading 0
@@ -52,19 +54,31 @@
 //! wandering teacher driving every tick in the paper arena sees nothing in 58–69 % of the ticks,
 //! with a blind turn spread of 0.19–0.29 (the generator's module docs).
 //!
-//! | seed | coherence ρ | coherence bad | knn_mean ρ | knn_mean bad | knn_robust ρ | knn_robust bad | ksg_mi ρ | ksg_mi bad | beats all | decoupled flagged | clean flagged |
-//! |---|---|---|---|---|---|---|---|---|---|---|---|
-//! | 1 | 0.869 | 75 % | 0.436 | 75 % | 0.738 | 75 % | 0.776 | 17 % | yes | 94 % | 2.5 % |
-//! | 2 | 0.885 | 92 % | 0.515 | 92 % | 0.743 | 92 % | 0.705 | 17 % | yes | 89 % | 4.1 % |
-//! | 3 | 0.795 | 83 % | 0.452 | 83 % | 0.387 | 42 % | 0.746 | 25 % | yes | 100 % | 2.5 % |
-//! | 4 | 0.937 | 100 % | 0.716 | 75 % | 0.602 | 83 % | 0.743 | 25 % | yes | 100 % | 2.2 % |
-//! | 5 | 0.904 | 92 % | 0.547 | 92 % | 0.880 | 92 % | 0.836 | 25 % | yes | 94 % | 2.8 % |
-//! | 6 | 0.863 | 83 % | 0.310 | 67 % | 0.773 | 75 % | 0.536 | 33 % | yes | 67 % | 1.9 % |
-//! | 7 | 0.754 | 92 % | 0.479 | 83 % | 0.648 | 75 % | 0.645 | 42 % | yes | 100 % | 2.2 % |
-//! | 8 | 0.852 | 100 % | 0.468 | 100 % | 0.681 | 83 % | 0.645 | 17 % | yes | 100 % | 3.5 % |
-//! | 9 | 0.858 | 83 % | 0.362 | 75 % | 0.368 | 42 % | 0.760 | 33 % | yes | 94 % | 1.6 % |
-//! | 10 | 0.814 | 100 % | 0.403 | 100 % | 0.719 | 100 % | 0.817 | 17 % | no | 100 % | 1.6 % |
-//! | median (min) | 0.861 (0.754) | 90 % | 0.460 (0.310) | 84 % | 0.700 (0.368) | 76 % | 0.745 (0.536) | 25 % | 9 of 10 | 94 % | 2.5 % |
+//! **What the sensors allow** (last column; [`ceiling`]): each graded episode scored against
+//! a large noise-free reference of the same generator (100 clean episodes per task and seed),
+//! by the clean conditional median and spread at its rows' states, with the noise variance's
+//! maximum likelihood. Median 0.954, minimum 0.945 over seeds 1–10 (the best of three
+//! statistics on each seed; rows independent given their state alone: 0.953 / 0.945; AR(1)
+//! noise: 0.907 / 0.863; the robust k-NN rule: 0.652 / 0.523). So a scorer that knew the
+//! clean behaviour exactly, judging each row by its current state, would clear the median
+//! target of 0.95 only just (per seed 0.945–0.972: seed 5 under it, seed 7 at 0.950), and
+//! the minimum target of 0.90 with room. A scorer that, like ours (0.861), must learn what is
+//! done in a state from the *other*, noisy operators has less to go on; what we tried to close
+//! the gap, with numbers, is in the ceiling's module docs.
+//!
+//! | seed | coherence ρ | coherence bad | knn_mean ρ | knn_mean bad | knn_robust ρ | knn_robust bad | ksg_mi ρ | ksg_mi bad | beats all | decoupled flagged | clean flagged | sensor ceiling ρ (robust / iid / AR(1)) |
+//! |---|---|---|---|---|---|---|---|---|---|---|---|---|
+//! | 1 | 0.869 | 75 % | 0.436 | 75 % | 0.738 | 75 % | 0.776 | 17 % | yes | 94 % | 2.5 % | 0.953 (0.523 / 0.953 / 0.934) |
+//! | 2 | 0.885 | 92 % | 0.515 | 92 % | 0.743 | 92 % | 0.705 | 17 % | yes | 89 % | 4.1 % | 0.969 (0.724 / 0.969 / 0.877) |
+//! | 3 | 0.795 | 83 % | 0.452 | 83 % | 0.387 | 42 % | 0.746 | 25 % | yes | 100 % | 2.5 % | 0.972 (0.719 / 0.972 / 0.959) |
+//! | 4 | 0.937 | 100 % | 0.716 | 75 % | 0.602 | 83 % | 0.743 | 25 % | yes | 100 % | 2.2 % | 0.967 (0.667 / 0.950 / 0.967) |
+//! | 5 | 0.904 | 92 % | 0.547 | 92 % | 0.880 | 92 % | 0.836 | 25 % | yes | 94 % | 2.8 % | 0.945 (0.610 / 0.945 / 0.912) |
+//! | 6 | 0.863 | 83 % | 0.310 | 67 % | 0.773 | 75 % | 0.536 | 33 % | yes | 67 % | 1.9 % | 0.953 (0.705 / 0.953 / 0.901) |
+//! | 7 | 0.754 | 92 % | 0.479 | 83 % | 0.648 | 75 % | 0.645 | 42 % | yes | 100 % | 2.2 % | 0.950 (0.624 / 0.950 / 0.890) |
+//! | 8 | 0.852 | 100 % | 0.468 | 100 % | 0.681 | 83 % | 0.645 | 17 % | yes | 100 % | 3.5 % | 0.956 (0.637 / 0.956 / 0.863) |
+//! | 9 | 0.858 | 83 % | 0.362 | 75 % | 0.368 | 42 % | 0.760 | 33 % | yes | 94 % | 1.6 % | 0.972 (0.561 / 0.972 / 0.942) |
+//! | 10 | 0.814 | 100 % | 0.403 | 100 % | 0.719 | 100 % | 0.817 | 17 % | no | 100 % | 1.6 % | 0.953 (0.673 / 0.953 / 0.901) |
+//! | median (min) | 0.861 (0.754) | 90 % | 0.460 (0.310) | 84 % | 0.700 (0.368) | 76 % | 0.745 (0.536) | 25 % | 9 of 10 | 94 % | 2.5 % | 0.954 (0.945) (0.652 / 0.953 / 0.907) |
 
 pub mod baselines;
 pub mod ceiling;
