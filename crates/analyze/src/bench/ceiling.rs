@@ -385,6 +385,27 @@ mod tests {
     }
 
     #[test]
+    fn a_sets_ceiling_is_the_best_of_its_statistics_and_reproducible() {
+        let size = Size {
+            episodes_per_operator: 2,
+            lengths: (60, 120),
+        };
+        let (t, truth) = super::super::generate::generate(3, size);
+        let c = ceiling(3, size, &t, &truth);
+        assert_eq!(c.statistics.len(), STATISTICS.len());
+        let best = c
+            .statistics
+            .iter()
+            .map(|j| j.spearman)
+            .fold(f64::MIN, f64::max);
+        assert!(best.is_finite() && c.sensor_ceiling == best, "{c:?}");
+        assert_eq!(c, ceiling(3, size, &t, &truth));
+        // Another set's seed draws another reference.
+        let other = reference(4, Behaviour::Wandering, 2, size);
+        assert_ne!(reference(3, Behaviour::Wandering, 2, size), other);
+    }
+
+    #[test]
     fn without_correlation_the_filter_gives_the_independent_likelihood() {
         let runs = vec![vec![(0.3, 0.02), (-0.1, 0.05)], vec![(0.2, 0.01)]];
         let v = 0.04;
