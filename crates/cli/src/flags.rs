@@ -8,7 +8,7 @@
 
 use std::fmt;
 
-use coherence_learn::Relevance;
+use coherence_learn::{Memory, Relevance};
 use coherence_teach::{Behavior, TeacherKind};
 
 /// A flag value that parses but that the library refuses: range, finiteness, products.
@@ -105,6 +105,12 @@ pub fn parse_relevance(text: &str) -> Result<Relevance, String> {
         let names: Vec<&str> = Relevance::ALL.iter().map(|r| r.name()).collect();
         format!("'{text}': expected {}", names.join(" or "))
     })
+}
+
+/// Parses `--memory`: off (the paper's learner), blind or peak ([`Memory`]).
+pub fn parse_memory(text: &str) -> Result<Memory, String> {
+    Memory::from_name(text)
+        .ok_or_else(|| format!("'{text}': expected {}", Memory::NAMES.join(", ")))
 }
 
 #[cfg(test)]

@@ -66,6 +66,10 @@ pub struct StudyArgs {
     /// scaled by the lag-1 autocorrelation of its teleoperation-lap readings).
     #[arg(long, default_value = "off", value_parser = crate::flags::parse_relevance)]
     pub relevance: coherence_learn::Relevance,
+    /// The learner's memory of its readings: off (the paper's learner), blind (a blind
+    /// sensor keeps what it last saw, halving every 16 ticks) or peak (every sensor does).
+    #[arg(long, default_value = "off", value_parser = crate::flags::parse_memory)]
+    pub memory: coherence_learn::Memory,
     /// Also write heldout.csv: the learner's next-lap action error beside predicting the
     /// mean action taught so far, with its test in report.md.
     #[arg(long)]
@@ -181,6 +185,7 @@ impl TryFrom<&StudyArgs> for StudyConfig {
         config.shard = args.shard;
         config.learner.association = args.association.into();
         config.learner.relevance = args.relevance;
+        config.learner.memory = args.memory;
         config.heldout = args.heldout;
         config.teacher_kind = args.teacher;
         config.validate().map_err(|e| {

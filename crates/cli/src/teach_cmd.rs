@@ -48,6 +48,10 @@ pub struct TeachArgs {
     /// scaled by the lag-1 autocorrelation of its teleoperation-lap readings).
     #[arg(long, default_value = "off", value_parser = crate::flags::parse_relevance)]
     pub relevance: coherence_learn::Relevance,
+    /// The learner's memory of its readings: off (the paper's learner), blind (a blind
+    /// sensor keeps what it last saw, halving every 16 ticks) or peak (every sensor does).
+    #[arg(long, default_value = "off", value_parser = crate::flags::parse_memory)]
+    pub memory: coherence_learn::Memory,
     /// Output folder.
     #[arg(long, default_value = "teach-out")]
     pub out: PathBuf,
@@ -86,6 +90,7 @@ impl TryFrom<&TeachArgs> for SessionConfig {
         config.laps = args.laps;
         config.feed_teleop = args.feed_teleop;
         config.learner.relevance = args.relevance;
+        config.learner.memory = args.memory;
         config.arena = Arena::by_name_or_path(&args.arena)?;
         let flags = [("laps", "--laps"), ("learner.relevance", "--relevance")];
         config.validate().map_err(|e| match &e {

@@ -19,7 +19,7 @@
 //! itself, and comparing such laps with one another ranks noise (in the default study's
 //! case 2 the spread of its laps within a session equals one lap's standard error).
 
-use coherence_learn::{Action, Noise};
+use coherence_learn::{Noise, Policy};
 use coherence_sim::{Arena, SimConfig};
 use coherence_teach::{solo_run, Behavior, SoloRun};
 use serde::{Deserialize, Serialize};
@@ -168,7 +168,7 @@ impl Evaluation {
 
 /// Runs `policy` alone from the arena's first `settings.starts` start poses.
 pub fn evaluate(
-    policy: &dyn Fn(&[f64; 8]) -> Action,
+    policy: &dyn Policy,
     behavior: Behavior,
     arena: &Arena,
     sim: &SimConfig,

@@ -41,6 +41,16 @@ pub enum LearnError {
         /// What it must be.
         expected: &'static str,
     },
+    /// A constant of the learner's memory out of its range.
+    #[error("learner memory {field} = {value}: expected {expected}")]
+    Memory {
+        /// Which constant.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must be.
+        expected: &'static str,
+    },
     /// A map's parameters are invalid.
     #[error("{map} map: {source}")]
     Map {

@@ -96,6 +96,7 @@ use coherence_som::{MqeTracker, SomParams};
 use serde::{Deserialize, Serialize};
 
 use crate::error::LearnError;
+use crate::memory::{Memory, Policy};
 use crate::relevance::{Relevance, Smoothness};
 use crate::scale;
 
@@ -159,6 +160,10 @@ pub struct LearnerConfig {
     /// when off, so they read as before).
     #[serde(skip_serializing_if = "Relevance::is_off")]
     pub relevance: Relevance,
+    /// What the learner remembers of its readings ([`crate::memory`]; default none, left out
+    /// of settings files then).
+    #[serde(skip_serializing_if = "Memory::is_off")]
+    pub memory: Memory,
 }
 
 impl Default for LearnerConfig {
@@ -174,6 +179,7 @@ impl Default for LearnerConfig {
             },
             association: Association::default(),
             relevance: Relevance::Off,
+            memory: Memory::Off,
         }
     }
 }
@@ -209,6 +215,8 @@ pub struct Learner {
     /// The readings observed so far, while the weights are still open (relevance on, no
     /// example yet).
     observed: Option<Smoothness>,
+    /// The memory its percepts come through.
+    memory: Memory,
 }
 
 fn check(example: &Example) -> Result<(), LearnError> {
@@ -237,6 +245,7 @@ pub const MAX_ASSOCIATION_CELLS: usize = 1 << 22;
 impl Learner {
     /// A learner with zero knowledge.
     pub fn new(config: &LearnerConfig) -> Result<Self, LearnError> {
+        config.memory.validate()?;
         let make = |params: &SomParams, dim, map| {
             params
                 .clone()
@@ -267,6 +276,7 @@ impl Learner {
                 Relevance::Off => None,
                 Relevance::Smoothness => Some(Smoothness::new()),
             },
+            memory: config.memory,
         })
     }
 
@@ -452,5 +462,16 @@ impl Learner {
             left: scale::unscale_speed(w[0]),
             right: scale::unscale_speed(w[1]),
         }
+    }
+}
+
+/// A learner drives through the memory it was configured with: whoever runs it keeps a
+/// [`crate::Trace`] of that kind and hands it the percepts.
+impl Policy for Learner {
+    fn act(&self, percept: &[f64; 8]) -> Action {
+        Learner::act(self, percept)
+    }
+    fn memory(&self) -> Memory {
+        self.memory
     }
 }

@@ -11,6 +11,8 @@
 //!   stopping rule ([`stop_lap`]).
 //! - [`relevance`]: per-dimension weights of the readings from their smoothness
 //!   ([`Relevance`], off by default), for views where some sensors carry only noise.
+//! - [`memory`]: a decaying memory of what each sensor last saw ([`Memory`], off by
+//!   default), kept per drive ([`Trace`]) for every controller ([`Policy`]).
 //! - [`regions`]: per sensor node, the spread of the actions taught there.
 //! - [`Noise`]: the four cases of Table I ([`NoiseCase`], [`NoiseParams`]).
 //! - [`stats`]: rank statistics (Spearman) shared by the study and the analyzer.
@@ -35,6 +37,7 @@
 mod error;
 pub mod guard;
 mod learner;
+pub mod memory;
 mod monitor;
 mod noise;
 mod regions;
@@ -46,6 +49,7 @@ pub use error::LearnError;
 pub use learner::{
     Action, Association, Example, LearnStep, Learner, LearnerConfig, MAX_ASSOCIATION_CELLS,
 };
+pub use memory::{Memory, Policy, Trace};
 pub use monitor::{stop_lap, Monitor, MqePoint, Prediction};
 pub use noise::{Noise, NoiseCase, NoiseParams};
 pub use regions::{regions, Region, RegionStats};

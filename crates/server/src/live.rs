@@ -446,7 +446,7 @@ impl Live {
             ..EvalSettings::default()
         };
         let eval = evaluate(
-            &|s| learner.act(s),
+            learner,
             config.behavior,
             &config.arena,
             self.run.sim(),

@@ -119,6 +119,17 @@ pub fn report(
             info.relevance.name()
         );
     }
+    if let coherence_learn::Memory::Trace {
+        half_life_ticks,
+        sees_from,
+    } = info.memory
+    {
+        let _ = writeln!(
+            out,
+            "- learner: memory `{}` — each sensor reading under {sees_from} replaced by the larger of it and the sensor's memory, halving every {half_life_ticks} ticks, before the sensor map (not the paper's learner)",
+            info.memory.name().unwrap_or("trace")
+        );
+    }
     let _ = writeln!(out, "- seed: {}", info.seed);
     if info.seconds > 0.0 {
         let _ = writeln!(out, "- wall-clock time: {:.1} s", info.seconds);

@@ -48,6 +48,9 @@ pub struct StudyInfo {
     /// The learner's sensor weights (left out when off, the paper's learner).
     #[serde(default, skip_serializing_if = "coherence_learn::Relevance::is_off")]
     pub relevance: coherence_learn::Relevance,
+    /// The learner's memory (left out when off, the paper's learner).
+    #[serde(default, skip_serializing_if = "coherence_learn::Memory::is_off")]
+    pub memory: coherence_learn::Memory,
     /// Whether `heldout.csv` was written (`study --heldout`; left out when not).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub heldout: bool,
@@ -137,6 +140,7 @@ impl StudyInfo {
             practice: config.practice,
             bound: None,
             relevance: config.learner.relevance,
+            memory: config.learner.memory,
             heldout: config.heldout,
         }
     }
@@ -236,7 +240,7 @@ pub fn merge(
             info.control_switch_lap,
             info.period_examples,
             info.practice,
-            (info.relevance, info.heldout),
+            (info.relevance, info.memory, info.heldout),
         ) != (
             first.seed,
             first.subjects,
@@ -245,7 +249,7 @@ pub fn merge(
             first.control_switch_lap,
             first.period_examples,
             first.practice,
-            (first.relevance, first.heldout),
+            (first.relevance, first.memory, first.heldout),
         ) {
             return Err(StudyError::Merge(format!(
                 "shard {:?} has seed {} / {} subjects / {} laps, the first has {} / {} / {}",

@@ -49,15 +49,17 @@ pub fn replay(
 ) -> Result<Session, TeachError> {
     let mut learner = Learner::new(&config.learner)?;
     let mut monitor = Monitor::new();
-    for t in &ticks {
+    // The learner's memory runs over every tick, as in the session.
+    let percepts = config.learner.memory.percepts(ticks.iter().map(|t| &t.sensors));
+    for (t, percept) in ticks.iter().zip(&percepts) {
         if t.lap == 0 && !config.feed_teleop {
-            learner.observe(&t.sensors);
+            learner.observe(percept);
         }
         if !(t.under_control && (t.lap > 0 || config.feed_teleop)) {
             continue;
         }
         let step = learner.learn(&Example {
-            sensors: t.sensors,
+            sensors: *percept,
             action: t.action,
         })?;
         monitor.record(t.lap, step.mqe_sensor, step.mqe_action);

@@ -1,6 +1,6 @@
 //! The control loop of a session, one tick at a time, and the whole protocol run through it.
 
-use coherence_learn::{Action, Example, Learner, Monitor, Noise};
+use coherence_learn::{Action, Example, Learner, Monitor, Noise, Trace};
 use coherence_sim::{Arena, LapCounter, Pose, Robot, SimConfig, WheelCommand};
 use rand::rngs::SmallRng;
 use rand::SeedableRng;
@@ -90,6 +90,8 @@ pub struct SessionRun {
     /// switch cannot fail.
     switched: Option<(u32, Noise)>,
     learner: Learner,
+    /// What the learner remembers of the readings, kept over every tick whoever drives.
+    trace: Trace,
     monitor: Monitor,
     robot: Robot,
     periods: Periods,
@@ -138,6 +140,7 @@ impl SessionRun {
             noise: Noise::new(config.case, config.noise.clone())?,
             switched,
             learner: Learner::new(&config.learner)?,
+            trace: Trace::new(config.learner.memory),
             monitor: Monitor::new(),
             robot: Robot::new(start, arena),
             periods: Periods {
@@ -241,6 +244,9 @@ impl SessionRun {
         let mut seen = [0.0; 8];
         self.robot.sense(arena, sim, &mut self.sim_rng, &mut seen);
         self.noise.corrupt_sensors(&mut seen, &mut self.noise_rng);
+        // What the learner sees: the readings through its memory (the readings themselves
+        // for the paper's learner). The tick records the readings.
+        let percept = self.trace.sense(&seen);
         let stick = stick.filter(|s| s.engaged());
         let under_control = stick.is_some();
         let correcting = under_control && correcting.unwrap_or(true);
@@ -251,17 +257,17 @@ impl SessionRun {
                 sim,
             ),
             None if self.lap == 0 => Action::default(),
-            None => executable(self.learner.act(&seen), sim),
+            None => executable(self.learner.act(&percept), sim),
         };
         let mut mqe = None;
         if self.lap == 0 && !self.config.feed_teleop {
             // The teleoperation lap's readings, not its examples: what a relevance-weighted
             // learner sets its weights from (the paper's learner ignores them).
-            self.learner.observe(&seen);
+            self.learner.observe(&percept);
         }
         if under_control && (self.lap > 0 || self.config.feed_teleop) {
             let step = self.learner.learn(&Example {
-                sensors: seen,
+                sensors: percept,
                 action,
             })?;
             self.monitor

@@ -1,6 +1,6 @@
 //! A learned behaviour driving alone, for evaluation.
 
-use coherence_learn::{Action, Noise};
+use coherence_learn::{Noise, Policy, Trace};
 use coherence_sim::{Arena, Pose, Robot, SimConfig};
 use serde::Serialize;
 
@@ -28,12 +28,13 @@ pub struct SoloRun {
     pub clearances: Vec<f64>,
 }
 
-/// Runs `policy` (e.g. a learned behaviour, `|s| learner.act(s)`) alone from `start` for one
-/// lap (wall following, within `limit_s`) or one period (wandering). The policy sees the
-/// sensors through `noise`'s sensor noise, as a learner did while learning.
+/// Runs `policy` (a learned behaviour, or a closure of the readings) alone from `start` for
+/// one lap (wall following, within `limit_s`) or one period (wandering). The policy sees the
+/// sensors through `noise`'s sensor noise, as a learner did while learning, and through its
+/// memory ([`Policy::memory`]), empty at the start.
 #[allow(clippy::too_many_arguments)]
 pub fn solo_run(
-    policy: &dyn Fn(&[f64; 8]) -> Action,
+    policy: &dyn Policy,
     behavior: Behavior,
     arena: &Arena,
     sim: &SimConfig,
@@ -52,6 +53,7 @@ pub fn solo_run(
         ended_progress: 0.0,
     };
     let mut readings = [0.0; 8];
+    let mut trace = Trace::new(policy.memory());
     let (mut clearance, mut collisions, mut touching, mut travelled) = (0.0, 0u32, false, 0.0);
     let mut path = vec![(start.x, start.y)];
     let mut clearances = Vec::new();
@@ -61,7 +63,7 @@ pub fn solo_run(
         let c = robot.wall_clearance(arena);
         clearance += c;
         clearances.push(c);
-        let report = robot.step(arena, sim, to_wheels(executable(policy(&readings), sim)));
+        let report = robot.step(arena, sim, to_wheels(executable(policy.act(&trace.sense(&readings)), sim)));
         if report.collided && !touching {
             collisions += 1;
         }

@@ -41,7 +41,7 @@ fn expert_case_1_teaches_less_over_time_and_the_robot_then_laps_alone() {
         ex_late += pair(&|l| l.examples, 9, 10) / n;
         let c = &s.config;
         let run = solo_run(
-            &|r| s.learner.act(r),
+            &s.learner,
             c.behavior,
             &c.arena,
             &c.sim.validate().expect("the session ran with it"),

@@ -46,7 +46,7 @@ pub(super) fn figure_rows(
     if let Some(l) = last_learner {
         let start = config.arena.starts()[0];
         let run = coherence_teach::solo_run(
-            &|r| l.act(r),
+            l,
             behavior,
             &config.arena,
             &sim,

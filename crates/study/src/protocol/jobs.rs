@@ -141,9 +141,8 @@ fn run_job(
             learners[lap as usize] = Some(learner.clone());
         }
         if job.behavior == Behavior::WallFollowing {
-            let policy = |r: &[f64; 8]| learner.act(r);
             let e = evaluate(
-                &policy,
+                learner,
                 job.behavior,
                 &config.arena,
                 &sim,
@@ -157,12 +156,14 @@ fn run_job(
         }
     })?;
     let mut out = StudyResults::default();
+    // What the learner saw at every tick (its memory runs over the whole session).
+    let percepts = sc.learner.memory.percepts(session.ticks.iter().map(|t| &t.sensors));
     for rec in &session.laps {
         let p = perf.get(rec.lap as usize).copied().flatten();
         let next_lap_action_error = learners
             .get(rec.lap as usize)
             .and_then(Option::as_ref)
-            .and_then(|l| next_lap_error(l, &session.ticks, rec.lap + 1));
+            .and_then(|l| next_lap_error(l, &session.ticks, &percepts, rec.lap + 1));
         let baseline = (config.heldout && job.switch.is_none())
             .then(|| mean_action_error(&session.ticks, rec.lap))
             .flatten();
@@ -279,17 +280,20 @@ fn mean_action_error(ticks: &[coherence_teach::TickRecord], lap: u32) -> Option<
 }
 
 /// Mean absolute per-wheel difference between what `learner` would do and what the teacher
-/// did, over the examples of lap `lap` (`None` without examples).
+/// did, over the examples of lap `lap` (`None` without examples); `percepts` are what the
+/// learner saw at each tick.
 fn next_lap_error(
     learner: &Learner,
     ticks: &[coherence_teach::TickRecord],
+    percepts: &[[f64; 8]],
     lap: u32,
 ) -> Option<f64> {
     let (sum, n) = ticks
         .iter()
-        .filter(|t| t.lap == lap && t.under_control)
-        .fold((0.0, 0usize), |(sum, n), t| {
-            let a = learner.act(&t.sensors);
+        .zip(percepts)
+        .filter(|(t, _)| t.lap == lap && t.under_control)
+        .fold((0.0, 0usize), |(sum, n), (t, percept)| {
+            let a = learner.act(percept);
             let e = ((a.left - t.action.left).abs() + (a.right - t.action.right).abs()) / 2.0;
             (sum + e, n + 1)
         });

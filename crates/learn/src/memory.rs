@@ -1,0 +1,339 @@
+//! A short memory of what the sensors last saw, as an option of the learner ([`Memory`]).
+//!
+//! Why (issue 19, item 2): a by-sight teacher turns the arena's corners while the robot is
+//! blind (every reading under 50): past the end of a wall on the right, all eight readings
+//! fall to the floor, and the teacher turns a median 6.7 units (left minus right wheel) in
+//! the blind ticks that follow. A reactive map from the current readings cannot tell "just
+//! lost the wall on my right" from "in the open", so one sensor node gets both the corner's
+//! turn and the open's straight line, and acts on their mean. With the memory the sensor map
+//! sees, for each sensor, its reading while it sees and, while it is blind, the larger of
+//! its reading and the decaying memory of what it last saw:
+//!
+//! `m_i(t) = r_i(t)` if `r_i(t) ≥ θ`, else `max(r_i(t), γ·m_i(t−1))`, `γ = 2^(−1/h)`,
+//!
+//! with `h` the half-life in ticks and `θ` the reading from which a sensor counts as seeing.
+//! Readings at or above θ pass unchanged, so the sighted states a band teacher teaches in
+//! are the paper's; a wall that leaves the sensors gradually leaves a memory near θ, close
+//! to the open's readings, and one that leaves them at once (the end of a wall, a corner)
+//! leaves its last reading, fading. θ above every reading ([`Memory::peak`]) gives the plain
+//! decaying peak `max(r_i, γ·m_i)` of every sensor.
+//!
+//! The constants come from the sensor and the corner, not from the study's results:
+//! - θ = 50 ([`SEES_FROM`]): the threshold of the diagnosis (a robot with every reading
+//!   under it is "blind"); the sensor reads 52 at 43 mm, 7 mm inside its 50 mm range;
+//! - h = 16 ticks ([`HALF_LIFE_TICKS`]): the time the by-sight teachers' median blind turn,
+//!   6.7 units of wheel difference, takes to turn the robot through a right angle:
+//!   `(π/2) / (6.7 · 8 mm/s / 53 mm) = 1.55 s`, 16 ticks of 0.1 s. So half of what the robot
+//!   last saw is still there when the corner has been turned, and a sixteenth after four
+//!   corners' time, when it is back in the open.
+//!
+//! What the maps see is then the memory, not the reading: the sensor map (and so eq. 2, its
+//! MQE, and eq. 3, the MQE of each period's examples) lives in the space of `m`, which is
+//! what the robot acts from. With [`Memory::Off`] `m = r` to the bit: the paper's learner.
+//!
+//! The memory belongs to a drive, not to the learner: a session keeps one across all its
+//! ticks (whoever drives), and every solo run starts with an empty one. So the learner only
+//! says which memory it wants ([`Policy::memory`]); the loops that feed it keep the
+//! [`Trace`].
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::LearnError;
+use crate::learner::Action;
+
+/// The half-life of the memory, ticks: a right-angle corner turned at the by-sight teachers'
+/// median blind turn (see the module docs).
+pub const HALF_LIFE_TICKS: f64 = 16.0;
+
+/// The reading from which a sensor counts as seeing a wall: the diagnosis's blind
+/// threshold.
+pub const SEES_FROM: f64 = 50.0;
+
+/// Above every reading (0..=1023): a threshold nothing reaches, so every sensor keeps a
+/// decaying peak.
+const NOTHING_SEES: f64 = 1024.0;
+
+/// What the learner remembers of its readings.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Memory {
+    /// None: the learner acts from the current readings (the paper's learner, default).
+    #[default]
+    Off,
+    /// Each sensor's reading while it reads at least `sees_from`, otherwise the larger of
+    /// its reading and its memory decayed with half-life `half_life_ticks`.
+    Trace {
+        /// Ticks for the memory to fall to half.
+        half_life_ticks: f64,
+        /// The reading from which a sensor passes unchanged, 0..=1024.
+        sees_from: f64,
+    },
+}
+
+impl Memory {
+    /// Every name the command line takes, in the order it lists them.
+    pub const NAMES: [&'static str; 3] = ["off", "blind", "peak"];
+
+    /// The memory of blind sensors only (θ = [`SEES_FROM`]).
+    pub fn blind() -> Self {
+        Memory::Trace {
+            half_life_ticks: HALF_LIFE_TICKS,
+            sees_from: SEES_FROM,
+        }
+    }
+
+    /// The decaying peak of every sensor (θ above every reading).
+    pub fn peak() -> Self {
+        Memory::Trace {
+            half_life_ticks: HALF_LIFE_TICKS,
+            sees_from: NOTHING_SEES,
+        }
+    }
+
+    /// The option called `name` on the command line (one of [`Memory::NAMES`]).
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "off" => Some(Memory::Off),
+            "blind" => Some(Memory::blind()),
+            "peak" => Some(Memory::peak()),
+            _ => None,
+        }
+    }
+
+    /// Its name on the command line, or `None` for a trace with other constants (from a
+    /// settings file).
+    pub fn name(self) -> Option<&'static str> {
+        Self::NAMES
+            .into_iter()
+            .find(|n| Self::from_name(n) == Some(self))
+    }
+
+    /// Whether this is the paper's learner (settings files leave it out then, so that they
+    /// read as they always did).
+    pub fn is_off(&self) -> bool {
+        *self == Memory::Off
+    }
+
+    /// Checks the constants, naming the first that is out of range.
+    pub fn validate(&self) -> Result<(), LearnError> {
+        let Memory::Trace {
+            half_life_ticks,
+            sees_from,
+        } = *self
+        else {
+            return Ok(());
+        };
+        if !(half_life_ticks.is_finite() && half_life_ticks > 0.0) {
+            return Err(LearnError::Memory {
+                field: "half_life_ticks",
+                value: half_life_ticks,
+                expected: "a positive number of ticks",
+            });
+        }
+        if !(0.0..=NOTHING_SEES).contains(&sees_from) {
+            return Err(LearnError::Memory {
+                field: "sees_from",
+                value: sees_from,
+                expected: "a reading in 0..=1024",
+            });
+        }
+        Ok(())
+    }
+
+    /// What the learner sees at every tick of `readings`, in tick order, from an empty
+    /// memory.
+    pub fn percepts<'a>(self, readings: impl IntoIterator<Item = &'a [f64; 8]>) -> Vec<[f64; 8]> {
+        let mut trace = Trace::new(self);
+        readings.into_iter().map(|r| trace.sense(r)).collect()
+    }
+}
+
+/// The memory of one drive: what the learner sees, tick after tick.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trace {
+    /// Factor the memory keeps per tick (1 with no memory: unused then).
+    keep: f64,
+    /// Readings from which a sensor passes unchanged (0 with no memory: all of them).
+    sees_from: f64,
+    /// The last percept.
+    m: [f64; 8],
+}
+
+impl Trace {
+    /// An empty memory of kind `memory` (nothing seen yet).
+    pub fn new(memory: Memory) -> Self {
+        let (keep, sees_from) = match memory {
+            Memory::Off => (1.0, f64::NEG_INFINITY),
+            Memory::Trace {
+                half_life_ticks,
+                sees_from,
+            } => ((-1.0 / half_life_ticks).exp2(), sees_from),
+        };
+        Self {
+            keep,
+            sees_from,
+            m: [0.0; 8],
+        }
+    }
+
+    /// The next tick's percept from its `readings`. A reading that is not a finite number
+    /// passes unchanged (the learner refuses it) and leaves that sensor's memory as it was.
+    pub fn sense(&mut self, readings: &[f64; 8]) -> [f64; 8] {
+        std::array::from_fn(|i| {
+            let r = readings[i];
+            if !r.is_finite() {
+                return r;
+            }
+            self.m[i] = if r >= self.sees_from {
+                r
+            } else {
+                r.max(self.keep * self.m[i])
+            };
+            self.m[i]
+        })
+    }
+}
+
+/// A controller that drives from what it perceives: a closure of the readings (no memory),
+/// or a [`crate::Learner`], which drives through the memory it was configured with.
+pub trait Policy {
+    /// The command for this tick's percept.
+    fn act(&self, percept: &[f64; 8]) -> Action;
+    /// The memory its percepts come through (none unless it says).
+    fn memory(&self) -> Memory {
+        Memory::Off
+    }
+}
+
+impl<F: Fn(&[f64; 8]) -> Action> Policy for F {
+    fn act(&self, percept: &[f64; 8]) -> Action {
+        self(percept)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn no_memory_passes_readings_through_to_the_bit() {
+        let mut t = Trace::new(Memory::Off);
+        for r in [[0.0; 8], [1023.0; 8], [3.5; 8], [0.0; 8]] {
+            assert_eq!(t.sense(&r), r);
+        }
+    }
+
+    #[test]
+    fn a_wall_lost_at_once_fades_with_the_half_life() {
+        let mut t = Trace::new(Memory::blind());
+        let mut wall = [0.0; 8];
+        wall[5] = 330.0; // 22 mm off the wall on the right
+        assert_eq!(t.sense(&wall)[5], 330.0);
+        let mut m = 0.0;
+        for _ in 0..16 {
+            m = t.sense(&[0.0; 8])[5];
+        }
+        assert!((m - 165.0).abs() < 1e-9, "half after one half-life, got {m}");
+    }
+
+    #[test]
+    fn sighted_readings_pass_unchanged_and_reset_the_memory() {
+        let mut t = Trace::new(Memory::blind());
+        t.sense(&[900.0; 8]);
+        // A reading that sees (≥ 50) is itself, however much more was seen before.
+        assert_eq!(t.sense(&[60.0; 8]), [60.0; 8]);
+        // So a wall leaving gradually leaves a memory near the threshold.
+        assert!(t.sense(&[0.0; 8]).iter().all(|&m| m < 60.0));
+    }
+
+    #[test]
+    fn the_peak_keeps_every_sensor() {
+        let mut t = Trace::new(Memory::peak());
+        t.sense(&[900.0; 8]);
+        let m = t.sense(&[60.0; 8]);
+        assert!(m.iter().all(|&v| v > 850.0), "{m:?}");
+    }
+
+    #[test]
+    fn invalid_readings_pass_and_keep_the_memory() {
+        let mut t = Trace::new(Memory::blind());
+        t.sense(&[400.0; 8]);
+        let mut r = [0.0; 8];
+        r[2] = f64::NAN;
+        let m = t.sense(&r);
+        assert!(m[2].is_nan());
+        r[2] = 0.0;
+        assert!(t.sense(&r)[2] > 300.0, "the memory of sensor 3 survived");
+    }
+
+    #[test]
+    fn names_round_trip_and_constants_are_checked() {
+        for n in Memory::NAMES {
+            assert_eq!(Memory::from_name(n).and_then(Memory::name), Some(n));
+        }
+        assert_eq!(Memory::from_name("vote"), None);
+        let other = Memory::Trace {
+            half_life_ticks: 3.0,
+            sees_from: 50.0,
+        };
+        assert_eq!(other.name(), None);
+        assert_eq!(other.validate(), Ok(()));
+        for (bad, field) in [
+            ((0.0, 50.0), "half_life_ticks"),
+            ((f64::INFINITY, 50.0), "half_life_ticks"),
+            ((16.0, -1.0), "sees_from"),
+            ((16.0, f64::NAN), "sees_from"),
+        ] {
+            let m = Memory::Trace {
+                half_life_ticks: bad.0,
+                sees_from: bad.1,
+            };
+            assert!(
+                matches!(m.validate(), Err(LearnError::Memory { field: f, .. }) if f == field),
+                "{bad:?}"
+            );
+        }
+    }
+
+    fn readings() -> impl Strategy<Value = Vec<[f64; 8]>> {
+        prop::collection::vec(prop::array::uniform8(0.0..=1023.0f64), 1..60)
+    }
+
+    proptest! {
+        /// The memory never reads below the reading, never above the largest reading seen,
+        /// and a sensor that sees reads itself.
+        #[test]
+        fn the_trace_is_bounded(rs in readings(), h in 0.5..100.0f64, theta in 0.0..=1024.0f64) {
+            let memory = Memory::Trace { half_life_ticks: h, sees_from: theta };
+            let mut top = [0.0f64; 8];
+            for (r, m) in rs.iter().zip(memory.percepts(&rs)) {
+                for i in 0..8 {
+                    top[i] = top[i].max(r[i]);
+                    prop_assert!(m[i] >= r[i] && m[i] <= top[i]);
+                    if r[i] >= theta {
+                        prop_assert_eq!(m[i], r[i]);
+                    }
+                }
+            }
+        }
+
+        /// Blind ticks after a wall tell how long ago it was lost: the memory falls
+        /// strictly, by the factor γ per tick, so two blind states with different pasts
+        /// differ.
+        #[test]
+        fn blind_memories_decay_by_gamma(seen in 100.0..=1023.0f64, k in 1usize..40) {
+            let memory = Memory::blind();
+            let mut rs = vec![[seen; 8]];
+            rs.extend(std::iter::repeat_n([0.0; 8], k));
+            let ms = memory.percepts(&rs);
+            let gamma = (-1.0 / HALF_LIFE_TICKS).exp2();
+            for w in ms.windows(2) {
+                prop_assert!(w[1][0] < w[0][0]);
+                prop_assert!((w[1][0] - gamma * w[0][0]).abs() < 1e-9);
+            }
+            let open = memory.percepts(&vec![[0.0; 8]; k + 1]);
+            prop_assert!(ms[k][0] > open[k][0]);
+        }
+    }
+}
