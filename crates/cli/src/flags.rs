@@ -107,7 +107,7 @@ pub fn parse_relevance(text: &str) -> Result<Relevance, String> {
     })
 }
 
-/// Parses `--memory`: off (the paper's learner), blind or peak ([`Memory`]).
+/// Parses `--memory`: off (the paper's learner), sensor, robot or peak ([`Memory`]).
 pub fn parse_memory(text: &str) -> Result<Memory, String> {
     Memory::from_name(text)
         .ok_or_else(|| format!("'{text}': expected {}", Memory::NAMES.join(", ")))

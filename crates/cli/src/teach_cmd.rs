@@ -48,8 +48,9 @@ pub struct TeachArgs {
     /// scaled by the lag-1 autocorrelation of its teleoperation-lap readings).
     #[arg(long, default_value = "off", value_parser = crate::flags::parse_relevance)]
     pub relevance: coherence_learn::Relevance,
-    /// The learner's memory of its readings: off (the paper's learner), blind (a blind
-    /// sensor keeps what it last saw, halving every 16 ticks) or peak (every sensor does).
+    /// The learner's memory of its readings, halving every 16 ticks: off (the paper's
+    /// learner), sensor (each blind sensor keeps what it last saw), robot (the blind robot
+    /// keeps the last readings it saw) or peak (every sensor keeps its peak).
     #[arg(long, default_value = "off", value_parser = crate::flags::parse_memory)]
     pub memory: coherence_learn::Memory,
     /// Output folder.

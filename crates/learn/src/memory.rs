@@ -65,20 +65,44 @@ pub enum Memory {
     Trace {
         /// Ticks for the memory to fall to half.
         half_life_ticks: f64,
-        /// The reading from which a sensor passes unchanged, 0..=1024.
+        /// The reading from which a sensor sees, 0..=1024.
         sees_from: f64,
+        /// Whether one sensor that sees resets its own memory only, or every sensor's.
+        reset: Reset,
     },
+}
+
+/// What a reading that sees resets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Reset {
+    /// Its own sensor's memory: each blind sensor remembers what it last saw.
+    Sensor,
+    /// Every sensor's: while any sensor sees, the percept is the readings, and while the
+    /// robot is blind it is the last sighted readings, fading.
+    Robot,
 }
 
 impl Memory {
     /// Every name the command line takes, in the order it lists them.
-    pub const NAMES: [&'static str; 3] = ["off", "blind", "peak"];
+    pub const NAMES: [&'static str; 4] = ["off", "sensor", "robot", "peak"];
 
-    /// The memory of blind sensors only (θ = [`SEES_FROM`]).
-    pub fn blind() -> Self {
+    /// Each blind sensor's memory of what it last saw (θ = [`SEES_FROM`]).
+    pub fn sensor() -> Self {
         Memory::Trace {
             half_life_ticks: HALF_LIFE_TICKS,
             sees_from: SEES_FROM,
+            reset: Reset::Sensor,
+        }
+    }
+
+    /// The blind robot's memory of what it last saw (θ = [`SEES_FROM`]): the readings
+    /// themselves whenever any sensor sees.
+    pub fn robot() -> Self {
+        Memory::Trace {
+            half_life_ticks: HALF_LIFE_TICKS,
+            sees_from: SEES_FROM,
+            reset: Reset::Robot,
         }
     }
 
@@ -87,6 +111,7 @@ impl Memory {
         Memory::Trace {
             half_life_ticks: HALF_LIFE_TICKS,
             sees_from: NOTHING_SEES,
+            reset: Reset::Sensor,
         }
     }
 
@@ -94,7 +119,8 @@ impl Memory {
     pub fn from_name(name: &str) -> Option<Self> {
         match name {
             "off" => Some(Memory::Off),
-            "blind" => Some(Memory::blind()),
+            "sensor" => Some(Memory::sensor()),
+            "robot" => Some(Memory::robot()),
             "peak" => Some(Memory::peak()),
             _ => None,
         }
@@ -119,6 +145,7 @@ impl Memory {
         let Memory::Trace {
             half_life_ticks,
             sees_from,
+            ..
         } = *self
         else {
             return Ok(());
@@ -153,8 +180,9 @@ impl Memory {
 pub struct Trace {
     /// Factor the memory keeps per tick (1 with no memory: unused then).
     keep: f64,
-    /// Readings from which a sensor passes unchanged (0 with no memory: all of them).
+    /// Readings from which a sensor sees (−∞ with no memory: all of them).
     sees_from: f64,
+    reset: Reset,
     /// The last percept.
     m: [f64; 8],
 }
@@ -162,16 +190,18 @@ pub struct Trace {
 impl Trace {
     /// An empty memory of kind `memory` (nothing seen yet).
     pub fn new(memory: Memory) -> Self {
-        let (keep, sees_from) = match memory {
-            Memory::Off => (1.0, f64::NEG_INFINITY),
+        let (keep, sees_from, reset) = match memory {
+            Memory::Off => (1.0, f64::NEG_INFINITY, Reset::Sensor),
             Memory::Trace {
                 half_life_ticks,
                 sees_from,
-            } => ((-1.0 / half_life_ticks).exp2(), sees_from),
+                reset,
+            } => ((-1.0 / half_life_ticks).exp2(), sees_from, reset),
         };
         Self {
             keep,
             sees_from,
+            reset,
             m: [0.0; 8],
         }
     }
@@ -179,12 +209,16 @@ impl Trace {
     /// The next tick's percept from its `readings`. A reading that is not a finite number
     /// passes unchanged (the learner refuses it) and leaves that sensor's memory as it was.
     pub fn sense(&mut self, readings: &[f64; 8]) -> [f64; 8] {
+        let robot_sees = self.reset == Reset::Robot
+            && readings
+                .iter()
+                .any(|&r| r.is_finite() && r >= self.sees_from);
         std::array::from_fn(|i| {
             let r = readings[i];
             if !r.is_finite() {
                 return r;
             }
-            self.m[i] = if r >= self.sees_from {
+            self.m[i] = if robot_sees || r >= self.sees_from {
                 r
             } else {
                 r.max(self.keep * self.m[i])
@@ -226,7 +260,7 @@ mod tests {
 
     #[test]
     fn a_wall_lost_at_once_fades_with_the_half_life() {
-        let mut t = Trace::new(Memory::blind());
+        let mut t = Trace::new(Memory::sensor());
         let mut wall = [0.0; 8];
         wall[5] = 330.0; // 22 mm off the wall on the right
         assert_eq!(t.sense(&wall)[5], 330.0);
@@ -239,12 +273,31 @@ mod tests {
 
     #[test]
     fn sighted_readings_pass_unchanged_and_reset_the_memory() {
-        let mut t = Trace::new(Memory::blind());
+        let mut t = Trace::new(Memory::sensor());
         t.sense(&[900.0; 8]);
         // A reading that sees (≥ 50) is itself, however much more was seen before.
         assert_eq!(t.sense(&[60.0; 8]), [60.0; 8]);
         // So a wall leaving gradually leaves a memory near the threshold.
         assert!(t.sense(&[0.0; 8]).iter().all(|&m| m < 60.0));
+    }
+
+    #[test]
+    fn the_robot_remembers_only_while_it_is_blind() {
+        let mut t = Trace::new(Memory::robot());
+        let mut wall = [0.0; 8];
+        wall[5] = 330.0;
+        t.sense(&wall);
+        // Another sensor sees: the percept is the readings, the lost wall forgotten.
+        let mut front = [0.0; 8];
+        front[2] = 80.0;
+        assert_eq!(t.sense(&front), front);
+        // Blind: the last sighted readings, fading; the same blind readings with another
+        // past read otherwise.
+        let m = t.sense(&[0.0; 8]);
+        assert!(m[2] > 70.0 && m[5] == 0.0, "{m:?}");
+        let mut other = Trace::new(Memory::robot());
+        other.sense(&wall);
+        assert!(other.sense(&[0.0; 8])[5] > 300.0);
     }
 
     #[test]
@@ -257,7 +310,7 @@ mod tests {
 
     #[test]
     fn invalid_readings_pass_and_keep_the_memory() {
-        let mut t = Trace::new(Memory::blind());
+        let mut t = Trace::new(Memory::sensor());
         t.sense(&[400.0; 8]);
         let mut r = [0.0; 8];
         r[2] = f64::NAN;
@@ -276,6 +329,7 @@ mod tests {
         let other = Memory::Trace {
             half_life_ticks: 3.0,
             sees_from: 50.0,
+            reset: Reset::Robot,
         };
         assert_eq!(other.name(), None);
         assert_eq!(other.validate(), Ok(()));
@@ -288,6 +342,7 @@ mod tests {
             let m = Memory::Trace {
                 half_life_ticks: bad.0,
                 sees_from: bad.1,
+                reset: Reset::Sensor,
             };
             assert!(
                 matches!(m.validate(), Err(LearnError::Memory { field: f, .. }) if f == field),
@@ -304,8 +359,14 @@ mod tests {
         /// The memory never reads below the reading, never above the largest reading seen,
         /// and a sensor that sees reads itself.
         #[test]
-        fn the_trace_is_bounded(rs in readings(), h in 0.5..100.0f64, theta in 0.0..=1024.0f64) {
-            let memory = Memory::Trace { half_life_ticks: h, sees_from: theta };
+        fn the_trace_is_bounded(
+            rs in readings(),
+            h in 0.5..100.0f64,
+            theta in 0.0..=1024.0f64,
+            robot in any::<bool>(),
+        ) {
+            let reset = if robot { Reset::Robot } else { Reset::Sensor };
+            let memory = Memory::Trace { half_life_ticks: h, sees_from: theta, reset };
             let mut top = [0.0f64; 8];
             for (r, m) in rs.iter().zip(memory.percepts(&rs)) {
                 for i in 0..8 {
@@ -315,6 +376,9 @@ mod tests {
                         prop_assert_eq!(m[i], r[i]);
                     }
                 }
+                if robot && r.iter().any(|&v| v >= theta) {
+                    prop_assert_eq!(m, *r);
+                }
             }
         }
 
@@ -323,7 +387,7 @@ mod tests {
         /// differ.
         #[test]
         fn blind_memories_decay_by_gamma(seen in 100.0..=1023.0f64, k in 1usize..40) {
-            let memory = Memory::blind();
+            let memory = Memory::sensor();
             let mut rs = vec![[seen; 8]];
             rs.extend(std::iter::repeat_n([0.0; 8], k));
             let ms = memory.percepts(&rs);

@@ -122,11 +122,16 @@ pub fn report(
     if let coherence_learn::Memory::Trace {
         half_life_ticks,
         sees_from,
+        reset,
     } = info.memory
     {
+        let blind = match reset {
+            coherence_learn::memory::Reset::Sensor => "each sensor reading",
+            coherence_learn::memory::Reset::Robot => "while every reading is",
+        };
         let _ = writeln!(
             out,
-            "- learner: memory `{}` — each sensor reading under {sees_from} replaced by the larger of it and the sensor's memory, halving every {half_life_ticks} ticks, before the sensor map (not the paper's learner)",
+            "- learner: memory `{}` — {blind} under {sees_from}: the larger of the reading and its memory, halving every {half_life_ticks} ticks, before the sensor map (not the paper's learner)",
             info.memory.name().unwrap_or("trace")
         );
     }
