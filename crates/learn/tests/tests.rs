@@ -1,4 +1,5 @@
 //! Integration tests of the learner.
 
 mod learner;
+mod memory;
 mod relevance;

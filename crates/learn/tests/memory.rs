@@ -1,0 +1,114 @@
+//! The memory option: a learner driven through a trace tells blind states apart by what it
+//! last saw, and with no memory it is the paper's learner to the bit.
+
+use coherence_learn::{Action, Example, Learner, LearnerConfig, Memory, Policy, Trace};
+
+/// Readings 22 mm off a wall on the right (sensors 5–7 see it), else the open's zeros.
+fn readings(wall: bool) -> [f64; 8] {
+    if wall {
+        [0.0, 0.0, 0.0, 0.0, 120.0, 330.0, 200.0, 0.0]
+    } else {
+        [0.0; 8]
+    }
+}
+
+const ALONG: Action = Action {
+    left: 8.0,
+    right: 8.0,
+};
+const ROUND_THE_CORNER: Action = Action {
+    left: 12.0,
+    right: 2.0,
+};
+
+/// One stretch of a drive: a wall followed, the wall lost at a corner (turned for 10
+/// ticks), then the open (driven straight for 90 ticks, long after the memory faded).
+fn stretch() -> Vec<([f64; 8], Action)> {
+    let mut ticks = vec![(readings(true), ALONG); 30];
+    ticks.extend(std::iter::repeat_n((readings(false), ROUND_THE_CORNER), 10));
+    ticks.extend(std::iter::repeat_n((readings(false), ALONG), 90));
+    ticks
+}
+
+/// A learner taught every tick of `laps` stretches through its own memory.
+fn taught(memory: Memory, laps: usize) -> Learner {
+    let config = LearnerConfig {
+        memory,
+        ..LearnerConfig::default()
+    };
+    let mut l = Learner::new(&config).expect("valid config");
+    let mut trace = Trace::new(l.memory());
+    for _ in 0..laps {
+        for (r, action) in stretch() {
+            let sensors = trace.sense(&r);
+            l.learn(&Example { sensors, action }).expect("finite");
+        }
+    }
+    l
+}
+
+/// What `l` does at each tick of a stretch, driven through a fresh memory.
+fn acts(l: &Learner) -> Vec<Action> {
+    let mut trace = Trace::new(l.memory());
+    stretch()
+        .iter()
+        .map(|(r, _)| Policy::act(l, &trace.sense(r)))
+        .collect()
+}
+
+fn turn(a: Action) -> f64 {
+    a.left - a.right
+}
+
+#[test]
+fn the_blind_robot_turns_the_corner_it_just_lost_and_drives_straight_in_the_open() {
+    let l = taught(Memory::robot(), 5);
+    let a = acts(&l);
+    // Just past the corner (ticks 31–35) and deep in the open (the last 20 ticks) the
+    // readings are the same zeros; only the memory tells them apart.
+    let corner: f64 = a[31..36].iter().map(|&x| turn(x)).sum::<f64>() / 5.0;
+    let open: f64 = a[110..].iter().map(|&x| turn(x)).sum::<f64>() / 20.0;
+    assert!(corner > 6.0, "turns round the corner: {corner}");
+    assert!(open.abs() < 3.0, "straight in the open: {open}");
+}
+
+#[test]
+fn without_memory_the_blind_states_are_one_and_get_one_action() {
+    let l = taught(Memory::Off, 5);
+    let a = acts(&l);
+    assert_eq!(a[31], a[120], "the same readings, the same action");
+}
+
+#[test]
+fn no_memory_is_the_paper_learner_to_the_bit() {
+    let plain = {
+        let mut l = Learner::new(&LearnerConfig::default()).expect("default");
+        for (sensors, action) in stretch() {
+            l.learn(&Example { sensors, action }).expect("finite");
+        }
+        l
+    };
+    let traced = taught(Memory::Off, 1);
+    assert_eq!(traced.memory(), Memory::Off);
+    let som = plain.sensor_map().som();
+    for k in 0..som.nodes() {
+        assert_eq!(som.node(k), traced.sensor_map().som().node(k));
+    }
+    for (r, _) in stretch() {
+        assert_eq!(plain.act(&r), Policy::act(&traced, &r));
+    }
+}
+
+#[test]
+fn a_memory_with_constants_out_of_range_is_refused() {
+    let config = LearnerConfig {
+        memory: Memory::Trace {
+            half_life_ticks: -1.0,
+            sees_from: 50.0,
+            reset: coherence_learn::memory::Reset::Robot,
+        },
+        ..LearnerConfig::default()
+    };
+    let e = Learner::new(&config).expect_err("negative half-life");
+    assert!(e.to_string().contains("half_life_ticks = -1"), "{e}");
+}
