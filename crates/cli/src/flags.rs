@@ -118,6 +118,16 @@ mod tests {
     use super::*;
 
     #[test]
+    fn memories_parse_by_name_or_list_the_names() {
+        assert_eq!(parse_memory("robot"), Ok(Memory::robot()));
+        assert_eq!(parse_memory("off"), Ok(Memory::Off));
+        assert_eq!(
+            parse_memory("long"),
+            Err("'long': expected off, sensor, robot, peak".to_string())
+        );
+    }
+
+    #[test]
     fn map_sizes_parse_or_name_the_flag() {
         assert_eq!(parse_map_size("--map", "10x12"), Ok((10, 12)));
         assert_eq!(parse_map_size("--map", " 3 X 4 "), Ok((3, 4)));

@@ -59,7 +59,8 @@ pub struct StudyArgs {
     #[arg(long)]
     pub reference: Option<PathBuf>,
     /// The learner's association X̂→Ŷ: recent-mean (the mean action of the node's last 25
-    /// examples), recent-vote (votes halve every 200 examples) or vote (the plurality of all).
+    /// examples), recent-vote (votes halve every 200 examples), vote (the plurality of all)
+    /// or recent-medoid (the medoid of the last 25 commands).
     #[arg(long, value_enum, default_value = "recent-mean")]
     pub association: AssociationArg,
     /// The learner's sensor weights: off (the paper's learner) or smoothness (each sensor
@@ -128,6 +129,8 @@ pub enum AssociationArg {
     RecentVote,
     /// The plurality of all votes.
     Vote,
+    /// The medoid of the node's last 25 commands.
+    RecentMedoid,
 }
 
 impl From<AssociationArg> for coherence_learn::Association {
@@ -138,6 +141,9 @@ impl From<AssociationArg> for coherence_learn::Association {
                 coherence_learn::Association::RecentVote { half_life: 200.0 }
             }
             AssociationArg::Vote => coherence_learn::Association::Vote,
+            AssociationArg::RecentMedoid => {
+                coherence_learn::Association::RecentMedoid { window: 25 }
+            }
         }
     }
 }

@@ -95,6 +95,7 @@ use std::collections::BTreeSet;
 use coherence_som::{MqeTracker, SomParams};
 use serde::{Deserialize, Serialize};
 
+use crate::association::{medoid, Association};
 use crate::error::LearnError;
 use crate::memory::{Memory, Policy};
 use crate::relevance::{Relevance, Smoothness};
@@ -116,33 +117,6 @@ pub struct Example {
     pub sensors: [f64; 8],
     /// The command, Khepera units.
     pub action: Action,
-}
-
-/// How a sensor node picks its action node.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Association {
-    /// The action node nearest the mean action of the sensor node's `window` most recent
-    /// examples.
-    RecentMean {
-        /// Examples averaged (default 25: 2.5 s of teaching in one situation).
-        window: usize,
-    },
-    /// The action node most often co-occurring with the sensor node (plurality vote over
-    /// all examples).
-    Vote,
-    /// The plurality vote with each example weighted by `2^(−age / half_life)`, its age
-    /// counted in examples given since.
-    RecentVote {
-        /// Half-life of an example's vote, in examples.
-        half_life: f64,
-    },
-}
-
-impl Default for Association {
-    fn default() -> Self {
-        Association::RecentMean { window: 25 }
-    }
 }
 
 /// Map sizes and schedules of the learner. `Default`: a 10×10 sensor map and a 6×6 action map
@@ -445,6 +419,12 @@ impl Learner {
                 });
                 let mean = [scale::speed(l / n), scale::speed(r / n)];
                 self.action.som().bmu(&mean).0
+            }
+            Association::RecentMedoid { window } => {
+                let recent = self.members[s].iter().rev().take(window.max(1));
+                let m = medoid(recent.map(|&k| self.actions[k]).collect::<Vec<_>>());
+                let x = [scale::speed(m.left), scale::speed(m.right)];
+                self.action.som().bmu(&x).0
             }
         }
     }

@@ -34,6 +34,7 @@
 //! ```
 #![deny(missing_docs)]
 
+mod association;
 mod error;
 pub mod guard;
 mod learner;
@@ -45,10 +46,9 @@ pub mod relevance;
 pub mod scale;
 pub mod stats;
 
+pub use association::Association;
 pub use error::LearnError;
-pub use learner::{
-    Action, Association, Example, LearnStep, Learner, LearnerConfig, MAX_ASSOCIATION_CELLS,
-};
+pub use learner::{Action, Example, LearnStep, Learner, LearnerConfig, MAX_ASSOCIATION_CELLS};
 pub use memory::{Memory, Policy, Trace};
 pub use monitor::{stop_lap, Monitor, MqePoint, Prediction};
 pub use noise::{Noise, NoiseCase, NoiseParams};

@@ -268,7 +268,10 @@ mod tests {
         for _ in 0..16 {
             m = t.sense(&[0.0; 8])[5];
         }
-        assert!((m - 165.0).abs() < 1e-9, "half after one half-life, got {m}");
+        assert!(
+            (m - 165.0).abs() < 1e-9,
+            "half after one half-life, got {m}"
+        );
     }
 
     #[test]

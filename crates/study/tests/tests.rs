@@ -108,6 +108,7 @@ fn info(shard: Option<(usize, usize)>) -> StudyInfo {
         practice: None,
         bound: None,
         relevance: coherence_learn::Relevance::Off,
+        memory: coherence_learn::Memory::Off,
         heldout: false,
     }
 }
@@ -117,6 +118,10 @@ fn shards_of_different_learners_do_not_merge() {
     let mut other = info(Some((1, 2)));
     other.relevance = coherence_learn::Relevance::Smoothness;
     let e = merge(vec![(info(Some((0, 2))), results()), (other, results())]);
+    assert!(e.is_err());
+    let mut remembering = info(Some((1, 2)));
+    remembering.memory = coherence_learn::Memory::robot();
+    let e = merge(vec![(info(Some((0, 2))), results()), (remembering, results())]);
     assert!(e.is_err());
 }
 

@@ -50,7 +50,10 @@ pub fn replay(
     let mut learner = Learner::new(&config.learner)?;
     let mut monitor = Monitor::new();
     // The learner's memory runs over every tick, as in the session.
-    let percepts = config.learner.memory.percepts(ticks.iter().map(|t| &t.sensors));
+    let percepts = config
+        .learner
+        .memory
+        .percepts(ticks.iter().map(|t| &t.sensors));
     for (t, percept) in ticks.iter().zip(&percepts) {
         if t.lap == 0 && !config.feed_teleop {
             learner.observe(percept);

@@ -63,7 +63,11 @@ pub fn solo_run(
         let c = robot.wall_clearance(arena);
         clearance += c;
         clearances.push(c);
-        let report = robot.step(arena, sim, to_wheels(executable(policy.act(&trace.sense(&readings)), sim)));
+        let report = robot.step(
+            arena,
+            sim,
+            to_wheels(executable(policy.act(&trace.sense(&readings)), sim)),
+        );
         if report.collided && !touching {
             collisions += 1;
         }

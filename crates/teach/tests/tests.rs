@@ -2,6 +2,7 @@
 
 mod findings;
 mod mcap;
+mod memory;
 mod records;
 mod relevance;
 mod switch;

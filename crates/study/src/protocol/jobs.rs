@@ -157,7 +157,10 @@ fn run_job(
     })?;
     let mut out = StudyResults::default();
     // What the learner saw at every tick (its memory runs over the whole session).
-    let percepts = sc.learner.memory.percepts(session.ticks.iter().map(|t| &t.sensors));
+    let percepts = sc
+        .learner
+        .memory
+        .percepts(session.ticks.iter().map(|t| &t.sensors));
     for rec in &session.laps {
         let p = perf.get(rec.lap as usize).copied().flatten();
         let next_lap_action_error = learners
