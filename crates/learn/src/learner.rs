@@ -16,6 +16,8 @@
 //!
 //! - [`Association::RecentVote`]: the vote with each example's weight halving every
 //!   `half_life` examples.
+//! - [`Association::RecentMedoid`]: the action node nearest the medoid of the node's most
+//!   recent commands ([`crate::association`]), a command that was given.
 //!
 //! Chosen by measurement: `coherence study --behavior wall-following --association A` (seed
 //! 1, 30 subjects, the same teachers; case 1, medians over subjects). "Next-lap error" is the
@@ -53,6 +55,36 @@
 //! under-turns, and the robot then meets the central obstacle on its left, a state no teacher
 //! shows. With band teachers the association's blind action already turns toward the lost
 //! wall, and a hold overrides it.
+//!
+//! A memory of what the robot last saw ([`LearnerConfig::memory`], [`crate::memory`]) and
+//! the medoid of a node's recent commands ([`Association::RecentMedoid`]) were measured on
+//! both kinds of teacher (protocol fixed before measuring, in the commit that adds
+//! `memory.rs`: arms chosen on seed 1, seed 2 reported): `coherence study --behavior
+//! wall-following [--teacher by-sight] --subjects 30 --seed S --heldout [--memory M]
+//! [--association A]`. Eq. 4 after lap 10, median [IQR] over subjects, with the paired
+//! median change against the default and its sign-test p; stick: the teacher's share of lap
+//! 10's ticks (median); held-out: next-lap error over laps 1–9 (median; every arm beats the
+//! mean action taught so far, p < 0.001 on 30 subjects but `vote` by-sight, p = 0.016).
+//!
+//! | seed | learner | by-sight eq. 4 | stick | held-out | band eq. 4 | stick | held-out |
+//! |---|---|---|---|---|---|---|---|
+//! | 1 | default | 9.01 [3.80, 10.44] | 38 % | 3.61 | 2.16 [1.94, 2.65] | 40 % | 3.91 |
+//! | 1 | `--memory sensor` | 8.08 [5.89, 10.52] (+0.90, p = 0.20) | 50 % | 5.88 | 7.13 (+4.89, p < 0.001) | 50 % | 4.78 |
+//! | 1 | `--memory peak` | 9.75 [8.82, 11.06] (+1.62, p = 0.10) | 60 % | 6.07 | — | — | — |
+//! | 1 | `--memory robot` | 7.85 [4.95, 10.12] (−0.06, p = 0.86) | 37 % | 3.71 | 3.34 (+0.74, p = 0.005) | 38 % | 4.05 |
+//! | 1 | `--association vote` | 3.90 [2.80, 9.93] (−1.37, p = 0.016) | 38 % | 4.26 | 2.15 | 49 % | 4.71 |
+//! | 1 | `--memory robot --association vote` | 4.68 [2.94, 10.05] (−0.90, p = 0.59) | 38 % | 5.33 | — | — | — |
+//! | 1 | `--association recent-medoid` | 5.23 [2.79, 9.11] (−0.63, p = 0.043) | 35 % | 3.73 | 2.26 [1.97, 2.71] (−0.04, p = 0.86) | 47 % | 4.01 (+0.18, p = 0.005) |
+//! | 2 | default | 6.65 [3.97, 9.58] | 29 % | 3.34 | 2.17 [2.06, 2.29] | 40 % | 3.79 |
+//! | 2 | `--memory robot` | 8.25 [4.86, 10.29] (+1.37, p = 0.20) | 35 % | 3.60 | 2.55 [2.13, 4.55] (+0.18, p = 0.36) | 36 % | 3.90 |
+//! | 2 | `--association recent-medoid` | 4.20 [2.90, 6.68] (−0.79, p = 0.20) | 32 % | 3.75 | 2.10 [1.95, 2.50] (−0.06, p = 0.016) | 42 % | 3.96 (+0.09, p = 0.36) |
+//!
+//! No arm reaches by-sight eq. 4 ≤ 2.6, so no default changes. The memory fails for the
+//! reasons in [`crate::memory`]: a by-sight teacher's blind commands follow the map, which
+//! the recent readings reveal less than half of. The medoid is the one arm that helps the
+//! by-sight teachers on both seeds (significant on seed 1 only) without costing band teachers
+//! eq. 4 (it costs them 0.09–0.18 of held-out error, 2–5 %, and 2–7 points of stick), and
+//! still leaves a median of 4.2–5.2, twice the target.
 //!
 //! [`LearnerConfig::relevance`] (off by default: the paper's learner) weights each sensor
 //! dimension by how smooth its readings were before the first example ([`crate::relevance`]):

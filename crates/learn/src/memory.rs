@@ -12,11 +12,14 @@
 //! `m_i(t) = r_i(t)` if `r_i(t) ≥ θ`, else `max(r_i(t), γ·m_i(t−1))`, `γ = 2^(−1/h)`,
 //!
 //! with `h` the half-life in ticks and `θ` the reading from which a sensor counts as seeing.
-//! Readings at or above θ pass unchanged, so the sighted states a band teacher teaches in
-//! are the paper's; a wall that leaves the sensors gradually leaves a memory near θ, close
-//! to the open's readings, and one that leaves them at once (the end of a wall, a corner)
-//! leaves its last reading, fading. θ above every reading ([`Memory::peak`]) gives the plain
-//! decaying peak `max(r_i, γ·m_i)` of every sensor.
+//! What a reading that sees resets ([`Reset`]):
+//! - `sensor` ([`Memory::sensor`]): its own memory, so every blind sensor keeps what it last
+//!   saw, also while others see;
+//! - `robot` ([`Memory::robot`]): every sensor's, so while any sensor sees the percept is
+//!   the readings (the sighted states are the paper's to the bit) and only a blind robot
+//!   remembers what it last saw, fading;
+//! - `peak` ([`Memory::peak`]): θ above every reading, the brief's plain decaying peak
+//!   `max(r_i, γ·m_i)` of every sensor.
 //!
 //! The constants come from the sensor and the corner, not from the study's results:
 //! - θ = 50 ([`SEES_FROM`]): the threshold of the diagnosis (a robot with every reading
@@ -30,6 +33,33 @@
 //! What the maps see is then the memory, not the reading: the sensor map (and so eq. 2, its
 //! MQE, and eq. 3, the MQE of each period's examples) lives in the space of `m`, which is
 //! what the robot acts from. With [`Memory::Off`] `m = r` to the bit: the paper's learner.
+//!
+//! Measured (protocol in the commit that adds this module, fixed before measuring; table
+//! in [`crate::Learner`]'s module docs): no memory serves either kind of teacher, and none
+//! is a default. By-sight teachers, eq. 4 after lap 10 (median over 30 subjects, case 1):
+//! `sensor` 8.08, `peak` 9.75, `robot` 7.85 against 9.01 without (seed 1; `robot` on seed 2:
+//! 8.25 against 6.65), none a significant paired change; band teachers lose with each
+//! (`sensor` 2.16 → 7.13, `robot` 2.16 → 3.34, p = 0.005, seed 1). Why, from the examples of
+//! one intermediate session of each kind (`coherence teach --expertise intermediate
+//! [--teacher by-sight]`, the turn left minus right wheel, leave-one-out 10-nearest-neighbour
+//! R² of the turn):
+//! - The by-sight teacher's blind commands (32 % of its examples, against 4 % for the band
+//!   teacher) are not a function of anything the robot sensed lately: the readings explain
+//!   none of their turn (R² −0.04), the `robot` memory 0.21 and the `sensor` memory 0.18,
+//!   while the pose on the map — what the teacher steers by — explains 0.49. Binned by how
+//!   much the memory holds, the blind turn's standard deviation stays 9–15 units in every
+//!   bin. The corner turned in the blind is one cause among several (drifts off a line
+//!   the sensors cannot see, cut corners), and the memory tells only it apart.
+//! - Its sighted commands are as reactive as the band teacher's (readings R² 0.75, against
+//!   0.55), so the sighted states need no memory, and `sensor` and `peak` spoil them: a
+//!   sensor that saw a corner keeps it for seconds while others see the wall, and the
+//!   sighted percepts lie a mean 0.24 (by-sight) and 0.18 (band) from the readings
+//!   (Euclidean, in the maps' [0, 1] units), which is why band teachers lose 5 points of
+//!   eq. 4 with `sensor`.
+//! - `robot` keeps the sighted states but splits the one blind node into fading ones, each
+//!   with a fraction of the examples; band teachers' blind turns do not depend on the memory
+//!   (R² −0.13: they turn towards the wall they lost, whatever they saw), so the split only
+//!   thins them, and in the solo laps a fading percept lands in a node taught elsewhere.
 //!
 //! The memory belongs to a drive, not to the learner: a session keeps one across all its
 //! ticks (whoever drives), and every solo run starts with an empty one. So the learner only

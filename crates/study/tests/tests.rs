@@ -121,7 +121,10 @@ fn shards_of_different_learners_do_not_merge() {
     assert!(e.is_err());
     let mut remembering = info(Some((1, 2)));
     remembering.memory = coherence_learn::Memory::robot();
-    let e = merge(vec![(info(Some((0, 2))), results()), (remembering, results())]);
+    let e = merge(vec![
+        (info(Some((0, 2))), results()),
+        (remembering, results()),
+    ]);
     assert!(e.is_err());
 }
 
