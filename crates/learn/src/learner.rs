@@ -78,13 +78,18 @@
 //! | 2 | default | 6.65 [3.97, 9.58] | 29 % | 3.34 | 2.17 [2.06, 2.29] | 40 % | 3.79 |
 //! | 2 | `--memory robot` | 8.25 [4.86, 10.29] (+1.37, p = 0.20) | 35 % | 3.60 | 2.55 [2.13, 4.55] (+0.18, p = 0.36) | 36 % | 3.90 |
 //! | 2 | `--association recent-medoid` | 4.20 [2.90, 6.68] (−0.79, p = 0.20) | 32 % | 3.75 | 2.10 [1.95, 2.50] (−0.06, p = 0.016) | 42 % | 3.96 (+0.09, p = 0.36) |
+//! | 3 | default | 8.76 [2.82, 10.38] | 34 % | 3.47 | 2.14 [2.00, 2.53] | 39 % | 3.85 |
+//! | 3 | `--association recent-medoid` | 4.79 [2.75, 9.20] (−0.07, p = 0.86) | 35 % | 3.28 | 2.09 [1.87, 2.50] (−0.08, p = 0.043) | 44 % | 3.93 (+0.14, p = 0.36) |
 //!
-//! No arm reaches by-sight eq. 4 ≤ 2.6, so no default changes. The memory fails for the
-//! reasons in [`crate::memory`]: a by-sight teacher's blind commands follow the map, which
-//! the recent readings reveal less than half of. The medoid is the one arm that helps the
-//! by-sight teachers on both seeds (significant on seed 1 only) without costing band teachers
-//! eq. 4 (it costs them 0.09–0.18 of held-out error, 2–5 %, and 2–7 points of stick), and
-//! still leaves a median of 4.2–5.2, twice the target.
+//! No arm reaches by-sight eq. 4 ≤ 2.6 on any seed, so no default changes (for `study`,
+//! `teach` or `serve`). The memory fails for the reasons in [`crate::memory`]: a by-sight
+//! teacher's blind commands follow the map, which the recent readings reveal less than half
+//! of. The medoid is the one arm that moves the by-sight teachers the right way on every
+//! seed (pooled over the 90 subjects of seeds 1–3: 56 of 90 better, sign test p = 0.026;
+//! alone only seed 1 is significant) and band teachers' eq. 4 too (59 of 90 better,
+//! p = 0.004), but it costs band teachers held-out error (+0.09 to +0.18, 2–5 %; 59 of 90
+//! worse, p = 0.004) and 2–7 points of stick, and leaves by-sight medians of 4.2–5.2, about
+//! twice the target.
 //!
 //! [`LearnerConfig::relevance`] (off by default: the paper's learner) weights each sensor
 //! dimension by how smooth its readings were before the first example ([`crate::relevance`]):
