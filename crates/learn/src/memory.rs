@@ -47,9 +47,10 @@
 //!   teacher) are not a function of anything the robot sensed lately: the readings explain
 //!   none of their turn (R² −0.04), the `robot` memory 0.21 and the `sensor` memory 0.18,
 //!   while the pose on the map — what the teacher steers by — explains 0.49. Binned by how
-//!   much the memory holds, the blind turn's standard deviation stays 9–15 units in every
-//!   bin. The corner turned in the blind is one cause among several (drifts off a line
-//!   the sensors cannot see, cut corners), and the memory tells only it apart.
+//!   much the `sensor` memory holds (its largest value: under 50, 50–100, 100–200, over
+//!   200), the mean blind turn moves (−4.8 to +9.3 units) but its standard deviation stays
+//!   8.6–10.8 in every bin. A memory tells blind states apart only by what the sensors saw before them, and
+//!   less than half of what the teacher steers by there is in it.
 //! - Its sighted commands are as reactive as the band teacher's (readings R² 0.75, against
 //!   0.55), so the sighted states need no memory, and `sensor` and `peak` spoil them: a
 //!   sensor that saw a corner keeps it for seconds while others see the wall, and the
