@@ -34,7 +34,8 @@ pub enum Association {
         half_life: f64,
     },
     /// The action node nearest the medoid of the sensor node's `window` most recent
-    /// examples' actions ([`medoid`]): a command that was given, the one nearest the others.
+    /// examples' actions (see [`crate::association`]): a command that was given, the one
+    /// nearest the others.
     RecentMedoid {
         /// Examples considered (25, as for the recent mean).
         window: usize,

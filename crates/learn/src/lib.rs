@@ -11,6 +11,8 @@
 //!   stopping rule ([`stop_lap`]).
 //! - [`relevance`]: per-dimension weights of the readings from their smoothness
 //!   ([`Relevance`], off by default), for views where some sensors carry only noise.
+//! - [`association`]: how a sensor node picks its action node, and the medoid of its recent
+//!   commands.
 //! - [`memory`]: a decaying memory of what each sensor last saw ([`Memory`], off by
 //!   default), kept per drive ([`Trace`]) for every controller ([`Policy`]).
 //! - [`regions`]: per sensor node, the spread of the actions taught there.
@@ -34,7 +36,7 @@
 //! ```
 #![deny(missing_docs)]
 
-mod association;
+pub mod association;
 mod error;
 pub mod guard;
 mod learner;
