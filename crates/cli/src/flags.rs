@@ -8,7 +8,7 @@
 
 use std::fmt;
 
-use coherence_learn::Relevance;
+use coherence_learn::{Memory, Relevance};
 use coherence_teach::{Behavior, TeacherKind};
 
 /// A flag value that parses but that the library refuses: range, finiteness, products.
@@ -107,9 +107,25 @@ pub fn parse_relevance(text: &str) -> Result<Relevance, String> {
     })
 }
 
+/// Parses `--memory`: off (the paper's learner), sensor, robot or peak ([`Memory`]).
+pub fn parse_memory(text: &str) -> Result<Memory, String> {
+    Memory::from_name(text)
+        .ok_or_else(|| format!("'{text}': expected {}", Memory::NAMES.join(", ")))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn memories_parse_by_name_or_list_the_names() {
+        assert_eq!(parse_memory("robot"), Ok(Memory::robot()));
+        assert_eq!(parse_memory("off"), Ok(Memory::Off));
+        assert_eq!(
+            parse_memory("long"),
+            Err("'long': expected off, sensor, robot, peak".to_string())
+        );
+    }
 
     #[test]
     fn map_sizes_parse_or_name_the_flag() {

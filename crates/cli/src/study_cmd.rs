@@ -59,13 +59,19 @@ pub struct StudyArgs {
     #[arg(long)]
     pub reference: Option<PathBuf>,
     /// The learner's association X̂→Ŷ: recent-mean (the mean action of the node's last 25
-    /// examples), recent-vote (votes halve every 200 examples) or vote (the plurality of all).
+    /// examples), recent-vote (votes halve every 200 examples), vote (the plurality of all)
+    /// or recent-medoid (the medoid of the last 25 commands).
     #[arg(long, value_enum, default_value = "recent-mean")]
     pub association: AssociationArg,
     /// The learner's sensor weights: off (the paper's learner) or smoothness (each sensor
     /// scaled by the lag-1 autocorrelation of its teleoperation-lap readings).
     #[arg(long, default_value = "off", value_parser = crate::flags::parse_relevance)]
     pub relevance: coherence_learn::Relevance,
+    /// The learner's memory of its readings, halving every 16 ticks: off (the paper's
+    /// learner), sensor (each blind sensor keeps what it last saw), robot (the blind robot
+    /// keeps the last readings it saw) or peak (every sensor keeps its peak).
+    #[arg(long, default_value = "off", value_parser = crate::flags::parse_memory)]
+    pub memory: coherence_learn::Memory,
     /// Also write heldout.csv: the learner's next-lap action error beside predicting the
     /// mean action taught so far, with its test in report.md.
     #[arg(long)]
@@ -123,6 +129,8 @@ pub enum AssociationArg {
     RecentVote,
     /// The plurality of all votes.
     Vote,
+    /// The medoid of the node's last 25 commands.
+    RecentMedoid,
 }
 
 impl From<AssociationArg> for coherence_learn::Association {
@@ -133,6 +141,9 @@ impl From<AssociationArg> for coherence_learn::Association {
                 coherence_learn::Association::RecentVote { half_life: 200.0 }
             }
             AssociationArg::Vote => coherence_learn::Association::Vote,
+            AssociationArg::RecentMedoid => {
+                coherence_learn::Association::RecentMedoid { window: 25 }
+            }
         }
     }
 }
@@ -181,6 +192,7 @@ impl TryFrom<&StudyArgs> for StudyConfig {
         config.shard = args.shard;
         config.learner.association = args.association.into();
         config.learner.relevance = args.relevance;
+        config.learner.memory = args.memory;
         config.heldout = args.heldout;
         config.teacher_kind = args.teacher;
         config.validate().map_err(|e| {

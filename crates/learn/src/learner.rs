@@ -16,6 +16,8 @@
 //!
 //! - [`Association::RecentVote`]: the vote with each example's weight halving every
 //!   `half_life` examples.
+//! - [`Association::RecentMedoid`]: the action node nearest the medoid of the node's most
+//!   recent commands ([`crate::association`]), a command that was given.
 //!
 //! Chosen by measurement: `coherence study --behavior wall-following --association A` (seed
 //! 1, 30 subjects, the same teachers; case 1, medians over subjects). "Next-lap error" is the
@@ -53,6 +55,41 @@
 //! under-turns, and the robot then meets the central obstacle on its left, a state no teacher
 //! shows. With band teachers the association's blind action already turns toward the lost
 //! wall, and a hold overrides it.
+//!
+//! A memory of what the robot last saw ([`LearnerConfig::memory`], [`crate::memory`]) and
+//! the medoid of a node's recent commands ([`Association::RecentMedoid`]) were measured on
+//! both kinds of teacher (protocol fixed before measuring, in the commit that adds
+//! `memory.rs`: arms chosen on seed 1, seed 2 reported): `coherence study --behavior
+//! wall-following [--teacher by-sight] --subjects 30 --seed S --heldout [--memory M]
+//! [--association A]`. Eq. 4 after lap 10, median [IQR] over subjects, with the paired
+//! median change against the default and its sign-test p; stick: the teacher's share of lap
+//! 10's ticks (median); held-out: next-lap error over laps 1–9 (median; every arm beats the
+//! mean action taught so far, p < 0.001 on 30 subjects but `vote` by-sight, p = 0.016).
+//!
+//! | seed | learner | by-sight eq. 4 | stick | held-out | band eq. 4 | stick | held-out |
+//! |---|---|---|---|---|---|---|---|
+//! | 1 | default | 9.01 [3.80, 10.44] | 38 % | 3.61 | 2.16 [1.94, 2.65] | 40 % | 3.91 |
+//! | 1 | `--memory sensor` | 8.08 [5.89, 10.52] (+0.90, p = 0.20) | 50 % | 5.88 | 7.13 (+4.89, p < 0.001) | 50 % | 4.78 |
+//! | 1 | `--memory peak` | 9.75 [8.82, 11.06] (+1.62, p = 0.10) | 60 % | 6.07 | — | — | — |
+//! | 1 | `--memory robot` | 7.85 [4.95, 10.12] (−0.06, p = 0.86) | 37 % | 3.71 | 3.34 (+0.74, p = 0.005) | 38 % | 4.05 |
+//! | 1 | `--association vote` | 3.90 [2.80, 9.93] (−1.37, p = 0.016) | 38 % | 4.26 | 2.15 (the table above) | 49 % | 4.71 |
+//! | 1 | `--memory robot --association vote` | 4.68 [2.94, 10.05] (−0.90, p = 0.59) | 38 % | 5.33 | — | — | — |
+//! | 1 | `--association recent-medoid` | 5.23 [2.79, 9.11] (−0.63, p = 0.043) | 35 % | 3.73 | 2.26 [1.97, 2.71] (−0.04, p = 0.86) | 47 % | 4.01 (+0.18, p = 0.005) |
+//! | 2 | default | 6.65 [3.97, 9.58] | 29 % | 3.34 | 2.17 [2.06, 2.29] | 40 % | 3.79 |
+//! | 2 | `--memory robot` | 8.25 [4.86, 10.29] (+1.37, p = 0.20) | 35 % | 3.60 | 2.55 [2.13, 4.55] (+0.18, p = 0.36) | 36 % | 3.90 |
+//! | 2 | `--association recent-medoid` | 4.20 [2.90, 6.68] (−0.79, p = 0.20) | 32 % | 3.75 | 2.10 [1.95, 2.50] (−0.06, p = 0.016) | 42 % | 3.96 (+0.09, p = 0.36) |
+//! | 3 | default | 8.76 [2.82, 10.38] | 34 % | 3.47 | 2.14 [2.00, 2.53] | 39 % | 3.85 |
+//! | 3 | `--association recent-medoid` | 4.79 [2.75, 9.20] (−0.07, p = 0.86) | 35 % | 3.28 | 2.09 [1.87, 2.50] (−0.08, p = 0.043) | 44 % | 3.93 (+0.14, p = 0.36) |
+//!
+//! No arm reaches by-sight eq. 4 ≤ 2.6 on any seed, so no default changes (for `study`,
+//! `teach` or `serve`). The memory fails for the reasons in [`crate::memory`]: a by-sight
+//! teacher's blind commands follow the map, which the recent readings reveal less than half
+//! of. The medoid is the one arm that moves the by-sight teachers the right way on every
+//! seed (pooled over the 90 subjects of seeds 1–3: 56 of 90 better, sign test p = 0.026;
+//! alone only seed 1 is significant) and band teachers' eq. 4 too (59 of 90 better,
+//! p = 0.004), but it costs band teachers held-out error (+0.09 to +0.18, 2–5 %; 59 of 90
+//! worse, p = 0.004) and 2–7 points of stick, and leaves by-sight medians of 4.2–5.2, about
+//! twice the target.
 //!
 //! [`LearnerConfig::relevance`] (off by default: the paper's learner) weights each sensor
 //! dimension by how smooth its readings were before the first example ([`crate::relevance`]):
@@ -95,7 +132,9 @@ use std::collections::BTreeSet;
 use coherence_som::{MqeTracker, SomParams};
 use serde::{Deserialize, Serialize};
 
+use crate::association::{medoid, Association};
 use crate::error::LearnError;
+use crate::memory::{Memory, Policy};
 use crate::relevance::{Relevance, Smoothness};
 use crate::scale;
 
@@ -117,33 +156,6 @@ pub struct Example {
     pub action: Action,
 }
 
-/// How a sensor node picks its action node.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Association {
-    /// The action node nearest the mean action of the sensor node's `window` most recent
-    /// examples.
-    RecentMean {
-        /// Examples averaged (default 25: 2.5 s of teaching in one situation).
-        window: usize,
-    },
-    /// The action node most often co-occurring with the sensor node (plurality vote over
-    /// all examples).
-    Vote,
-    /// The plurality vote with each example weighted by `2^(−age / half_life)`, its age
-    /// counted in examples given since.
-    RecentVote {
-        /// Half-life of an example's vote, in examples.
-        half_life: f64,
-    },
-}
-
-impl Default for Association {
-    fn default() -> Self {
-        Association::RecentMean { window: 25 }
-    }
-}
-
 /// Map sizes and schedules of the learner. `Default`: a 10×10 sensor map and a 6×6 action map
 /// with the SOM crate's default schedules; the two maps start from different seeds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -159,6 +171,10 @@ pub struct LearnerConfig {
     /// when off, so they read as before).
     #[serde(skip_serializing_if = "Relevance::is_off")]
     pub relevance: Relevance,
+    /// What the learner remembers of its readings ([`crate::memory`]; default none, left out
+    /// of settings files then).
+    #[serde(skip_serializing_if = "Memory::is_off")]
+    pub memory: Memory,
 }
 
 impl Default for LearnerConfig {
@@ -174,6 +190,7 @@ impl Default for LearnerConfig {
             },
             association: Association::default(),
             relevance: Relevance::Off,
+            memory: Memory::Off,
         }
     }
 }
@@ -209,6 +226,8 @@ pub struct Learner {
     /// The readings observed so far, while the weights are still open (relevance on, no
     /// example yet).
     observed: Option<Smoothness>,
+    /// The memory its percepts come through.
+    memory: Memory,
 }
 
 fn check(example: &Example) -> Result<(), LearnError> {
@@ -237,6 +256,7 @@ pub const MAX_ASSOCIATION_CELLS: usize = 1 << 22;
 impl Learner {
     /// A learner with zero knowledge.
     pub fn new(config: &LearnerConfig) -> Result<Self, LearnError> {
+        config.memory.validate()?;
         let make = |params: &SomParams, dim, map| {
             params
                 .clone()
@@ -267,6 +287,7 @@ impl Learner {
                 Relevance::Off => None,
                 Relevance::Smoothness => Some(Smoothness::new()),
             },
+            memory: config.memory,
         })
     }
 
@@ -436,6 +457,12 @@ impl Learner {
                 let mean = [scale::speed(l / n), scale::speed(r / n)];
                 self.action.som().bmu(&mean).0
             }
+            Association::RecentMedoid { window } => {
+                let recent = self.members[s].iter().rev().take(window.max(1));
+                let m = medoid(recent.map(|&k| self.actions[k]).collect::<Vec<_>>());
+                let x = [scale::speed(m.left), scale::speed(m.right)];
+                self.action.som().bmu(&x).0
+            }
         }
     }
 
@@ -452,5 +479,16 @@ impl Learner {
             left: scale::unscale_speed(w[0]),
             right: scale::unscale_speed(w[1]),
         }
+    }
+}
+
+/// A learner drives through the memory it was configured with: whoever runs it keeps a
+/// [`crate::Trace`] of that kind and hands it the percepts.
+impl Policy for Learner {
+    fn act(&self, percept: &[f64; 8]) -> Action {
+        Learner::act(self, percept)
+    }
+    fn memory(&self) -> Memory {
+        self.memory
     }
 }

@@ -119,6 +119,22 @@ pub fn report(
             info.relevance.name()
         );
     }
+    if let coherence_learn::Memory::Trace {
+        half_life_ticks,
+        sees_from,
+        reset,
+    } = info.memory
+    {
+        let blind = match reset {
+            coherence_learn::memory::Reset::Sensor => "each sensor reading",
+            coherence_learn::memory::Reset::Robot => "while every reading is",
+        };
+        let _ = writeln!(
+            out,
+            "- learner: memory `{}` — {blind} under {sees_from}: the larger of the reading and its memory, halving every {half_life_ticks} ticks, before the sensor map (not the paper's learner)",
+            info.memory.name().unwrap_or("trace")
+        );
+    }
     let _ = writeln!(out, "- seed: {}", info.seed);
     if info.seconds > 0.0 {
         let _ = writeln!(out, "- wall-clock time: {:.1} s", info.seconds);
