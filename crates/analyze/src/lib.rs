@@ -15,7 +15,7 @@
 //!   [`figures`]: `mqe` and `episodes`.
 //! - [`command`]: the whole `coherence analyze` run, inputs to a committed output folder.
 //! - [`export`]: a session (or any frames) as a LeRobot v3.0 data set.
-//! - [`bench`]: data sets of known incoherence, and the score against three baselines on them
+//! - [`bench`](mod@bench): data sets of known incoherence, and the score against three baselines on them
 //!   (`coherence bench score`).
 //!
 //! Two ways to run ([`score`] explains): [`analyze`] holds the table and tracks the exact MQE

@@ -3,7 +3,7 @@
 //!
 //! - [`evaluation`]: a controller run alone for one lap from each of several fixed starts
 //!   ([`evaluate`], [`EvalSettings`], [`Evaluation`]).
-//! - [`reference`]: the reference controller whose distance and lap time give eq. 4's
+//! - [`reference`](mod@reference): the reference controller whose distance and lap time give eq. 4's
 //!   weights ([`Reference`], [`Eq4Weights`]); the project's committed reference is built in,
 //!   and so is the bound of what case 2's view allows ([`CASE2_BOUND`]).
 //!

@@ -24,7 +24,7 @@
 //! corners, closed, finite coordinates, no zero-length wall, no two walls crossing or touching
 //! (other than neighbours in one ring), obstacles inside the boundary, and every start pose
 //! with the whole robot body in free space, not facing against the arena's direction (only
-//! laps driven in that direction count, see [`LapCounter`](crate::LapCounter)).
+//! laps driven in that direction count, see [`LapCounter`]).
 
 use std::path::Path;
 

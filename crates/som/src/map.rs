@@ -188,7 +188,7 @@ impl Som {
     /// The best-matching unit of `x` and its distance; ties go to the lowest node index.
     ///
     /// Exactly the first node at the least [`distance`], found without a root per node: per
-    /// [`CHUNK`] of nodes the least squared distance `m` is a plain minimum, and the first
+    /// `CHUNK` (64) nodes the least squared distance `m` is a plain minimum, and the first
     /// node whose root equals `√m` is the chunk's winner (`sqrt` is monotonic, so no smaller
     /// root exists, and a root equal to `√m` needs a square within a few units in the last
     /// place of `m`, hence the cheap pre-test). A later chunk wins only with a strictly

@@ -77,7 +77,7 @@ pub fn default_grid(base: &StudyConfig) -> Vec<Setting> {
 pub struct SweepRow {
     /// The setting.
     pub setting: String,
-    /// Its findings, in the order [`findings`] gives them.
+    /// Its findings, in the order [`findings()`] gives them.
     pub findings: Vec<Finding>,
 }
 

@@ -70,7 +70,7 @@ pub const MAX_LAPS: u32 = 1000;
 impl SessionConfig {
     /// Checks every setting a session runs with (the learner's maps and association, the
     /// noise, the periods, the tick, the start pose), naming the first one out of range.
-    /// [`SessionRun::new`] calls it; callers that turn flags or files into a configuration
+    /// [`crate::SessionRun::new`] calls it; callers that turn flags or files into a configuration
     /// call it to refuse a bad one before any work starts.
     pub fn validate(&self) -> Result<(), TeachError> {
         let bad = |field, value: String, expected: &str| TeachError::Config {

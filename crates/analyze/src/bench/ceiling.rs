@@ -4,7 +4,7 @@
 //!
 //! **The reference.** Per seed and task, [`REFERENCE_EPISODES`] episodes of the noise-free
 //! operator (the generator's own episode code with noise level 0, lengths as in the set),
-//! from a random stream derived from the set's seed ([`reference`]). Its states and actions
+//! from a random stream derived from the set's seed ([`reference()`]). Its states and actions
 //! are scaled to [0, 1] by their own bounds, and every row of the set by the same bounds.
 //!
 //! **Each row against it.** A row's [`CEILING_K`] nearest reference rows in the scaled

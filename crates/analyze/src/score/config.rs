@@ -48,7 +48,7 @@ pub const MAX_STABILITY_SEEDS: usize = 100;
 
 impl AnalyzeConfig {
     /// Checks every setting (both maps' parameters, the checkpoint spacing, the seeds),
-    /// naming the first one out of range. [`analyze`] and [`analyze_stream`] call it; callers that turn flags into
+    /// naming the first one out of range. [`crate::analyze`] and [`crate::analyze_stream`] call it; callers that turn flags into
     /// a configuration call it before reading any data.
     pub fn validate(&self) -> Result<(), AnalyzeError> {
         for (field, map) in [

@@ -5,7 +5,7 @@
 //! nearest the row when `d` is left out: what the *other* dimensions say the situation is.
 //! What a sound sensor `d` reads there is what the *others* read there: the mean of `d` over
 //! the rows of other operators (other episodes without an operator column) whose masked node
-//! is the same — the same [`NodeSums`] and [`References`](super::incoherence::References) as
+//! is the same — the same [`NodeSums`] and [`References`] as
 //! the incoherence score, with `d` in the place of the action. Other operators, not other
 //! episodes: a decoupled sensor pulls the map toward its own operator's nodes, where that
 //! operator's other episodes (broken the same way) would vouch for it. A row's term is its

@@ -5,7 +5,7 @@
 //!   (`mqe_every = K` refreshes it after each episode's first row, every K rows and at every
 //!   episode end), one thread per map; per episode this gives the paper's eq. 3;
 //! - [`incoherence`]: the score the ranking uses, and its evidence (support);
-//! - [`reference`]: what the others did in each sensor state, from sums that stream;
+//! - [`reference`](mod@reference): what the others did in each sensor state, from sums that stream;
 //! - [`passes`]: chunked passes over the rows — column statistics and plain map training —
 //!   and [`scoring`] the two scoring passes, shared by a table in memory and a streamed data
 //!   set (streamed, each pass reads a chunk ahead on a thread of its own);

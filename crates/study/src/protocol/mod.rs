@@ -10,7 +10,7 @@
 //!
 //! Jobs (subject × behaviour × case) run in parallel; results are sorted, so the output does
 //! not depend on scheduling. `shard = (k, n)` runs the subjects with `i % n == k` only; the
-//! shards' raw tables concatenate into the full study ([`crate::merge`]).
+//! shards' raw tables concatenate into the full study ([`crate::tables::merge`]).
 //!
 //! The module's parts: [`StudyConfig`] (configuration and seeds), the result rows
 //! ([`LapRow`], [`MqeRow`], [`PathRow`], [`HeldoutRow`], [`StudyResults`]), job running ([`run`]) and the
