@@ -8,8 +8,7 @@
 
 use std::fmt;
 
-use coherence_learn::{Memory, Relevance};
-use coherence_teach::{Behavior, TeacherKind};
+use coherence_learn::{Association, LearnerConfig, Memory, Relevance};
 
 /// A flag value that parses but that the library refuses: range, finiteness, products.
 #[derive(Debug, Clone, PartialEq)]
@@ -79,52 +78,72 @@ pub fn parse_map_size(flag: &'static str, text: &str) -> Result<(usize, usize), 
     }
 }
 
-/// The clap parser of a behaviour name ([`Behavior::from_name`]), listing the names in
-/// `--help`.
-pub fn behavior_parser() -> impl clap::builder::TypedValueParser<Value = Behavior> {
+/// The clap parser of a value chosen by name: exactly `names` are accepted (listed in
+/// `--help` and in clap's error for any other), each mapped to its value by `from_name`.
+pub fn named<T: Clone + Send + Sync + 'static>(
+    names: &[&'static str],
+    from_name: fn(&str) -> Option<T>,
+) -> impl clap::builder::TypedValueParser<Value = T> {
     use clap::builder::TypedValueParser;
-    clap::builder::PossibleValuesParser::new(Behavior::ALL.map(Behavior::name)).try_map(|name| {
-        Behavior::from_name(&name).ok_or_else(|| format!("expected {}", Behavior::expected()))
-    })
+    let expected = names.join(", ");
+    clap::builder::PossibleValuesParser::new(names.to_vec())
+        .try_map(move |name| from_name(&name).ok_or_else(|| format!("expected {expected}")))
 }
 
-/// The parser of teacher kinds for `--teacher` ([`TeacherKind::from_name`]).
-pub fn teacher_parser() -> impl clap::builder::TypedValueParser<Value = TeacherKind> {
-    use clap::builder::TypedValueParser;
-    clap::builder::PossibleValuesParser::new(TeacherKind::ALL.map(TeacherKind::name)).try_map(
-        |name| {
-            TeacherKind::from_name(&name)
-                .ok_or_else(|| format!("expected {}", TeacherKind::expected()))
-        },
-    )
+/// The learner's options that `study` and `teach` both take; both apply them with
+/// [`LearnerFlags::apply`].
+#[derive(Debug, clap::Args)]
+pub struct LearnerFlags {
+    /// The learner's association X̂→Ŷ: recent-mean (the mean action of the node's last 25
+    /// examples), recent-vote (votes halve every 200 examples), vote (the plurality of all)
+    /// or recent-medoid (the medoid of the last 25 commands).
+    #[arg(long, default_value = "recent-mean",
+          value_parser = named(&Association::NAMES, Association::from_name))]
+    pub association: Association,
+    /// The learner's sensor weights: off (the paper's learner) or smoothness (each sensor
+    /// scaled by the lag-1 autocorrelation of its teleoperation-lap readings).
+    #[arg(long, default_value = "off",
+          value_parser = named(&Relevance::ALL.map(Relevance::name), Relevance::from_name))]
+    pub relevance: Relevance,
+    /// The learner's memory of its readings, halving every 16 ticks: off (the paper's
+    /// learner), sensor (each blind sensor keeps what it last saw), robot (the blind robot
+    /// keeps the last readings it saw) or peak (every sensor keeps its peak).
+    #[arg(long, default_value = "off", value_parser = named(&Memory::NAMES, Memory::from_name))]
+    pub memory: Memory,
 }
 
-/// Parses `--relevance`: off (the paper's learner) or smoothness ([`Relevance`]).
-pub fn parse_relevance(text: &str) -> Result<Relevance, String> {
-    Relevance::from_name(text).ok_or_else(|| {
-        let names: Vec<&str> = Relevance::ALL.iter().map(|r| r.name()).collect();
-        format!("'{text}': expected {}", names.join(" or "))
-    })
-}
-
-/// Parses `--memory`: off (the paper's learner), sensor, robot or peak ([`Memory`]).
-pub fn parse_memory(text: &str) -> Result<Memory, String> {
-    Memory::from_name(text)
-        .ok_or_else(|| format!("'{text}': expected {}", Memory::NAMES.join(", ")))
+impl LearnerFlags {
+    /// Sets the options on `learner`, whose `validate()` then checks them.
+    pub fn apply(&self, learner: &mut LearnerConfig) {
+        learner.association = self.association;
+        learner.relevance = self.relevance;
+        learner.memory = self.memory;
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    #[derive(Debug, clap::Parser)]
+    struct WithLearner {
+        #[command(flatten)]
+        learner: LearnerFlags,
+    }
+
     #[test]
-    fn memories_parse_by_name_or_list_the_names() {
-        assert_eq!(parse_memory("robot"), Ok(Memory::robot()));
-        assert_eq!(parse_memory("off"), Ok(Memory::Off));
-        assert_eq!(
-            parse_memory("long"),
-            Err("'long': expected off, sensor, robot, peak".to_string())
-        );
+    fn learner_flags_parse_by_name_or_list_the_names() {
+        use clap::Parser;
+        let given = WithLearner::try_parse_from(["t", "--memory", "robot"]).unwrap();
+        assert_eq!(given.learner.memory, Memory::robot());
+        assert_eq!(given.learner.relevance, Relevance::Off);
+        let mut learner = LearnerConfig::default();
+        given.learner.apply(&mut learner);
+        assert_eq!(learner.memory, Memory::robot());
+        let e = WithLearner::try_parse_from(["t", "--memory", "long"]).unwrap_err();
+        assert!(e.to_string().contains("off, sensor, robot, peak"), "{e}");
+        let e = WithLearner::try_parse_from(["t", "--relevance", "x"]).unwrap_err();
+        assert!(e.to_string().contains("off, smoothness"), "{e}");
     }
 
     #[test]

@@ -58,27 +58,15 @@ pub struct StudyArgs {
     /// Reference controller file from `coherence evolve` (default: the project's).
     #[arg(long)]
     pub reference: Option<PathBuf>,
-    /// The learner's association X̂→Ŷ: recent-mean (the mean action of the node's last 25
-    /// examples), recent-vote (votes halve every 200 examples), vote (the plurality of all)
-    /// or recent-medoid (the medoid of the last 25 commands).
-    #[arg(long, value_enum, default_value = "recent-mean")]
-    pub association: AssociationArg,
-    /// The learner's sensor weights: off (the paper's learner) or smoothness (each sensor
-    /// scaled by the lag-1 autocorrelation of its teleoperation-lap readings).
-    #[arg(long, default_value = "off", value_parser = crate::flags::parse_relevance)]
-    pub relevance: coherence_learn::Relevance,
-    /// The learner's memory of its readings, halving every 16 ticks: off (the paper's
-    /// learner), sensor (each blind sensor keeps what it last saw), robot (the blind robot
-    /// keeps the last readings it saw) or peak (every sensor keeps its peak).
-    #[arg(long, default_value = "off", value_parser = crate::flags::parse_memory)]
-    pub memory: coherence_learn::Memory,
+    #[command(flatten)]
+    pub learner: crate::flags::LearnerFlags,
     /// Also write heldout.csv: the learner's next-lap action error beside predicting the
     /// mean action taught so far, with its test in report.md.
     #[arg(long)]
     pub heldout: bool,
     /// Kind of synthetic teacher: band (keeps the wall inside the sensor range) or by-sight
     /// (drives a line seen on the map, as people at the teaching page do).
-    #[arg(long, default_value = "band", value_parser = crate::flags::teacher_parser())]
+    #[arg(long, default_value = "band", value_parser = crate::flags::named(&TeacherKind::ALL.map(TeacherKind::name), TeacherKind::from_name))]
     pub teacher: TeacherKind,
     /// Also run wall following over a grid of settings (teachers, tolerance, association, map
     /// sizes, schedules) and add a robustness table to report.md.
@@ -118,34 +106,6 @@ pub enum ProfileArg {
     Paper,
     /// Periods of 20 examples instead of laps ([`StudyConfig::learning_curve`]).
     LearningCurve,
-}
-
-/// Association names on the command line.
-#[derive(Clone, Copy, Debug, PartialEq, clap::ValueEnum)]
-pub enum AssociationArg {
-    /// The mean action of the node's last 25 examples.
-    RecentMean,
-    /// Votes that halve every 200 examples.
-    RecentVote,
-    /// The plurality of all votes.
-    Vote,
-    /// The medoid of the node's last 25 commands.
-    RecentMedoid,
-}
-
-impl From<AssociationArg> for coherence_learn::Association {
-    fn from(a: AssociationArg) -> Self {
-        match a {
-            AssociationArg::RecentMean => coherence_learn::Association::default(),
-            AssociationArg::RecentVote => {
-                coherence_learn::Association::RecentVote { half_life: 200.0 }
-            }
-            AssociationArg::Vote => coherence_learn::Association::Vote,
-            AssociationArg::RecentMedoid => {
-                coherence_learn::Association::RecentMedoid { window: 25 }
-            }
-        }
-    }
 }
 
 /// Parses `K/N`; whether K < N is the study's to check.
@@ -190,9 +150,7 @@ impl TryFrom<&StudyArgs> for StudyConfig {
             config.laps = l;
         }
         config.shard = args.shard;
-        config.learner.association = args.association.into();
-        config.learner.relevance = args.relevance;
-        config.learner.memory = args.memory;
+        args.learner.apply(&mut config.learner);
         config.heldout = args.heldout;
         config.teacher_kind = args.teacher;
         config.validate().map_err(|e| {

@@ -20,7 +20,7 @@ use crate::io::{ensure_dir, OutputDir};
 #[derive(Args)]
 pub struct TeachArgs {
     /// Behaviour to teach.
-    #[arg(long, default_value = "wall-following", value_parser = crate::flags::behavior_parser())]
+    #[arg(long, default_value = "wall-following", value_parser = crate::flags::named(&Behavior::ALL.map(Behavior::name), Behavior::from_name))]
     pub behavior: Behavior,
     /// Noise case of Table I (1 none, 2 sensors, 3 actuators, 4 both).
     #[arg(long, default_value = "1", value_parser = parse_case)]
@@ -30,7 +30,7 @@ pub struct TeachArgs {
     pub expertise: f64,
     /// Kind of synthetic teacher: band (keeps the wall inside the sensor range) or by-sight
     /// (drives a line seen on the map, as people at the teaching page do).
-    #[arg(long, default_value = "band", value_parser = crate::flags::teacher_parser())]
+    #[arg(long, default_value = "band", value_parser = crate::flags::named(&TeacherKind::ALL.map(TeacherKind::name), TeacherKind::from_name))]
     pub teacher: TeacherKind,
     /// Interactive laps after the teleoperation lap.
     #[arg(long, default_value_t = 10)]
@@ -44,15 +44,8 @@ pub struct TeachArgs {
     /// Also learn from the teleoperation lap.
     #[arg(long)]
     pub feed_teleop: bool,
-    /// The learner's sensor weights: off (the paper's learner) or smoothness (each sensor
-    /// scaled by the lag-1 autocorrelation of its teleoperation-lap readings).
-    #[arg(long, default_value = "off", value_parser = crate::flags::parse_relevance)]
-    pub relevance: coherence_learn::Relevance,
-    /// The learner's memory of its readings, halving every 16 ticks: off (the paper's
-    /// learner), sensor (each blind sensor keeps what it last saw), robot (the blind robot
-    /// keeps the last readings it saw) or peak (every sensor keeps its peak).
-    #[arg(long, default_value = "off", value_parser = crate::flags::parse_memory)]
-    pub memory: coherence_learn::Memory,
+    #[command(flatten)]
+    pub learner: crate::flags::LearnerFlags,
     /// Output folder.
     #[arg(long, default_value = "teach-out")]
     pub out: PathBuf,
@@ -90,8 +83,7 @@ impl TryFrom<&TeachArgs> for SessionConfig {
         let mut config = SessionConfig::new(args.behavior, args.case, args.seed);
         config.laps = args.laps;
         config.feed_teleop = args.feed_teleop;
-        config.learner.relevance = args.relevance;
-        config.learner.memory = args.memory;
+        args.learner.apply(&mut config.learner);
         config.arena = Arena::by_name_or_path(&args.arena)?;
         let flags = [("laps", "--laps"), ("learner.relevance", "--relevance")];
         config.validate().map_err(|e| match &e {

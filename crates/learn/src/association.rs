@@ -48,6 +48,23 @@ impl Default for Association {
     }
 }
 
+impl Association {
+    /// Every name the command line takes, the default first.
+    pub const NAMES: [&'static str; 4] = ["recent-mean", "recent-vote", "vote", "recent-medoid"];
+
+    /// The association called `name` on the command line (one of [`Association::NAMES`]),
+    /// with the constants its measurements in [`crate::learner`] were taken with.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "recent-mean" => Some(Association::default()),
+            "recent-vote" => Some(Association::RecentVote { half_life: 200.0 }),
+            "vote" => Some(Association::Vote),
+            "recent-medoid" => Some(Association::RecentMedoid { window: 25 }),
+            _ => None,
+        }
+    }
+}
+
 /// The medoid of `actions`: the one with the least summed absolute per-wheel difference to
 /// all of them; of equal ones the first (callers list the most recent first, so it wins).
 /// The default (standing still) for none.
@@ -71,6 +88,18 @@ pub(crate) fn medoid(actions: Vec<Action>) -> Action {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_name_is_an_association_and_the_first_is_the_default() {
+        for n in Association::NAMES {
+            assert!(Association::from_name(n).is_some(), "{n}");
+        }
+        assert_eq!(
+            Association::from_name(Association::NAMES[0]),
+            Some(Association::default())
+        );
+        assert_eq!(Association::from_name("mean"), None);
+    }
     use proptest::prelude::*;
 
     fn act(left: f64, right: f64) -> Action {
