@@ -53,34 +53,9 @@
 //! ones': where noise pushes a robot where a careful one never goes, the nearest clean rows
 //! are farther away, which costs the ceiling, not the scorers.
 //!
-//! **Closing the gap: tried, on the tuning seeds 101–105 only, none kept** (our score there:
-//! median ρ 0.888, minimum 0.852, bad share 93 %).
-//! - The ceiling's likelihood in our score: v̂ as the root of the capped estimating equation
-//!   Σ w_v (min(r² w_v, 9) − 1) = 0, w_v = 1/(σ² + v), summed per group on a grid of v, instead
-//!   of one scoring step from 0: 0.880 / 0.852. A likely reason (not measured): against the
-//!   other, noisy operators σ² holds their noise too, so v is seldom ≫ σ² and the step from 0
-//!   was already near the root.
-//!   Letting v go below 0 (a careful operator has less variance than the others' spread, which
-//!   includes their noise), with σ² + v floored at the spread floor: 0.869 / 0.801, bad share
-//!   88 %: the floor ties the clear states' rows as the cap tied the ceiling's first version.
-//! - The ceiling's AR(1) likelihood in our score (a Kalman filter per group at 13 grid
-//!   points of v, ρ 0.9, restarted at each episode): 0.801 / 0.713, bad share 100 %. A likely
-//!   reason (not measured): a sensor node's mean is one reference for every row in the node,
-//!   so its bias repeats while a robot stays in the node and passes for smooth noise.
-//! - Which part of the ceiling's knowledge matters, by this module's code run against the set's
-//!   *other operators'* rows (leave-one-operator-out, [`CEILING_K`] nearest, an uncommitted
-//!   experiment): rows independent 0.795 / 0.684, AR(1) 0.912 / 0.779, robust rule 0.713 /
-//!   0.632. With neighbourhoods centred on each row, the others' disagreement is white along an
-//!   episode and the AR(1) likelihood beats ours on median, not on minimum; it needs each row's
-//!   own k nearest rows of the whole data set, which a streamed pass in bounded memory does not
-//!   have, and the generator's ρ. The rest of the way to the ceiling (0.945) is the clean
-//!   behaviour itself: with a clean reference only as large as the set (21 episodes a task,
-//!   not 100) the ceiling still has 0.939 / 0.934, so it is the others' noise, not their
-//!   number, that costs. Closing it would take a reference that counts the careful operators
-//!   more (weights from a first scoring, two more streamed passes): not tried.
-//! - In that experiment, differencing (each row's residual minus 0.9 times the last, as white
-//!   innovations) instead: median 0.441 (0.335–0.561), losing the residuals' level; the
-//!   likelihood of rows independent on residuals averaged over blocks of 10 rows: 0.713.
+// What was tried to close the gap is kept in `ceiling_tried.md` beside this file, so that
+// the module stays under 500 lines; it is still part of the module's docs.
+#![doc = include_str!("ceiling_tried.md")]
 
 use std::collections::HashMap;
 
