@@ -35,6 +35,7 @@
 pub mod arena;
 pub mod bench;
 mod error;
+mod fan;
 pub mod geometry;
 pub mod khepera;
 mod laps;

@@ -12,10 +12,11 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::arena::Arena;
+use crate::fan::Fan;
 use crate::geometry::{wrap_angle, Vec2};
 use crate::near::NearWalls;
 use crate::params::SimConfig;
-use crate::sensors::{self, Facing, Readings, SensorGeometry};
+use crate::sensors::{self, Readings, SensorGeometry};
 
 /// Khepera body radius (diameter 55 mm).
 pub const BODY_RADIUS_MM: f64 = 27.5;
@@ -78,8 +79,8 @@ pub struct Robot {
     pose: Pose,
     /// Walls near the robot: sensing and the next tick share one gathering.
     near: NearWalls,
-    /// The walls one sensor faces, refilled for each sensor; one slot per arena wall.
-    facing: Vec<Facing>,
+    /// The sensors' rays placed at the pose, refilled at every reading.
+    fan: Box<Fan>,
     geometry: Option<SensorGeometry>,
 }
 
@@ -94,7 +95,7 @@ impl Robot {
         Self {
             pose,
             near: NearWalls::new(arena),
-            facing: vec![Facing::default(); arena.walls().len()],
+            fan: Box::default(),
             geometry: None,
         }
     }
@@ -185,11 +186,6 @@ impl Robot {
         let Some(geom) = self.geometry.as_ref() else {
             return;
         };
-        // A robot moved to a larger arena than it was made for grows its scratch once.
-        let walls = arena.walls().len();
-        if self.facing.len() < walls {
-            self.facing.resize(walls, Facing::default());
-        }
         sensors::read(
             &params.sensor,
             geom,
@@ -198,7 +194,7 @@ impl Robot {
             self.pose.position(),
             self.pose.heading,
             rng,
-            &mut self.facing,
+            &mut self.fan,
             out,
         );
     }

@@ -15,6 +15,7 @@
 use rand::{Rng, RngExt};
 use rand_distr::StandardNormal;
 
+use crate::fan::{Fan, LANES};
 use crate::geometry::{Segment, Vec2};
 use crate::params::{SensorParams, MAX_RAYS};
 use crate::wall::Wall;
@@ -128,8 +129,8 @@ pub(crate) struct SensorGeometry {
     cone_half_angle_deg: f64,
     body_radius: f64,
     curve: Curve,
-    origins: [Vec2; SENSOR_COUNT],
-    dirs: [[Vec2; MAX_RAYS as usize]; SENSOR_COUNT],
+    /// Every ray of every sensor, from its sensor's place on the rim.
+    body: Fan,
     weights: [f64; MAX_RAYS as usize],
 }
 
@@ -158,8 +159,7 @@ impl SensorGeometry {
             cone_half_angle_deg: params.cone_half_angle_deg,
             body_radius,
             curve: Curve::new(params),
-            origins,
-            dirs,
+            body: Fan::from_body(&origins, &dirs, n as usize),
             weights,
         }
     }
@@ -174,22 +174,14 @@ impl SensorGeometry {
     }
 }
 
-/// A wall whose line is within range of one sensor, with the numerators that all the
-/// sensor's rays share (see [`Wall::hit_from`]).
-#[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct Facing {
-    wall: u32,
-    ao: Vec2,
-    tn: f64,
-}
-
 /// Reads all sensors of a robot at `(pos, heading)` against the walls `near` (indices into
-/// `walls`, those that can be within range), using `facing` (at least as long as `near`) as
-/// scratch written by index, which costs less than pushing. Allocates nothing.
+/// `walls`, a superset of those that can be within range), using `fan` as scratch for the
+/// rays placed at the pose. Allocates nothing.
 ///
-/// A wall whose line is out of a sensor's range cannot meet any of its rays, so each sensor
-/// keeps the walls it faces first (one test per wall, not per ray) and casts no ray at all
-/// when it faces none. Neither changes a bit: a left-out wall could only have missed.
+/// The geometry comes first, every ray against every wall at once ([`Fan::cast`]); then the
+/// noise, drawn sensor by sensor and ray by ray in the same order as a ray-by-ray scan would
+/// draw it: one uniform for each ray that meets a wall, then one normal for the sensor.
+/// With no wall near, no ray can hit and the heading's sine and cosine are not needed.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn read<R: Rng + ?Sized>(
     params: &SensorParams,
@@ -199,43 +191,29 @@ pub(crate) fn read<R: Rng + ?Sized>(
     pos: Vec2,
     heading: f64,
     rng: &mut R,
-    facing: &mut [Facing],
+    fan: &mut Fan,
     out: &mut Readings,
 ) {
-    let (sin, cos) = heading.sin_cos();
-    let rotate = |v: Vec2| Vec2::new(v.x * cos - v.y * sin, v.x * sin + v.y * cos);
     let range = params.range_mm;
-    for (s, slot) in out.iter_mut().enumerate() {
-        let origin = pos.plus(rotate(geom.origins[s]));
-        let mut faced = 0;
+    let mut nearest = [f64::INFINITY; LANES];
+    if !near.is_empty() {
+        let (sin, cos) = heading.sin_cos();
+        geom.body.place(pos, sin, cos, fan);
         for &k in near {
-            let w = &walls[k as usize];
-            let ao = w.a.minus(origin);
-            let tn = ao.cross(w.e);
-            if !w.line_surely_farther(origin, range, tn) {
-                facing[faced] = Facing { wall: k, ao, tn };
-                faced += 1;
-            }
+            fan.cast(&walls[k as usize], range, &mut nearest);
         }
+    }
+    let n = geom.rays as usize;
+    for (slot, hits) in out.iter_mut().zip(nearest.chunks_exact(n)) {
         let mut total = 0.0;
-        if faced > 0 {
-            let dirs = &geom.dirs[s][..geom.rays as usize];
-            for (&ray_dir, &weight) in dirs.iter().zip(&geom.weights) {
-                let dir = rotate(ray_dir);
-                let mut nearest = f64::INFINITY;
-                for f in &facing[..faced] {
-                    if let Some(t) = walls[f.wall as usize].hit_from(f.ao, f.tn, dir, range) {
-                        nearest = nearest.min(t);
-                    }
-                }
-                if nearest.is_finite() {
-                    let d = if params.distance_noise > 0.0 {
-                        nearest * (1.0 + params.distance_noise * (2.0 * rng.random::<f64>() - 1.0))
-                    } else {
-                        nearest
-                    };
-                    total += weight * geom.curve.at(d);
-                }
+        for (&t, &weight) in hits.iter().zip(&geom.weights) {
+            if t.is_finite() {
+                let d = if params.distance_noise > 0.0 {
+                    t * (1.0 + params.distance_noise * (2.0 * rng.random::<f64>() - 1.0))
+                } else {
+                    t
+                };
+                total += weight * geom.curve.at(d);
             }
         }
         if params.reading_noise_sd > 0.0 {
