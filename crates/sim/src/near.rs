@@ -85,3 +85,36 @@ impl NearWalls {
         &self.list
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Along a random walk through a built-in arena, with radii that grow and shrink (so
+        /// that the candidates are now reused, now gathered again), the list is exactly what a
+        /// scan of every wall gives: culling never misses a wall within the radius.
+        #[test]
+        fn the_list_is_a_scan_of_every_wall(
+            name in prop::sample::select(vec!["paper", "square", "maze"]),
+            walk in prop::collection::vec((-30.0..30.0f64, -30.0..30.0f64, 0.0..200.0f64), 1..40),
+            start in 0usize..5,
+        ) {
+            let arena = Arena::builtin(name).expect("built-in");
+            let s = arena.starts()[start % arena.starts().len()];
+            let mut near = NearWalls::new(&arena);
+            let (mut x, mut y) = (s.x, s.y);
+            for &(dx, dy, radius) in &walk {
+                (x, y) = (x + dx, y + dy);
+                let pose = Pose::new(x, y, 0.0);
+                let p = pose.position();
+                let got = near.gather(&arena, pose, radius).to_vec();
+                let scan: Vec<u32> = (0..arena.walls().len() as u32)
+                    .filter(|&k| arena.walls()[k as usize].distance(p) <= radius)
+                    .collect();
+                prop_assert_eq!(got, scan);
+            }
+        }
+    }
+}
