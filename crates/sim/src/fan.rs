@@ -53,12 +53,13 @@ impl Fan {
             len: SENSOR_COUNT * n,
             ..Self::default()
         };
-        for s in 0..SENSOR_COUNT {
-            for i in 0..n {
-                let j = s * n + i;
-                (fan.ox[j], fan.oy[j]) = (origins[s].x, origins[s].y);
-                (fan.dx[j], fan.dy[j]) = (dirs[s][i].x, dirs[s][i].y);
-            }
+        let lanes = origins
+            .iter()
+            .zip(dirs)
+            .flat_map(|(&o, ds)| ds[..n].iter().map(move |&d| (o, d)));
+        for (j, (o, d)) in lanes.enumerate() {
+            (fan.ox[j], fan.oy[j]) = (o.x, o.y);
+            (fan.dx[j], fan.dy[j]) = (d.x, d.y);
         }
         fan
     }
@@ -81,16 +82,19 @@ impl Fan {
     }
 
     /// Lowers `nearest[j]` to the distance at which ray `j` meets `wall`, if it meets it within
-    /// `max`.
+    /// `max`; `nearest` has one entry per ray.
     #[inline]
-    pub(crate) fn cast(&self, wall: &Wall, max: f64, nearest: &mut [f64; LANES]) {
+    // The range tests are spelt out so that each is joined by `&`, not by `contains`' `&&`.
+    #[allow(clippy::manual_range_contains)]
+    pub(crate) fn cast(&self, wall: &Wall, max: f64, nearest: &mut [f64]) {
         let (ax, ay, ex, ey) = (wall.a.x, wall.a.y, wall.e.x, wall.e.y);
         let n = self.len;
+        assert_eq!(nearest.len(), n, "one distance per ray");
         let lanes = self.ox[..n]
             .iter()
             .zip(&self.oy[..n])
             .zip(self.dx[..n].iter().zip(&self.dy[..n]))
-            .zip(&mut nearest[..n]);
+            .zip(nearest.iter_mut());
         for (((&ox, &oy), (&dx, &dy)), best) in lanes {
             let (aox, aoy) = (ax - ox, ay - oy);
             let denom = dx * ey - dy * ex;
@@ -148,11 +152,11 @@ mod tests {
                     (fan.dx[j], fan.dy[j]) = (to.x / to.length(), to.y / to.length());
                 }
             }
-            let mut nearest = [f64::INFINITY; LANES];
+            let mut nearest = vec![f64::INFINITY; fan.len];
             for s in &segs {
                 fan.cast(&Wall::of(s), max, &mut nearest);
             }
-            for j in 0..fan.len {
+            for (j, got) in nearest.iter().enumerate() {
                 let o = Vec2::new(fan.ox[j], fan.oy[j]);
                 let d = Vec2::new(fan.dx[j], fan.dy[j]);
                 let want = segs
@@ -161,10 +165,7 @@ mod tests {
                     .fold(f64::INFINITY, f64::min);
                 // Up to the sign of a zero distance, which the order of the walls may pick and
                 // no reading tells apart.
-                prop_assert_eq!(nearest[j].abs().to_bits(), want.abs().to_bits(), "lane {}", j);
-            }
-            for &best in &nearest[fan.len..] {
-                prop_assert_eq!(best, f64::INFINITY);
+                prop_assert_eq!(got.abs().to_bits(), want.abs().to_bits(), "lane {}", j);
             }
         }
     }
