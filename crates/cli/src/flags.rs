@@ -9,6 +9,7 @@
 use std::fmt;
 
 use coherence_learn::{Association, LearnerConfig, Memory, Relevance};
+use coherence_teach::TeacherKind;
 
 /// A flag value that parses but that the library refuses: range, finiteness, products.
 #[derive(Debug, Clone, PartialEq)]
@@ -85,9 +86,19 @@ pub fn named<T: Clone + Send + Sync + 'static>(
     from_name: fn(&str) -> Option<T>,
 ) -> impl clap::builder::TypedValueParser<Value = T> {
     use clap::builder::TypedValueParser;
+    // `PossibleValuesParser` refuses any other name first; the error below is only for a
+    // name list that disagrees with `from_name`, which the parsers' tests would show.
     let expected = names.join(", ");
     clap::builder::PossibleValuesParser::new(names.to_vec())
         .try_map(move |name| from_name(&name).ok_or_else(|| format!("expected {expected}")))
+}
+
+/// The clap parser of `--teacher`, which `study` and `teach` both take.
+pub fn teacher_parser() -> impl clap::builder::TypedValueParser<Value = TeacherKind> {
+    named(
+        &TeacherKind::ALL.map(TeacherKind::name),
+        TeacherKind::from_name,
+    )
 }
 
 /// The learner's options that `study` and `teach` both take; both apply them with
@@ -142,6 +153,19 @@ mod tests {
         assert_eq!(learner.memory, Memory::robot());
         let e = WithLearner::try_parse_from(["t", "--memory", "long"]).unwrap_err();
         assert!(e.to_string().contains("off, sensor, robot, peak"), "{e}");
+        for name in Association::NAMES {
+            let given = WithLearner::try_parse_from(["t", "--association", name]).unwrap();
+            assert_eq!(
+                Some(given.learner.association),
+                Association::from_name(name)
+            );
+        }
+        for name in Memory::NAMES {
+            assert!(
+                WithLearner::try_parse_from(["t", "--memory", name]).is_ok(),
+                "{name}"
+            );
+        }
         let e = WithLearner::try_parse_from(["t", "--relevance", "x"]).unwrap_err();
         assert!(e.to_string().contains("off, smoothness"), "{e}");
     }

@@ -117,7 +117,8 @@ pub fn replay_cmd(args: ReplayArgs) -> Result<()> {
         .with_context(|| format!("{}: cannot read", args.file.display()))?;
     let rec = read_recording(&bytes).with_context(|| format!("{}", args.file.display()))?;
     let config = config_from_info(&rec.info).with_context(|| format!("{}", args.file.display()))?;
-    let session = replay(&config, rec.ticks, &rec.laps)?;
+    let session = replay(&config, rec.ticks, &rec.laps)
+        .with_context(|| format!("{}: cannot replay", args.file.display()))?;
     print!("{}", record::lap_table(&session.laps));
     let agreement = MqeAgreement::of(&rec.mqe, session.monitor.points());
     println!(

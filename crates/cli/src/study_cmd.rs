@@ -66,7 +66,7 @@ pub struct StudyArgs {
     pub heldout: bool,
     /// Kind of synthetic teacher: band (keeps the wall inside the sensor range) or by-sight
     /// (drives a line seen on the map, as people at the teaching page do).
-    #[arg(long, default_value = "band", value_parser = crate::flags::named(&TeacherKind::ALL.map(TeacherKind::name), TeacherKind::from_name))]
+    #[arg(long, default_value = "band", value_parser = crate::flags::teacher_parser())]
     pub teacher: TeacherKind,
     /// Also run wall following over a grid of settings (teachers, tolerance, association, map
     /// sizes, schedules) and add a robustness table to report.md.

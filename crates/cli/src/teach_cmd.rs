@@ -30,7 +30,7 @@ pub struct TeachArgs {
     pub expertise: f64,
     /// Kind of synthetic teacher: band (keeps the wall inside the sensor range) or by-sight
     /// (drives a line seen on the map, as people at the teaching page do).
-    #[arg(long, default_value = "band", value_parser = crate::flags::named(&TeacherKind::ALL.map(TeacherKind::name), TeacherKind::from_name))]
+    #[arg(long, default_value = "band", value_parser = crate::flags::teacher_parser())]
     pub teacher: TeacherKind,
     /// Interactive laps after the teleoperation lap.
     #[arg(long, default_value_t = 10)]

@@ -143,6 +143,10 @@ fn bench_score_reports_every_scorer_per_seed_and_a_markdown_table() {
             assert!((0.0..=1.0).contains(&bad), "{j}");
         }
         assert!(s["beats_all"].is_boolean());
+        let ceiling = s["ceiling"]["sensor_ceiling"]
+            .as_f64()
+            .expect("a sensor ceiling");
+        assert!((-1.0..=1.0).contains(&ceiling), "{s}");
         for share in ["decoupled_flagged", "clean_flagged"] {
             let x = s["diagnosis"][share].as_f64();
             assert!(x.is_some_and(|x| (0.0..=1.0).contains(&x)), "{share}: {s}");
@@ -156,6 +160,7 @@ fn bench_score_reports_every_scorer_per_seed_and_a_markdown_table() {
     let lines: Vec<&str> = table.lines().collect();
     assert_eq!(lines.len(), 5, "{table}");
     assert!(lines[0].contains("coherence ρ") && lines[0].contains("ksg_mi bad"));
+    assert!(lines[0].contains("sensor ceiling ρ"), "{table}");
     assert!(lines[4].starts_with("| median (min) |"));
     let bad = run_in(&dir, &["bench", "score", "--seeds", "0"]);
     assert_eq!(bad.status.code(), Some(2));

@@ -53,7 +53,7 @@ impl Association {
     pub const NAMES: [&'static str; 4] = ["recent-mean", "recent-vote", "vote", "recent-medoid"];
 
     /// The association called `name` on the command line (one of [`Association::NAMES`]),
-    /// with the constants its measurements in [`crate::learner`] were taken with.
+    /// with the constants its measurements in [`crate::Learner`]'s docs were taken with.
     pub fn from_name(name: &str) -> Option<Self> {
         match name {
             "recent-mean" => Some(Association::default()),
@@ -62,6 +62,19 @@ impl Association {
             "recent-medoid" => Some(Association::RecentMedoid { window: 25 }),
             _ => None,
         }
+    }
+
+    /// Its name on the command line, or `None` for one with other constants (from a
+    /// settings file).
+    pub fn name(self) -> Option<&'static str> {
+        Self::NAMES
+            .into_iter()
+            .find(|n| Self::from_name(n) == Some(self))
+    }
+
+    /// Whether this is the default association (files that record it leave it out then).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
     }
 }
 
@@ -99,6 +112,13 @@ mod tests {
             Some(Association::default())
         );
         assert_eq!(Association::from_name("mean"), None);
+        for n in Association::NAMES {
+            assert_eq!(
+                Association::from_name(n).and_then(Association::name),
+                Some(n)
+            );
+        }
+        assert!(Association::default().is_default() && !Association::Vote.is_default());
     }
     use proptest::prelude::*;
 

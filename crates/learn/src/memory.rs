@@ -18,7 +18,7 @@
 //! - `robot` ([`Memory::robot`]): every sensor's, so while any sensor sees the percept is
 //!   the readings (the sighted states are the paper's to the bit) and only a blind robot
 //!   remembers what it last saw, fading;
-//! - `peak` ([`Memory::peak`]): θ above every reading, the brief's plain decaying peak
+//! - `peak` ([`Memory::peak`]): θ above every reading: the plain decaying peak
 //!   `max(r_i, γ·m_i)` of every sensor.
 //!
 //! The constants come from the sensor and the corner, not from the study's results:
@@ -260,7 +260,9 @@ impl Trace {
 }
 
 /// A controller that drives from what it perceives: a closure of the readings (no memory),
-/// or a [`crate::Learner`], which drives through the memory it was configured with.
+/// or a [`crate::Learner`], which drives through the memory it was configured with. Pass
+/// the learner itself: a closure such as `|r| learner.act(r)` is a policy too, but one that
+/// drives on the raw readings and so silently drops the memory.
 pub trait Policy {
     /// The command for this tick's percept.
     fn act(&self, percept: &[f64; 8]) -> Action;

@@ -73,10 +73,16 @@ fn the_blind_robot_turns_the_corner_it_just_lost_and_drives_straight_in_the_open
 }
 
 #[test]
-fn without_memory_the_blind_states_are_one_and_get_one_action() {
-    let l = taught(Memory::Off, 5);
-    let a = acts(&l);
-    assert_eq!(a[31], a[120], "the same readings, the same action");
+fn only_the_memory_tells_the_lost_corner_from_the_open() {
+    // The same zero readings at both ticks: without memory one state, one action; with the
+    // robot's memory two states, and the taught corner turn differs from the open's.
+    let plain = acts(&taught(Memory::Off, 5));
+    assert_eq!(plain[31], plain[120], "the same readings, the same action");
+    let remembering = acts(&taught(Memory::robot(), 5));
+    assert_ne!(
+        remembering[31], remembering[120],
+        "the memory splits the state"
+    );
 }
 
 #[test]

@@ -135,6 +135,20 @@ pub fn report(
             info.memory.name().unwrap_or("trace")
         );
     }
+    if !info.association.is_default() {
+        let _ = writeln!(
+            out,
+            "- learner: association `{}` (not the default recent mean)",
+            info.association.name().unwrap_or("from a settings file")
+        );
+    }
+    if !info.teacher.is_band() {
+        let _ = writeln!(
+            out,
+            "- teachers: {} (not the study's band teachers)",
+            info.teacher.name()
+        );
+    }
     let _ = writeln!(out, "- seed: {}", info.seed);
     if info.seconds > 0.0 {
         let _ = writeln!(out, "- wall-clock time: {:.1} s", info.seconds);

@@ -54,6 +54,15 @@ pub struct StudyInfo {
     /// Whether `heldout.csv` was written (`study --heldout`; left out when not).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub heldout: bool,
+    /// The learner's association (left out when it is the default).
+    #[serde(
+        default,
+        skip_serializing_if = "coherence_learn::Association::is_default"
+    )]
+    pub association: coherence_learn::Association,
+    /// The kind of synthetic teacher (left out for the study's band teachers).
+    #[serde(default, skip_serializing_if = "coherence_teach::TeacherKind::is_band")]
+    pub teacher: coherence_teach::TeacherKind,
 }
 
 /// The best eq. 4 the search found for a controller driving through a noise case's sensors
@@ -142,7 +151,35 @@ impl StudyInfo {
             relevance: config.learner.relevance,
             memory: config.learner.memory,
             heldout: config.heldout,
+            association: config.learner.association,
+            teacher: config.teacher_kind,
         }
+    }
+
+    /// What a shard must share with the others to merge with them, by name, as text.
+    fn merge_key(&self) -> [(&'static str, String); 8] {
+        [
+            ("seed", self.seed.to_string()),
+            ("subjects", self.subjects.to_string()),
+            ("laps", self.laps.to_string()),
+            ("behaviors", self.behaviors.join(", ")),
+            (
+                "setting",
+                format!(
+                    "control {:?}, periods {:?}, practice {:?}",
+                    self.control_switch_lap, self.period_examples, self.practice
+                ),
+            ),
+            (
+                "learner",
+                format!(
+                    "{:?}, relevance {:?}, memory {:?}",
+                    self.association, self.relevance, self.memory
+                ),
+            ),
+            ("teacher", self.teacher.name().to_string()),
+            ("heldout", self.heldout.to_string()),
+        ]
     }
 }
 
@@ -232,34 +269,15 @@ pub fn merge(
     let n = first.shard.map_or(1, |s| s.1);
     let mut seen = vec![false; n];
     for (info, _) in &parts {
-        if (
-            info.seed,
-            info.subjects,
-            info.laps,
-            &info.behaviors,
-            info.control_switch_lap,
-            info.period_examples,
-            info.practice,
-            (info.relevance, info.memory, info.heldout),
-        ) != (
-            first.seed,
-            first.subjects,
-            first.laps,
-            &first.behaviors,
-            first.control_switch_lap,
-            first.period_examples,
-            first.practice,
-            (first.relevance, first.memory, first.heldout),
-        ) {
+        let differs = info
+            .merge_key()
+            .into_iter()
+            .zip(first.merge_key())
+            .find(|(mine, theirs)| mine != theirs);
+        if let Some(((name, mine), (_, theirs))) = differs {
             return Err(StudyError::Merge(format!(
-                "shard {:?} has seed {} / {} subjects / {} laps, the first has {} / {} / {}",
-                info.shard,
-                info.seed,
-                info.subjects,
-                info.laps,
-                first.seed,
-                first.subjects,
-                first.laps
+                "shard {:?} has {name} {mine}, the first has {theirs}",
+                info.shard
             )));
         }
         let (k, m) = info.shard.unwrap_or((0, 1));

@@ -110,22 +110,36 @@ fn info(shard: Option<(usize, usize)>) -> StudyInfo {
         relevance: coherence_learn::Relevance::Off,
         memory: coherence_learn::Memory::Off,
         heldout: false,
+        association: coherence_learn::Association::default(),
+        teacher: coherence_teach::TeacherKind::Band,
     }
 }
 
 #[test]
-fn shards_of_different_learners_do_not_merge() {
-    let mut other = info(Some((1, 2)));
-    other.relevance = coherence_learn::Relevance::Smoothness;
-    let e = merge(vec![(info(Some((0, 2))), results()), (other, results())]);
-    assert!(e.is_err());
-    let mut remembering = info(Some((1, 2)));
-    remembering.memory = coherence_learn::Memory::robot();
-    let e = merge(vec![
-        (info(Some((0, 2))), results()),
-        (remembering, results()),
-    ]);
-    assert!(e.is_err());
+fn shards_of_different_learners_or_teachers_do_not_merge_and_the_error_names_what_differs() {
+    type Change = fn(&mut StudyInfo);
+    let differing: [(Change, &str); 4] = [
+        (
+            |i| i.relevance = coherence_learn::Relevance::Smoothness,
+            "learner",
+        ),
+        (|i| i.memory = coherence_learn::Memory::robot(), "learner"),
+        (
+            |i| i.association = coherence_learn::Association::Vote,
+            "learner",
+        ),
+        (
+            |i| i.teacher = coherence_teach::TeacherKind::BySight,
+            "teacher by-sight",
+        ),
+    ];
+    for (change, named) in differing {
+        let mut other = info(Some((1, 2)));
+        change(&mut other);
+        let e = merge(vec![(info(Some((0, 2))), results()), (other, results())]);
+        let message = e.map(|_| ()).unwrap_err().to_string();
+        assert!(message.contains(named), "{message}");
+    }
 }
 
 #[test]

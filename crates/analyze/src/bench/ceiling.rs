@@ -25,9 +25,9 @@
 //!   D = diag(σ²), R_ij = ρ^|i−j|, whose exact likelihood the Kalman filter of the noise gives
 //!   row by row ([`log_likelihood`]).
 //!
-//! Both maximise the likelihood over v (a grid in log v, then golden sections;
-//! [`noise_variance`]); where it falls from v = 0 on, the episode scores the score test's one
-//! step from 0, U / I ≤ 0 ([`score_sums`]), so the calmest episodes do not tie at 0. The
+//! Both maximise the likelihood over v (a grid in log v, then golden sections; [`noise_variance`]);
+//! where its slope at v = 0 is not positive (U ≤ 0), the episode scores the score test's one step
+//! from 0, U / I ([`score_sums`]), so the calmest episodes do not tie at 0. The
 //! score test alone (the analyzer's own statistic, one step from v = 0 with z² capped at 9) is
 //! what was tried first, and it fails here: against the clean behaviour σ² is tiny wherever the
 //! sensors see a wall (a careful operator's forward speed is nearly certain), every noisy
@@ -257,8 +257,8 @@ pub fn log_likelihood(runs: &[Vec<(f64, f64)>], v: f64, rho: f64) -> f64 {
 const V_RANGE: (f64, f64) = (1e-6, 9.0);
 
 /// The maximum-likelihood noise variance of the runs ([`log_likelihood`]), or, where the
-/// likelihood falls from v = 0 on (no evidence of any noise), the score test's one step
-/// from 0, U / I ≤ 0 ([`score_sums`]), so that the calmest episodes still rank by how far
+/// likelihood's slope at v = 0 is not positive (U ≤ 0: no evidence of any noise), the score test's
+/// one step from 0, U / I ([`score_sums`]), so that the calmest episodes still rank by how far
 /// inside their clean spread they stay instead of tying at 0.
 pub fn noise_variance(runs: &[Vec<(f64, f64)>], rho: f64) -> f64 {
     let (u, i) = runs.iter().fold((0.0, 0.0), |(u, i), run| {

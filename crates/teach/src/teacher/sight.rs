@@ -29,10 +29,11 @@ use crate::params::{Span, TeacherParams};
 use crate::percept::Percept;
 
 /// The two kinds of synthetic teacher.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum TeacherKind {
     /// Keeps the wall in a band inside the sensor range (the study's teachers).
+    #[default]
     Band,
     /// Drives a line seen on the map, with no knowledge of the sensor range.
     BySight,
@@ -55,10 +56,9 @@ impl TeacherKind {
         TeacherKind::ALL.into_iter().find(|k| k.name() == name)
     }
 
-    /// The names [`TeacherKind::from_name`] accepts: "band or by-sight".
-    pub fn expected() -> String {
-        let names: Vec<&str> = TeacherKind::ALL.iter().map(|k| k.name()).collect();
-        names.join(" or ")
+    /// Whether this is the study's default kind (files that record it leave it out then).
+    pub fn is_band(&self) -> bool {
+        *self == TeacherKind::Band
     }
 }
 
@@ -268,7 +268,7 @@ mod tests {
         for k in TeacherKind::ALL {
             assert_eq!(TeacherKind::from_name(k.name()), Some(k));
         }
-        assert_eq!(TeacherKind::expected(), "band or by-sight");
+        assert!(TeacherKind::Band.is_band() && !TeacherKind::BySight.is_band());
         assert!(SightParams::default().validate().is_ok());
         let mut p = SightParams::default();
         p.tolerance_mm.expert = f64::NAN;
