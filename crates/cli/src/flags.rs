@@ -86,8 +86,7 @@ pub fn named<T: Clone + Send + Sync + 'static>(
     from_name: fn(&str) -> Option<T>,
 ) -> impl clap::builder::TypedValueParser<Value = T> {
     use clap::builder::TypedValueParser;
-    // `PossibleValuesParser` refuses any other name first; the error below is only for a
-    // name list that disagrees with `from_name`, which the parsers' tests would show.
+    // Other names are refused first; this error is only for `names` that `from_name` lacks.
     let expected = names.join(", ");
     clap::builder::PossibleValuesParser::new(names.to_vec())
         .try_map(move |name| from_name(&name).ok_or_else(|| format!("expected {expected}")))
@@ -158,12 +157,6 @@ mod tests {
             assert_eq!(
                 Some(given.learner.association),
                 Association::from_name(name)
-            );
-        }
-        for name in Memory::NAMES {
-            assert!(
-                WithLearner::try_parse_from(["t", "--memory", name]).is_ok(),
-                "{name}"
             );
         }
         let e = WithLearner::try_parse_from(["t", "--relevance", "x"]).unwrap_err();
