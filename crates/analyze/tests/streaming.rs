@@ -29,19 +29,10 @@ fn table() -> Table {
 
 /// Hands `t` on in chunks of `size` rows, as a file reader would.
 fn chunks(t: &Table, size: usize, sink: &mut dyn FnMut(Chunk<'_>) -> Result<(), AnalyzeError>) {
-    let (ds, da) = (t.sensor_dim(), t.action_dim());
     let mut start = 0;
     while start < t.len() {
         let end = (start + size).min(t.len());
-        let c = Chunk {
-            ds,
-            da,
-            sensors: &t.sensors[start * ds..end * ds],
-            actions: &t.actions[start * da..end * da],
-            episode: &t.episode[start..end],
-            operator: t.operator.as_deref().map(|o| &o[start..end]),
-            source_row: &t.source_row[start..end],
-        };
+        let c = Chunk::of(t).rows(start, end);
         if let Err(e) = sink(c) {
             panic!("the sink refused a chunk: {e}");
         }

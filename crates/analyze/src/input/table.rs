@@ -138,6 +138,19 @@ impl<'a> Chunk<'a> {
             source_row: &table.source_row,
         }
     }
+    /// Rows `lo..hi` of this chunk, as a reader hands a table on in pieces.
+    pub fn rows(&self, lo: usize, hi: usize) -> Chunk<'a> {
+        let (ds, da) = (self.ds, self.da);
+        Chunk {
+            ds,
+            da,
+            sensors: &self.sensors[lo * ds..hi * ds],
+            actions: &self.actions[lo * da..hi * da],
+            episode: &self.episode[lo..hi],
+            operator: self.operator.map(|o| &o[lo..hi]),
+            source_row: &self.source_row[lo..hi],
+        }
+    }
     /// Rows.
     pub fn len(&self) -> usize {
         self.episode.len()

@@ -398,15 +398,7 @@ mod tests {
         let mut pass = |sink: Sink<'_>| -> Result<Table, AnalyzeError> {
             for lo in (0..10).step_by(3) {
                 let hi = (lo + 3).min(10);
-                sink(Chunk {
-                    ds: 1,
-                    da: 1,
-                    sensors: &t.sensors[lo..hi],
-                    actions: &t.actions[lo..hi],
-                    episode: &t.episode[lo..hi],
-                    operator: None,
-                    source_row: &t.source_row[lo..hi],
-                })?;
+                sink(Chunk::of(&t).rows(lo, hi))?;
             }
             Ok(t.meta())
         };

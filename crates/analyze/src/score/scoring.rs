@@ -384,15 +384,7 @@ mod tests {
         let mut pass = |sink: Sink<'_>| -> Result<Table, AnalyzeError> {
             for lo in (0..t.len()).step_by(size) {
                 let hi = (lo + size).min(t.len());
-                sink(Chunk {
-                    ds,
-                    da,
-                    sensors: &t.sensors[lo * ds..hi * ds],
-                    actions: &t.actions[lo * da..hi * da],
-                    episode: &t.episode[lo..hi],
-                    operator: t.operator.as_deref().map(|o| &o[lo..hi]),
-                    source_row: &t.source_row[lo..hi],
-                })?;
+                sink(Chunk::of(t).rows(lo, hi))?;
             }
             Ok(t.meta())
         };
