@@ -129,6 +129,25 @@ fn root_present<DB: DrawingBackend>(
     area.present().map_err(|e| e.to_string())
 }
 
+/// Encodes an RGB buffer as PNG exactly as plotters' file backend did through the `image`
+/// crate (0.24: `PngEncoder::new` with its default, *fast* compression and adaptive
+/// filtering), so figures keep their bytes without building `image` and its decoders.
+fn write_png(path: &FsPath, (width, height): (u32, u32), rgb: &[u8]) -> std::io::Result<()> {
+    let mut bytes = Vec::new();
+    let mut encoder = png::Encoder::new(&mut bytes, width, height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_compression(png::Compression::Fast);
+    encoder.set_filter(png::FilterType::Sub);
+    encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+    let mut writer = encoder.write_header().map_err(std::io::Error::other)?;
+    writer
+        .write_image_data(rgb)
+        .map_err(std::io::Error::other)?;
+    writer.finish().map_err(std::io::Error::other)?;
+    std::fs::write(path, bytes)
+}
+
 /// Writes `fig` to `path` (`.png` or `.svg`), via a temporary file in the same folder.
 pub fn save(fig: &Figure, path: &FsPath) -> Result<(), PlotError> {
     register_font();
@@ -150,11 +169,17 @@ pub fn save(fig: &Figure, path: &FsPath) -> Result<(), PlotError> {
     let size = fig.size();
     match ext.as_str() {
         "png" => {
-            let result = draw_all(fig, BitMapBackend::new(&tmp, size).into_drawing_area());
-            if let Err(m) = result {
+            // Black, as plotters' file backend starts; the figure fills it white first.
+            let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
+            draw_all(
+                fig,
+                BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area(),
+            )
+            .map_err(draw_err)?;
+            write_png(&tmp, size, &rgb).map_err(|e| {
                 let _ = std::fs::remove_file(&tmp);
-                return Err(draw_err(m));
-            }
+                io(e)
+            })?;
         }
         "svg" => {
             let mut text = String::new();
