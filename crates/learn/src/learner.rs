@@ -337,7 +337,7 @@ impl Learner {
     }
 
     /// A reading as the sensor map sees it: scaled to [0, 1], then weighted.
-    fn input(&self, s: &[f64; 8]) -> [f64; 8] {
+    pub(crate) fn input(&self, s: &[f64; 8]) -> [f64; 8] {
         std::array::from_fn(|i| scale::sensor(s[i]) * self.weights[i])
     }
 
@@ -444,16 +444,14 @@ impl Learner {
                     .fold(0, |b, (i, &v)| if v > votes[b] { i } else { b })
             }
             Association::RecentMean { window } => {
-                let recent: Vec<usize> = self.members[s]
+                let (l, r, n) = self.members[s]
                     .iter()
                     .rev()
                     .take(window.max(1))
-                    .copied()
-                    .collect();
-                let n = recent.len().max(1) as f64;
-                let (l, r) = recent.iter().fold((0.0, 0.0), |(l, r), &k| {
-                    (l + self.actions[k].left, r + self.actions[k].right)
-                });
+                    .fold((0.0, 0.0, 0usize), |(l, r, n), &k| {
+                        (l + self.actions[k].left, r + self.actions[k].right, n + 1)
+                    });
+                let n = n.max(1) as f64;
                 let mean = [scale::speed(l / n), scale::speed(r / n)];
                 self.action.som().bmu(&mean).0
             }
@@ -471,9 +469,12 @@ impl Learner {
         if sensors.iter().any(|v| !v.is_finite()) {
             return Action::default();
         }
-        let Some(s) = self.acting_node(sensors) else {
-            return Action::default();
-        };
+        self.acting_node(sensors)
+            .map_or_else(Action::default, |s| self.node_action(s))
+    }
+
+    /// The command sensor node `s` (which has examples) gives.
+    pub(crate) fn node_action(&self, s: usize) -> Action {
         let w = self.action.som().node(self.action_node(s));
         Action {
             left: scale::unscale_speed(w[0]),

@@ -4,7 +4,8 @@
 //! - [`Learner`]: a sensor SOM over the 8 IR readings, an action SOM over the two wheel
 //!   speeds, and the association X̂ → Ŷ ([`Association`]: by default the action node nearest
 //!   the recent mean action of the sensor node, so later corrections win); learns online
-//!   ([`Learner::learn`]) or in batch ([`Learner::batch`]), and acts ([`Learner::act`]).
+//!   ([`Learner::learn`]) or in batch ([`Learner::batch`]), and acts ([`Learner::act`]);
+//!   [`Learner::frozen`] is the same policy for a solo drive, each node's command computed once.
 //!   Readings are scaled by 1/1023 and speeds from ±20 units to [0, 1] ([`scale`]) before the
 //!   maps see them, so MQEs are in those units.
 //! - [`Monitor`]: MQE after every example, eq. 3 per period ([`Prediction`]), and the
@@ -38,6 +39,7 @@
 
 pub mod association;
 mod error;
+mod frozen;
 pub mod guard;
 mod learner;
 pub mod memory;
@@ -50,6 +52,7 @@ pub mod stats;
 
 pub use association::Association;
 pub use error::LearnError;
+pub use frozen::Frozen;
 pub use learner::{Action, Example, LearnStep, Learner, LearnerConfig, MAX_ASSOCIATION_CELLS};
 pub use memory::{Memory, Policy, Trace};
 pub use monitor::{stop_lap, Monitor, MqePoint, Prediction};

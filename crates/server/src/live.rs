@@ -446,7 +446,7 @@ impl Live {
             ..EvalSettings::default()
         };
         let eval = evaluate(
-            learner,
+            &learner.frozen(),
             config.behavior,
             &config.arena,
             self.run.sim(),

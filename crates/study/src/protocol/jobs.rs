@@ -134,7 +134,7 @@ fn run_job(
         }
         if job.behavior == Behavior::WallFollowing {
             let e = evaluate(
-                learner,
+                &learner.frozen(),
                 job.behavior,
                 &config.arena,
                 &sim,

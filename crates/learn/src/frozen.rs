@@ -1,0 +1,163 @@
+//! A learner held still while it drives alone: each sensor node's command worked out once,
+//! and the acting node found from the last one.
+//!
+//! While a learner drives a solo lap nothing is learned, so the command of a sensor node
+//! (with the default association, a mean over its 25 most recent examples and a search of
+//! the action map) is the same at every tick that node acts; [`Frozen`] computes it once per
+//! node with examples. The acting node is the nearest node with examples (the BMU when it has
+//! some, else the nearest that has: the same node, ties to the lower index). Readings change
+//! little from one tick to the next, so the node that acted last is a near guess at distance
+//! `d`, and a node more than `2d` from it is farther from the reading than `d` (triangle
+//! inequality, as in Elkan's k-means): only the nodes within `2d` of the guess are measured,
+//! with a margin for rounding that can only measure more of them. The result is
+//! [`Learner::act`]'s, bit for bit (tested against it).
+
+use std::cell::Cell;
+
+use coherence_som::distance;
+
+use crate::learner::{Action, Learner};
+use crate::memory::{Memory, Policy};
+
+/// A learner's policy with every sensor node's command computed up front.
+#[derive(Debug, Clone)]
+pub struct Frozen<'a> {
+    learner: &'a Learner,
+    /// The sensor nodes that have examples, in index order (only they act).
+    taught: Vec<usize>,
+    /// The command of each of them.
+    commands: Vec<Action>,
+    /// Distances between them, `taught × taught`.
+    between: Vec<f64>,
+    /// Position in `taught` of the node that acted last: the next reading's first guess.
+    last: Cell<usize>,
+}
+
+impl Learner {
+    /// This learner as a policy that cannot learn and acts faster: [`Learner::act`]'s
+    /// commands, each sensor node's computed once here.
+    pub fn frozen(&self) -> Frozen<'_> {
+        let som = self.sensor_map().som();
+        let mut has = vec![false; som.nodes()];
+        for &s in self.sensor_map().bmus() {
+            has[s as usize] = true;
+        }
+        let taught: Vec<usize> = (0..som.nodes()).filter(|&s| has[s]).collect();
+        let commands = taught.iter().map(|&s| self.node_action(s)).collect();
+        let between = taught
+            .iter()
+            .flat_map(|&a| {
+                taught
+                    .iter()
+                    .map(move |&b| distance(som.node(a), som.node(b)))
+            })
+            .collect();
+        Frozen {
+            learner: self,
+            taught,
+            commands,
+            between,
+            last: Cell::new(0),
+        }
+    }
+}
+
+impl Frozen<'_> {
+    /// Position in `taught` of the node nearest `x`, ties to the lower index.
+    fn nearest(&self, x: &[f64]) -> usize {
+        let som = self.learner.sensor_map().som();
+        let t = self.taught.len();
+        let guess = self.last.get();
+        let d = distance(som.node(self.taught[guess]), x);
+        // Beyond `reach` of the guess a node is surely farther than `d` from `x`: the margin
+        // dwarfs the rounding of the three distances involved.
+        let reach = 2.0 * d + 1e-10 * (1.0 + 3.0 * d);
+        let (mut best, mut best_d) = (guess, d);
+        let row = &self.between[guess * t..(guess + 1) * t];
+        for (i, (&g, &node)) in row.iter().zip(&self.taught).enumerate() {
+            if i == guess || g > reach {
+                continue;
+            }
+            let di = distance(som.node(node), x);
+            if di < best_d || (di == best_d && i < best) {
+                best = i;
+                best_d = di;
+            }
+        }
+        self.last.set(best);
+        best
+    }
+}
+
+impl Policy for Frozen<'_> {
+    fn act(&self, percept: &[f64; 8]) -> Action {
+        if self.taught.is_empty() || percept.iter().any(|v| !v.is_finite()) {
+            return Action::default();
+        }
+        self.commands[self.nearest(&self.learner.input(percept))]
+    }
+    fn memory(&self) -> Memory {
+        Policy::memory(self.learner)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{Action, Association, Example, Learner, LearnerConfig, Policy};
+
+    /// A seeded stream in [0, 1).
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut s = seed.wrapping_mul(6364136223846793005) | 1;
+        move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// Random readings and a slow walk of readings (where the last node is a good guess),
+    /// under every association, at several stages of learning.
+    #[test]
+    fn a_frozen_learner_acts_as_the_learner_does() {
+        for association in [
+            Association::default(),
+            Association::Vote,
+            Association::RecentVote { half_life: 10.0 },
+            Association::RecentMedoid { window: 25 },
+        ] {
+            let mut next = uniform(7);
+            let config = LearnerConfig {
+                association,
+                ..LearnerConfig::default()
+            };
+            let mut learner = Learner::new(&config).expect("default config is valid");
+            assert_eq!(Policy::act(&learner.frozen(), &[0.0; 8]), Action::default());
+            for k in 0..300 {
+                let sensors: [f64; 8] = std::array::from_fn(|_| 1023.0 * next().powi(3));
+                let action = Action {
+                    left: 20.0 * (sensors[4] / 1023.0) - (k % 7) as f64,
+                    right: 10.0 - 20.0 * (sensors[1] / 1023.0),
+                };
+                learner
+                    .learn(&Example { sensors, action })
+                    .expect("finite example");
+                if k % 50 != 0 && k != 1 {
+                    continue;
+                }
+                let frozen = learner.frozen();
+                let mut walk = [500.0; 8];
+                for _ in 0..300 {
+                    let x: [f64; 8] = std::array::from_fn(|_| 1023.0 * next());
+                    assert_eq!(Policy::act(&frozen, &x), learner.act(&x), "{association:?}");
+                    for w in &mut walk {
+                        *w = (*w + 60.0 * (next() - 0.5)).clamp(0.0, 1023.0);
+                    }
+                    assert_eq!(Policy::act(&frozen, &walk), learner.act(&walk));
+                }
+                assert_eq!(Policy::act(&frozen, &[f64::NAN; 8]), Action::default());
+                assert_eq!(frozen.memory(), learner.memory());
+            }
+        }
+    }
+}
