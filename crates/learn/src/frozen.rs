@@ -1,20 +1,11 @@
-//! A learner held still while it drives alone: each sensor node's command worked out once,
-//! and the acting node found from the last one.
+//! A learner held still while it drives alone: each sensor node's command worked out once.
 //!
 //! While a learner drives a solo lap nothing is learned, so the command of a sensor node
 //! (with the default association, a mean over its 25 most recent examples and a search of
 //! the action map) is the same at every tick that node acts; [`Frozen`] computes it once per
-//! node with examples. The acting node is the nearest node with examples (the BMU when it has
-//! some, else the nearest that has: the same node, ties to the lower index). Readings change
-//! little from one tick to the next, so the node that acted last is a near guess at distance
-//! `d`, and a node more than `2d` from it is farther from the reading than `d` (triangle
-//! inequality, as in Elkan's k-means): only the nodes within `2d` of the guess are measured,
-//! with a margin for rounding that can only measure more of them. The result is
-//! [`Learner::act`]'s, bit for bit (tested against it).
-
-use std::cell::Cell;
-
-use coherence_som::distance;
+//! node with examples, and acts exactly as [`Learner::act`] would, bit for bit (tested).
+//! (Searching only the nodes near the last acting node, by the triangle inequality, was tried
+//! and cost more instructions than the map's vectorised search of every node.)
 
 use crate::learner::{Action, Learner};
 use crate::memory::{Memory, Policy};
@@ -23,78 +14,40 @@ use crate::memory::{Memory, Policy};
 #[derive(Debug, Clone)]
 pub struct Frozen<'a> {
     learner: &'a Learner,
-    /// The sensor nodes that have examples, in index order (only they act).
-    taught: Vec<usize>,
-    /// The command of each of them.
+    /// The command of each sensor node that has examples (the others never act).
     commands: Vec<Action>,
-    /// Distances between them, `taught × taught`.
-    between: Vec<f64>,
-    /// Position in `taught` of the node that acted last: the next reading's first guess.
-    last: Cell<usize>,
 }
 
 impl Learner {
     /// This learner as a policy that cannot learn and acts faster: [`Learner::act`]'s
     /// commands, each sensor node's computed once here.
     pub fn frozen(&self) -> Frozen<'_> {
-        let som = self.sensor_map().som();
-        let mut has = vec![false; som.nodes()];
-        for &s in self.sensor_map().bmus() {
-            has[s as usize] = true;
+        let map = self.sensor_map();
+        let mut taught = vec![false; map.som().nodes()];
+        for &s in map.bmus() {
+            taught[s as usize] = true;
         }
-        let taught: Vec<usize> = (0..som.nodes()).filter(|&s| has[s]).collect();
-        let commands = taught.iter().map(|&s| self.node_action(s)).collect();
-        let between = taught
+        let commands = taught
             .iter()
-            .flat_map(|&a| {
-                taught
-                    .iter()
-                    .map(move |&b| distance(som.node(a), som.node(b)))
+            .enumerate()
+            .map(|(s, &t)| {
+                if t {
+                    self.node_action(s)
+                } else {
+                    Action::default()
+                }
             })
             .collect();
         Frozen {
             learner: self,
-            taught,
             commands,
-            between,
-            last: Cell::new(0),
         }
-    }
-}
-
-impl Frozen<'_> {
-    /// Position in `taught` of the node nearest `x`, ties to the lower index.
-    fn nearest(&self, x: &[f64]) -> usize {
-        let som = self.learner.sensor_map().som();
-        let t = self.taught.len();
-        let guess = self.last.get();
-        let d = distance(som.node(self.taught[guess]), x);
-        // Beyond `reach` of the guess a node is surely farther than `d` from `x`: the margin
-        // dwarfs the rounding of the three distances involved.
-        let reach = 2.0 * d + 1e-10 * (1.0 + 3.0 * d);
-        let (mut best, mut best_d) = (guess, d);
-        let row = &self.between[guess * t..(guess + 1) * t];
-        for (i, (&g, &node)) in row.iter().zip(&self.taught).enumerate() {
-            if i == guess || g > reach {
-                continue;
-            }
-            let di = distance(som.node(node), x);
-            if di < best_d || (di == best_d && i < best) {
-                best = i;
-                best_d = di;
-            }
-        }
-        self.last.set(best);
-        best
     }
 }
 
 impl Policy for Frozen<'_> {
     fn act(&self, percept: &[f64; 8]) -> Action {
-        if self.taught.is_empty() || percept.iter().any(|v| !v.is_finite()) {
-            return Action::default();
-        }
-        self.commands[self.nearest(&self.learner.input(percept))]
+        self.learner.act_with(percept, |s| self.commands[s])
     }
     fn memory(&self) -> Memory {
         Policy::memory(self.learner)
@@ -116,7 +69,7 @@ mod tests {
         }
     }
 
-    /// Random readings and a slow walk of readings (where the last node is a good guess),
+    /// Random readings and a slow walk of readings,
     /// under every association, at several stages of learning.
     #[test]
     fn a_frozen_learner_acts_as_the_learner_does() {

@@ -337,7 +337,7 @@ impl Learner {
     }
 
     /// A reading as the sensor map sees it: scaled to [0, 1], then weighted.
-    pub(crate) fn input(&self, s: &[f64; 8]) -> [f64; 8] {
+    fn input(&self, s: &[f64; 8]) -> [f64; 8] {
         std::array::from_fn(|i| scale::sensor(s[i]) * self.weights[i])
     }
 
@@ -466,11 +466,16 @@ impl Learner {
 
     /// What the robot does when it senses `sensors` (invalid readings make it stand still).
     pub fn act(&self, sensors: &[f64; 8]) -> Action {
+        self.act_with(sensors, |s| self.node_action(s))
+    }
+
+    /// What the robot does at `sensors` when sensor node `s` gives `command(s)`.
+    pub(crate) fn act_with(&self, sensors: &[f64; 8], command: impl Fn(usize) -> Action) -> Action {
         if sensors.iter().any(|v| !v.is_finite()) {
             return Action::default();
         }
         self.acting_node(sensors)
-            .map_or_else(Action::default, |s| self.node_action(s))
+            .map_or_else(Action::default, command)
     }
 
     /// The command sensor node `s` (which has examples) gives.

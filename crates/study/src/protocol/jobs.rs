@@ -1,7 +1,7 @@
 //! Running the study's sessions in parallel, each evaluated lap by lap with eq. 4.
 
 use coherence_eval::{evaluate, Evaluation};
-use coherence_learn::{Learner, Noise, NoiseCase};
+use coherence_learn::{Learner, Noise, NoiseCase, Policy};
 use coherence_sim::SimConfig;
 use coherence_teach::{
     run_session_with, Behavior, CaseSwitch, SessionConfig, SyntheticTeacher, TeachError,
@@ -283,6 +283,7 @@ fn next_lap_error(
     percepts: &[[f64; 8]],
     lap: u32,
 ) -> Option<f64> {
+    let learner = learner.frozen();
     let (sum, n) = ticks
         .iter()
         .zip(percepts)
