@@ -45,9 +45,10 @@ pub struct Som {
     steps: u64,
 }
 
-/// Nodes whose squared distances are summed side by side: eight sums fit the registers of
-/// even a baseline x86-64 (four of two lanes), so they stay there across the dimensions.
-const LANES: usize = 8;
+/// Nodes whose squared distances are summed side by side: sixteen sums fit the registers of
+/// even a baseline x86-64 (eight of two lanes, of its sixteen), so they stay there across the
+/// dimensions, and each dimension's loop overhead is shared by sixteen nodes.
+const LANES: usize = 16;
 
 /// Nodes whose squared distances are held at once on the stack.
 const CHUNK: usize = 64;
@@ -110,13 +111,17 @@ impl Som {
         let mut lanes = out.chunks_exact_mut(LANES);
         let mut first = start;
         for acc in &mut lanes {
-            acc.fill(0.0);
+            // The sums live in an array of their own, not in `out`, so that they stay in
+            // registers (a store per dimension otherwise), and each dimension's row of
+            // `columns` is cut once, so that the lanes carry no bounds checks.
+            let mut sum = [0.0f64; LANES];
             for (d, &xd) in x.iter().enumerate() {
-                let col = &self.columns[d * u + first..d * u + first + LANES];
-                for (a, &w) in acc.iter_mut().zip(col) {
+                let at = d * u + first;
+                for (a, &w) in sum.iter_mut().zip(&self.columns[at..at + LANES]) {
                     *a += (w - xd) * (w - xd);
                 }
             }
+            acc.copy_from_slice(&sum);
             first += LANES;
         }
         for (k, a) in lanes.into_remainder().iter_mut().enumerate() {
