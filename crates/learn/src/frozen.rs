@@ -3,9 +3,15 @@
 //! While a learner drives a solo lap nothing is learned, so the command of a sensor node
 //! (with the default association, a mean over its 25 most recent examples and a search of
 //! the action map) is the same at every tick that node acts; [`Frozen`] computes it once per
-//! node with examples, and acts exactly as [`Learner::act`] would, bit for bit (tested).
-//! (Searching only the nodes near the last acting node, by the triangle inequality, was tried
-//! and cost more instructions than the map's vectorised search of every node.)
+//! node with examples. The node that acts is the nearest node with examples (the BMU when
+//! it has some, else the nearest that has: the same node, ties to the lower index either
+//! way), so only those nodes are searched ([`coherence_som::Subset`]), with the distances the
+//! learner compares, bit for bit: [`Frozen`] acts exactly as [`Learner::act`] does (tested).
+//! (Searching only the nodes near the last acting node, by the triangle inequality or by
+//! bounds carried from tick to tick, was tried: readings jump too far between ticks, and
+//! either cost more instructions than the vectorised search of every node.)
+
+use coherence_som::Subset;
 
 use crate::learner::{Action, Learner};
 use crate::memory::{Memory, Policy};
@@ -14,7 +20,9 @@ use crate::memory::{Memory, Policy};
 #[derive(Debug, Clone)]
 pub struct Frozen<'a> {
     learner: &'a Learner,
-    /// The command of each sensor node that has examples (the others never act).
+    /// The sensor nodes that have examples, in index order: only they act.
+    taught: Subset,
+    /// The command of each of them.
     commands: Vec<Action>,
 }
 
@@ -22,32 +30,26 @@ impl Learner {
     /// This learner as a policy that cannot learn and acts faster: [`Learner::act`]'s
     /// commands, each sensor node's computed once here.
     pub fn frozen(&self) -> Frozen<'_> {
-        let map = self.sensor_map();
-        let mut taught = vec![false; map.som().nodes()];
-        for &s in map.bmus() {
-            taught[s as usize] = true;
+        let som = self.sensor_map().som();
+        let mut has = vec![false; som.nodes()];
+        for &s in self.sensor_map().bmus() {
+            has[s as usize] = true;
         }
-        let commands = taught
-            .iter()
-            .enumerate()
-            .map(|(s, &t)| {
-                if t {
-                    self.node_action(s)
-                } else {
-                    Action::default()
-                }
-            })
-            .collect();
+        let taught: Vec<usize> = (0..som.nodes()).filter(|&s| has[s]).collect();
         Frozen {
             learner: self,
-            commands,
+            commands: taught.iter().map(|&s| self.node_action(s)).collect(),
+            taught: som.subset(&taught),
         }
     }
 }
 
 impl Policy for Frozen<'_> {
     fn act(&self, percept: &[f64; 8]) -> Action {
-        self.learner.act_with(percept, |s| self.commands[s])
+        if self.taught.is_empty() || percept.iter().any(|v| !v.is_finite()) {
+            return Action::default();
+        }
+        self.commands[self.taught.bmu(&self.learner.input(percept)).0]
     }
     fn memory(&self) -> Memory {
         Policy::memory(self.learner)

@@ -337,7 +337,7 @@ impl Learner {
     }
 
     /// A reading as the sensor map sees it: scaled to [0, 1], then weighted.
-    fn input(&self, s: &[f64; 8]) -> [f64; 8] {
+    pub(crate) fn input(&self, s: &[f64; 8]) -> [f64; 8] {
         std::array::from_fn(|i| scale::sensor(s[i]) * self.weights[i])
     }
 

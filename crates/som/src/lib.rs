@@ -75,6 +75,7 @@
 #![deny(missing_docs)]
 
 pub mod bench;
+mod columns;
 mod config;
 mod error;
 mod grid;
@@ -83,6 +84,7 @@ mod naive;
 mod schedule;
 pub mod tracker;
 
+pub use columns::Subset;
 pub use config::{Kernel, SomConfig, SomParams, MAX_NODES};
 pub use error::SomError;
 pub use grid::{Grid, Topology};

@@ -5,6 +5,7 @@ use rand::rngs::SmallRng;
 use rand::{RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};
 
+use crate::columns::{Columns, Subset};
 use crate::config::{SomConfig, SomParams};
 use crate::error::SomError;
 use crate::grid::Grid;
@@ -39,19 +40,10 @@ pub struct Som {
     grid: Grid,
     dim: usize,
     weights: Vec<f64>,
-    /// The weights again, by dimension (`columns[d · u + i]` is node i's d-th weight), so
-    /// that the distances from one point to every node vectorise across nodes.
-    columns: Vec<f64>,
+    /// The weights again, by dimension, for the searches that vectorise across nodes.
+    columns: Columns,
     steps: u64,
 }
-
-/// Nodes whose squared distances are summed side by side: sixteen sums fit the registers of
-/// even a baseline x86-64 (eight of two lanes, of its sixteen), so they stay there across the
-/// dimensions, and each dimension's loop overhead is shared by sixteen nodes.
-const LANES: usize = 16;
-
-/// Nodes whose squared distances are held at once on the stack.
-const CHUNK: usize = 64;
 
 /// A node moved by one update: its index and how far it moved.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -87,7 +79,7 @@ impl Som {
             grid,
             dim,
             weights,
-            columns: Vec::new(),
+            columns: Columns::default(),
             steps: 0,
         };
         som.rebuild_columns();
@@ -95,56 +87,33 @@ impl Som {
     }
 
     fn rebuild_columns(&mut self) {
-        let u = self.nodes();
-        self.columns = (0..self.dim * u)
-            .map(|k| self.weights[(k % u) * self.dim + k / u])
-            .collect();
+        self.columns = Columns::of(&self.weights, self.dim);
     }
 
-    /// Writes `‖m_i − x‖²` for the nodes `start..start + out.len()` into `out`. Each node's
-    /// sum runs over the dimensions in order from 0, exactly as [`squared_distance`] adds
-    /// them, so the values are bit-identical to it; only the nodes are taken [`LANES`] at a
-    /// time, side by side, their sums held in registers while the dimensions go by.
+    /// Writes `‖m_i − x‖²` for the nodes `start..start + out.len()` into `out`
+    /// ([`Columns::squared_into`]).
     #[inline]
     pub(crate) fn squared_into(&self, x: &[f64], start: usize, out: &mut [f64]) {
-        let u = self.nodes();
-        let mut lanes = out.chunks_exact_mut(LANES);
-        let mut first = start;
-        for acc in &mut lanes {
-            // The sums live in an array of their own, not in `out`, so that they stay in
-            // registers (a store per dimension otherwise), and each dimension's row of
-            // `columns` is cut once, so that the lanes carry no bounds checks.
-            let mut sum = [0.0f64; LANES];
-            for (d, &xd) in x.iter().enumerate() {
-                let at = d * u + first;
-                for (a, &w) in sum.iter_mut().zip(&self.columns[at..at + LANES]) {
-                    *a += (w - xd) * (w - xd);
-                }
-            }
-            acc.copy_from_slice(&sum);
-            first += LANES;
-        }
-        for (k, a) in lanes.into_remainder().iter_mut().enumerate() {
-            let i = first + k;
-            *a = x.iter().enumerate().fold(0.0, |sum, (d, &xd)| {
-                let w = self.columns[d * u + i];
-                sum + (w - xd) * (w - xd)
-            });
-        }
+        self.columns.squared_into(x, start, out);
     }
 
-    /// Calls `f(i, ‖m_i − x‖²)` for every node i in order, the values of
-    /// [`Som::squared_into`] taken [`CHUNK`] nodes at a time.
+    /// Calls `f(i, ‖m_i − x‖²)` for every node i in order ([`Columns::each_squared`]).
     #[inline]
-    pub(crate) fn each_squared(&self, x: &[f64], mut f: impl FnMut(usize, f64)) {
-        let u = self.nodes();
-        let mut buf = [0.0f64; CHUNK];
-        for start in (0..u).step_by(CHUNK) {
-            let sq = &mut buf[..CHUNK.min(u - start)];
-            self.squared_into(x, start, sq);
-            for (k, &v) in sq.iter().enumerate() {
-                f(start + k, v);
-            }
+    pub(crate) fn each_squared(&self, x: &[f64], f: impl FnMut(usize, f64)) {
+        self.columns.each_squared(x, f);
+    }
+
+    /// The nodes `nodes` (in that order) as a map of their own to search: [`Subset::bmu`]
+    /// gives the position in `nodes` of the first at the least [`distance`], bit for bit the
+    /// distances [`Som::bmu`] compares. Indices past the map's last node are left out.
+    pub fn subset(&self, nodes: &[usize]) -> Subset {
+        let weights: Vec<f64> = nodes
+            .iter()
+            .filter(|&&i| i < self.nodes())
+            .flat_map(|&i| self.node(i).iter().copied())
+            .collect();
+        Subset {
+            columns: Columns::of(&weights, self.dim),
         }
     }
 
@@ -193,29 +162,10 @@ impl Som {
     /// The best-matching unit of `x` and its distance; ties go to the lowest node index.
     ///
     /// Exactly the first node at the least [`distance`], found without a root per node: per
-    /// `CHUNK` (64) nodes the least squared distance `m` is a plain minimum, and the first
-    /// node whose root equals `√m` is the chunk's winner (`sqrt` is monotonic, so no smaller
-    /// root exists, and a root equal to `√m` needs a square within a few units in the last
-    /// place of `m`, hence the cheap pre-test). A later chunk wins only with a strictly
-    /// smaller root, so ties across chunks also go to the lower index.
+    /// 64 nodes the least squared distance is a plain minimum, and only its root is compared
+    /// (`sqrt` is monotonic); a later group of nodes wins only with a strictly smaller root.
     pub fn bmu(&self, x: &[f64]) -> (usize, f64) {
-        let u = self.nodes();
-        let mut best = (0, f64::INFINITY);
-        let mut buf = [0.0f64; CHUNK];
-        for start in (0..u).step_by(CHUNK) {
-            let sq = &mut buf[..CHUNK.min(u - start)];
-            self.squared_into(x, start, sq);
-            let m = sq.iter().copied().fold(f64::INFINITY, f64::min);
-            let root = m.sqrt();
-            if root < best.1 {
-                let near = m * (1.0 + 1e-15);
-                // The node at `m` itself always matches, so this finds one.
-                if let Some(k) = sq.iter().position(|&v| v <= near && v.sqrt() == root) {
-                    best = (start + k, root);
-                }
-            }
-        }
-        best
+        self.columns.bmu(x)
     }
 
     /// The best and second-best units of `x` with their distances (the second is
@@ -259,14 +209,13 @@ impl Som {
                 continue;
             }
             let rate = alpha * h;
-            let u = self.grid.len();
             let w = &mut self.weights[j * self.dim..(j + 1) * self.dim];
             let mut step2 = 0.0;
             for (d, (wi, xi)) in w.iter_mut().zip(x).enumerate() {
                 let before = *wi;
                 *wi += rate * (xi - *wi);
                 step2 += (*wi - before) * (*wi - before);
-                self.columns[d * u + j] = *wi;
+                self.columns.set(j, d, *wi);
             }
             if step2 > 0.0 {
                 moved.push(Moved {
