@@ -58,21 +58,13 @@ impl Policy for Frozen<'_> {
 
 #[cfg(test)]
 mod tests {
+    use rand::rngs::SmallRng;
+    use rand::{RngExt, SeedableRng};
+
     use crate::{Action, Association, Example, Learner, LearnerConfig, Policy};
 
-    /// A seeded stream in [0, 1).
-    fn uniform(seed: u64) -> impl FnMut() -> f64 {
-        let mut s = seed.wrapping_mul(6364136223846793005) | 1;
-        move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
-
-    /// Random readings and a slow walk of readings,
-    /// under every association, at several stages of learning.
+    /// Random readings and a slow walk of readings, under every association, at several
+    /// stages of learning.
     #[test]
     fn a_frozen_learner_acts_as_the_learner_does() {
         for association in [
@@ -81,7 +73,8 @@ mod tests {
             Association::RecentVote { half_life: 10.0 },
             Association::RecentMedoid { window: 25 },
         ] {
-            let mut next = uniform(7);
+            let mut rng = SmallRng::seed_from_u64(7);
+            let mut next = || rng.random::<f64>();
             let config = LearnerConfig {
                 association,
                 ..LearnerConfig::default()

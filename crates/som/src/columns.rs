@@ -136,24 +136,17 @@ impl Subset {
 
 #[cfg(test)]
 mod tests {
-    use crate::{distance, Som, SomParams};
+    use rand::rngs::SmallRng;
+    use rand::{RngExt, SeedableRng};
 
-    /// A seeded stream in [0, 1).
-    fn uniform(seed: u64) -> impl FnMut() -> f64 {
-        let mut s = seed.wrapping_mul(6364136223846793005) | 1;
-        move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
+    use crate::{distance, Som, SomParams};
 
     /// Over subsets of every size past a few chunks and lanes, the subset's answer is the
     /// first listed node at the least distance, the distance bit for bit.
     #[test]
     fn a_subset_finds_the_first_listed_node_at_the_least_distance() {
-        let mut next = uniform(3);
+        let mut rng = SmallRng::seed_from_u64(3);
+        let mut next = || rng.random::<f64>();
         let config = SomParams::with_grid(12, 12).validate().expect("valid");
         let mut som = Som::new(config, 3).expect("valid");
         let mut moved = Vec::new();
