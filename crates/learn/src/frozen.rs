@@ -1,0 +1,111 @@
+//! A learner held still while it drives alone: each sensor node's command worked out once.
+//!
+//! While a learner drives a solo lap nothing is learned, so the command of a sensor node
+//! (with the default association, a mean over its 25 most recent examples and a search of
+//! the action map) is the same at every tick that node acts; [`Frozen`] computes it once per
+//! node with examples. The node that acts is the nearest node with examples (the BMU when
+//! it has some, else the nearest that has: the same node, ties to the lower index either
+//! way), so only those nodes are searched ([`coherence_som::Subset`]), with the distances the
+//! learner compares, bit for bit: [`Frozen`] acts exactly as [`Learner::act`] does (tested).
+//! (Searching only the nodes near the last acting node, by the triangle inequality or by
+//! bounds carried from tick to tick, was tried: readings jump too far between ticks, and
+//! either cost more instructions than the vectorised search of every node.)
+
+use coherence_som::Subset;
+
+use crate::learner::{Action, Learner};
+use crate::memory::{Memory, Policy};
+
+/// A learner's policy with every sensor node's command computed up front.
+#[derive(Debug, Clone)]
+pub struct Frozen<'a> {
+    learner: &'a Learner,
+    /// The sensor nodes that have examples, in index order: only they act.
+    taught: Subset,
+    /// The command of each of them.
+    commands: Vec<Action>,
+}
+
+impl Learner {
+    /// This learner as a policy that cannot learn and acts faster: [`Learner::act`]'s
+    /// commands, each sensor node's computed once here.
+    pub fn frozen(&self) -> Frozen<'_> {
+        let som = self.sensor_map().som();
+        let mut has = vec![false; som.nodes()];
+        for &s in self.sensor_map().bmus() {
+            has[s as usize] = true;
+        }
+        let taught: Vec<usize> = (0..som.nodes()).filter(|&s| has[s]).collect();
+        Frozen {
+            learner: self,
+            commands: taught.iter().map(|&s| self.node_action(s)).collect(),
+            taught: som.subset(&taught),
+        }
+    }
+}
+
+impl Policy for Frozen<'_> {
+    fn act(&self, percept: &[f64; 8]) -> Action {
+        if self.taught.is_empty() || percept.iter().any(|v| !v.is_finite()) {
+            return Action::default();
+        }
+        self.commands[self.taught.bmu(&self.learner.input(percept)).0]
+    }
+    fn memory(&self) -> Memory {
+        Policy::memory(self.learner)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::rngs::SmallRng;
+    use rand::{RngExt, SeedableRng};
+
+    use crate::{Action, Association, Example, Learner, LearnerConfig, Policy};
+
+    /// Random readings and a slow walk of readings, under every association, at several
+    /// stages of learning.
+    #[test]
+    fn a_frozen_learner_acts_as_the_learner_does() {
+        for association in [
+            Association::default(),
+            Association::Vote,
+            Association::RecentVote { half_life: 10.0 },
+            Association::RecentMedoid { window: 25 },
+        ] {
+            let mut rng = SmallRng::seed_from_u64(7);
+            let mut next = || rng.random::<f64>();
+            let config = LearnerConfig {
+                association,
+                ..LearnerConfig::default()
+            };
+            let mut learner = Learner::new(&config).expect("default config is valid");
+            assert_eq!(Policy::act(&learner.frozen(), &[0.0; 8]), Action::default());
+            for k in 0..300 {
+                let sensors: [f64; 8] = std::array::from_fn(|_| 1023.0 * next().powi(3));
+                let action = Action {
+                    left: 20.0 * (sensors[4] / 1023.0) - (k % 7) as f64,
+                    right: 10.0 - 20.0 * (sensors[1] / 1023.0),
+                };
+                learner
+                    .learn(&Example { sensors, action })
+                    .expect("finite example");
+                if k % 50 != 0 && k != 1 {
+                    continue;
+                }
+                let frozen = learner.frozen();
+                let mut walk = [500.0; 8];
+                for _ in 0..300 {
+                    let x: [f64; 8] = std::array::from_fn(|_| 1023.0 * next());
+                    assert_eq!(Policy::act(&frozen, &x), learner.act(&x), "{association:?}");
+                    for w in &mut walk {
+                        *w = (*w + 60.0 * (next() - 0.5)).clamp(0.0, 1023.0);
+                    }
+                    assert_eq!(Policy::act(&frozen, &walk), learner.act(&walk));
+                }
+                assert_eq!(Policy::act(&frozen, &[f64::NAN; 8]), Action::default());
+                assert_eq!(frozen.memory(), learner.memory());
+            }
+        }
+    }
+}
