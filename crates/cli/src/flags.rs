@@ -100,7 +100,7 @@ pub fn teacher_parser() -> impl clap::builder::TypedValueParser<Value = TeacherK
     )
 }
 
-/// The learner's options that `study` and `teach` both take; both apply them with
+/// The learner's options that `study`, `teach` and `serve` take; each applies them with
 /// [`LearnerFlags::apply`].
 #[derive(Debug, clap::Args)]
 pub struct LearnerFlags {
@@ -115,9 +115,10 @@ pub struct LearnerFlags {
     #[arg(long, default_value = "off",
           value_parser = named(&Relevance::ALL.map(Relevance::name), Relevance::from_name))]
     pub relevance: Relevance,
-    /// The learner's memory of its readings, halving every 16 ticks: off (the paper's
+    /// The learner's memory, of its readings halving every 16 ticks: off (the paper's
     /// learner), sensor (each blind sensor keeps what it last saw), robot (the blind robot
-    /// keeps the last readings it saw) or peak (every sensor keeps its peak).
+    /// keeps the last readings it saw) or peak (every sensor keeps its peak); or odometry
+    /// (the distance and turn its wheels made since a sensor last saw, and on which side).
     #[arg(long, default_value = "off", value_parser = named(&Memory::NAMES, Memory::from_name))]
     pub memory: Memory,
 }
@@ -151,7 +152,10 @@ mod tests {
         given.learner.apply(&mut learner);
         assert_eq!(learner.memory, Memory::robot());
         let e = WithLearner::try_parse_from(["t", "--memory", "long"]).unwrap_err();
-        assert!(e.to_string().contains("off, sensor, robot, peak"), "{e}");
+        assert!(
+            e.to_string().contains("off, sensor, robot, peak, odometry"),
+            "{e}"
+        );
         for name in Association::NAMES {
             let given = WithLearner::try_parse_from(["t", "--association", name]).unwrap();
             assert_eq!(

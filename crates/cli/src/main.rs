@@ -5,6 +5,7 @@ mod arena_cmd;
 mod bench_cmd;
 mod bench_report;
 mod bench_serve;
+mod compare_cmd;
 mod flags;
 mod io;
 mod serve_cmd;
@@ -36,6 +37,8 @@ enum Command {
     Merge(study_cmd::MergeArgs),
     /// Evolve the reference wall-following controller that sets the weights of eq. 4.
     Evolve(study_cmd::EvolveArgs),
+    /// Studies of other learners against a base study, paired per subject: a Markdown table.
+    Compare(compare_cmd::CompareArgs),
     /// One teaching session with a synthetic teacher: examples.csv, mqe.csv, laps.csv, path.png.
     Teach(teach_cmd::TeachArgs),
     /// Score the coherence of a demonstration data set (CSV, Parquet, or a session folder).
@@ -112,6 +115,7 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Recover(a)) => serve_cmd::recover_cmd(a),
         Some(Command::Merge(a)) => study_cmd::merge(a),
         Some(Command::Evolve(a)) => study_cmd::evolve(a),
+        Some(Command::Compare(a)) => compare_cmd::run(a),
         None => study_cmd::run(study_cmd::StudyArgs::defaults()?),
     }
 }

@@ -15,6 +15,7 @@ use coherence_sim::Arena;
 use coherence_teach::mcap_record::{config_from_info, read_recording};
 use coherence_teach::{record, replay, MqeAgreement};
 
+use crate::flags::LearnerFlags;
 use crate::io::OutputDir;
 
 /// Flags of `coherence serve`.
@@ -51,6 +52,9 @@ pub struct ServeArgs {
     /// connections are closed.
     #[arg(long, default_value_t = 10)]
     pub header_timeout: u64,
+    /// The learner every session starts with.
+    #[command(flatten)]
+    pub learner: LearnerFlags,
 }
 
 impl ServeArgs {
@@ -65,6 +69,7 @@ impl ServeArgs {
         params.session_limit = Duration::from_secs(self.session_limit);
         params.max_connections = self.max_connections;
         params.header_timeout = Duration::from_secs(self.header_timeout);
+        self.learner.apply(&mut params.learner);
         params.validate().map_err(|e| {
             // The settings a flag sets are named like the flag.
             let flag = match e.field {

@@ -52,7 +52,7 @@ pub struct TeachArgs {
 }
 
 /// Parses a noise case number of Table I ([`NoiseCase::from_number`]).
-fn parse_case(text: &str) -> std::result::Result<NoiseCase, String> {
+pub(crate) fn parse_case(text: &str) -> std::result::Result<NoiseCase, String> {
     text.parse::<u8>()
         .ok()
         .and_then(NoiseCase::from_number)

@@ -91,41 +91,9 @@
 //! worse, p = 0.004) and 2–7 points of stick, and leaves by-sight medians of 4.2–5.2, about
 //! twice the target.
 //!
-//! [`LearnerConfig::relevance`] (off by default: the paper's learner) weights each sensor
-//! dimension by how smooth its readings were before the first example ([`crate::relevance`]):
-//! readings the robot saw are handed to [`Learner::observe`] (in a session, every tick of the
-//! teleoperation lap: the learner is fed its readings, not its examples), and the first
-//! [`Learner::learn`] freezes the weights. Every reading the maps see, learn from or act on
-//! is then scaled by them before the sensor map, so the sensor map and its MQE (eq. 2) live
-//! in the weighted space: eq. 2 and eq. 3 keep their meaning — the quantization error of the
-//! map the robot acts from, over every example as that map sees it — and with every weight 1
-//! they are the paper's to the bit. The action map is never weighted.
 //!
-//! Measured (protocol fixed before measuring, in the commit that opens branch `relevance`):
-//! `coherence study --behavior wall-following --subjects 30 --seed S --heldout
-//! [--relevance smoothness]`, S = 2 reported (S = 1 in brackets); per subject, paired sign
-//! tests over 30 subjects; held-out error averaged over laps 1–9, "mean action" predicting
-//! the mean action of laps 1..k.
-//!
-//! | case | eq. 4 after lap 10, off → smoothness | held-out error, off → smoothness | mean action (smoothness arm) | sessions uncensored after lap 10 |
-//! |---|---|---|---|---|
-//! | 1 | 2.17 → 2.19 (+0.07, p = 0.043) [2.16 → 2.18, p = 0.36] | 3.79 → 3.95 (p = 0.20) [p = 1.0] | 5.80 | 30 → 30 |
-//! | 2 | 10.22 → 8.49 (−1.68, p < 0.001) [10.11 → 8.87, p = 0.016] | 5.78 → 4.99 (p < 0.001) [5.77 → 4.96] | 5.25 | 1 → 18 [1 → 14] |
-//! | 4 | 10.15 → 7.69 (−2.32, p = 0.005) [10.12 → 8.06, p = 0.016] | 6.00 → 5.13 (p < 0.001) [5.99 → 5.27] | 5.46 | 2 → 18 [0 → 16] |
-//!
-//! So with the option the case-2/4 learner predicts its teacher better than the mean action
-//! (median −0.34 and −0.29 per wheel, p < 0.001; without it, +0.10 worse), drives better, and
-//! most of its sessions are no longer censored. It stays far from the bound (eq. 4 = 1.12 for a
-//! controller evolved on case 2's view; the learner's median over laps 8–10 is 8.23, 7.3×) and
-//! from the case-1 learner (2.19). Why, measured on one intermediate teacher's session (seed
-//! 1): the weights come out ≈ 0 for the three noise sensors (r₁ 0.04, −0.00, −0.08), but also
-//! for sensors 1 and 2 (0.03, −0.02), which see no wall in the teleoperation lap and read only
-//! their own noise; what remains is sensor 3 (0.57) and the back sensors 7–8 (0.68, 0.62). In
-//! 84 % of the case-2 examples all five clean sensors read under 50 of 1023: the teachers keep
-//! the wall 10–40 mm away on the right, where only the lost sensors 4–6 see it, and sensor 7
-//! sees it in 12 % of them. The bound drives 6.8 mm from the wall, a state the teachers never
-//! show. The option's price in case 1 is those left-hand sensors weighted out: +0.07 on eq. 4
-//! on seed 2 (significant, 3 %), +0.06 on seed 1 (not). The paper's learner stays the default.
+//! The relevance weights ([`LearnerConfig::relevance`]) and what they measured are in
+//! [`crate::relevance`].
 
 use std::collections::BTreeSet;
 
@@ -134,7 +102,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::association::{medoid, Association};
 use crate::error::LearnError;
-use crate::memory::{Memory, Policy};
+use crate::memory::Memory;
+use crate::odometry;
+use crate::percept::{Percept, Policy};
 use crate::relevance::{Relevance, Smoothness};
 use crate::scale;
 
@@ -264,7 +234,7 @@ impl Learner {
                 .and_then(|c| MqeTracker::new(c, dim))
                 .map_err(|source| LearnError::Map { map, source })
         };
-        let sensor = make(&config.sensor_map, 8, "sensor")?;
+        let sensor = make(&config.sensor_map, config.memory.dims(), "sensor")?;
         let action = make(&config.action_map, 2, "action")?;
         let (us, ua) = (sensor.som().nodes(), action.som().nodes());
         if us.saturating_mul(ua) > MAX_ASSOCIATION_CELLS {
@@ -336,9 +306,18 @@ impl Learner {
         }
     }
 
-    /// A reading as the sensor map sees it: scaled to [0, 1], then weighted.
-    fn input(&self, s: &[f64; 8]) -> [f64; 8] {
-        std::array::from_fn(|i| scale::sensor(s[i]) * self.weights[i])
+    /// A percept as the sensor map sees it: the readings scaled to [0, 1], then weighted,
+    /// then the odometry; a map without odometry takes the first 8 ([`Learner::at`]).
+    fn input(&self, p: &Percept) -> [f64; 8 + odometry::DIMS] {
+        std::array::from_fn(|i| match i {
+            0..8 => scale::sensor(p.readings[i]) * self.weights[i],
+            _ => p.odometry[i - 8],
+        })
+    }
+
+    /// The part of an [`Learner::input`] the sensor map has dimensions for.
+    fn at<'a>(&self, x: &'a [f64; 8 + odometry::DIMS]) -> &'a [f64] {
+        &x[..self.memory.dims()]
     }
 
     /// Co-occurrence count of sensor node `s` with action node `a`.
@@ -346,21 +325,31 @@ impl Learner {
         self.counts[s * self.action.som().nodes() + a]
     }
 
-    /// Learns one example.
+    /// Learns one example (a sighted one, for a learner with odometry: [`Learner::learn_percept`]
+    /// takes the odometry too).
     pub fn learn(&mut self, example: &Example) -> Result<LearnStep, LearnError> {
-        check(example)?;
+        self.learn_percept(&example.sensors.into(), example.action)
+    }
+
+    /// Learns `action` taught where the learner perceived `percept`.
+    pub fn learn_percept(
+        &mut self,
+        percept: &Percept,
+        action: Action,
+    ) -> Result<LearnStep, LearnError> {
+        check(&Example {
+            sensors: percept.readings,
+            action,
+        })?;
         if let Some(s) = self.observed.take() {
             self.weights = s.weights();
         }
         let ua = self.action.som().nodes();
-        let xs = self.input(&example.sensors);
-        let xa = [
-            scale::speed(example.action.left),
-            scale::speed(example.action.right),
-        ];
+        let xs = self.input(percept);
+        let xa = [scale::speed(action.left), scale::speed(action.right)];
         let s_step = self
             .sensor
-            .train_one(&xs)
+            .train_one(self.at(&xs))
             .map_err(|source| LearnError::Map {
                 map: "sensor",
                 source,
@@ -389,7 +378,7 @@ impl Learner {
         self.counts[s_step.bmu * ua + a_step.bmu] += 1;
         self.row_total[s_step.bmu] += 1;
         self.members[s_step.bmu].insert(self.actions.len());
-        self.actions.push(example.action);
+        self.actions.push(action);
         Ok(LearnStep {
             mqe_sensor: s_step.mqe,
             mqe_action: a_step.mqe,
@@ -398,21 +387,22 @@ impl Learner {
         })
     }
 
-    /// The sensor node the robot acts from for `sensors`: the BMU, or if no example maps to
+    /// The sensor node the robot acts from for `percept`: the BMU, or if no example maps to
     /// it, the nearest node that has examples. `None` before any example.
-    pub fn acting_node(&self, sensors: &[f64; 8]) -> Option<usize> {
+    pub fn acting_node(&self, percept: &Percept) -> Option<usize> {
         if self.is_empty() {
             return None;
         }
-        let x = self.input(sensors);
+        let xs = self.input(percept);
+        let x = self.at(&xs);
         let som = self.sensor.som();
-        let (bmu, _) = som.bmu(&x);
+        let (bmu, _) = som.bmu(x);
         if self.row_total[bmu] > 0 {
             return Some(bmu);
         }
         (0..som.nodes())
             .filter(|&i| self.row_total[i] > 0)
-            .map(|i| (i, coherence_som::distance(som.node(i), &x)))
+            .map(|i| (i, coherence_som::distance(som.node(i), x)))
             .fold(None, |best: Option<(usize, f64)>, (i, d)| match best {
                 Some((_, bd)) if bd <= d => best,
                 _ => Some((i, d)),
@@ -466,12 +456,19 @@ impl Learner {
         }
     }
 
-    /// What the robot does when it senses `sensors` (invalid readings make it stand still).
+    /// What the robot does when it senses `sensors` and its odometry reads zero (invalid
+    /// readings make it stand still).
     pub fn act(&self, sensors: &[f64; 8]) -> Action {
-        if sensors.iter().any(|v| !v.is_finite()) {
+        self.act_percept(&(*sensors).into())
+    }
+
+    /// What the robot does when it perceives `percept` (invalid readings make it stand
+    /// still).
+    pub fn act_percept(&self, percept: &Percept) -> Action {
+        if percept.readings.iter().any(|v| !v.is_finite()) {
             return Action::default();
         }
-        let Some(s) = self.acting_node(sensors) else {
+        let Some(s) = self.acting_node(percept) else {
             return Action::default();
         };
         let w = self.action.som().node(self.action_node(s));
@@ -485,8 +482,8 @@ impl Learner {
 /// A learner drives through the memory it was configured with: whoever runs it keeps a
 /// [`crate::Trace`] of that kind and hands it the percepts.
 impl Policy for Learner {
-    fn act(&self, percept: &[f64; 8]) -> Action {
-        Learner::act(self, percept)
+    fn act(&self, percept: &Percept) -> Action {
+        self.act_percept(percept)
     }
     fn memory(&self) -> Memory {
         self.memory

@@ -14,7 +14,8 @@
 //! - [`association`]: how a sensor node picks its action node, and the medoid of its recent
 //!   commands.
 //! - [`memory`]: a decaying memory of what each sensor last saw ([`Memory`], off by
-//!   default), kept per drive ([`Trace`]) for every controller ([`Policy`]).
+//!   default), kept per drive ([`Trace`]) for every controller ([`Policy`]), which acts on a
+//!   [`Percept`]; or [`odometry`] since a sensor last saw.
 //! - [`regions`]: per sensor node, the spread of the actions taught there.
 //! - [`Noise`]: the four cases of Table I ([`NoiseCase`], [`NoiseParams`]).
 //! - [`stats`]: rank statistics (Spearman) shared by the study and the analyzer.
@@ -43,6 +44,8 @@ mod learner;
 pub mod memory;
 mod monitor;
 mod noise;
+pub mod odometry;
+mod percept;
 mod regions;
 pub mod relevance;
 pub mod scale;
@@ -51,8 +54,9 @@ pub mod stats;
 pub use association::Association;
 pub use error::LearnError;
 pub use learner::{Action, Example, LearnStep, Learner, LearnerConfig, MAX_ASSOCIATION_CELLS};
-pub use memory::{Memory, Policy, Trace};
+pub use memory::{Memory, Trace};
 pub use monitor::{stop_lap, Monitor, MqePoint, Prediction};
 pub use noise::{Noise, NoiseCase, NoiseParams};
+pub use percept::{Percept, Policy};
 pub use regions::{regions, Region, RegionStats};
 pub use relevance::Relevance;

@@ -62,15 +62,21 @@
 //!   (R² −0.13: they turn towards the wall they lost, whatever they saw), so the split only
 //!   thins them, and in the solo laps a fading percept lands in a node taught elsewhere.
 //!
+//! [`Memory::Odometry`] is another kind of memory: not of the readings, which pass unchanged,
+//! but of the wheels since a sensor last saw ([`crate::odometry`]), appended to them in the
+//! [`Percept`].
+//!
 //! The memory belongs to a drive, not to the learner: a session keeps one across all its
 //! ticks (whoever drives), and every solo run starts with an empty one. So the learner only
 //! says which memory it wants ([`Policy::memory`]); the loops that feed it keep the
-//! [`Trace`].
+//! [`Trace`], and tell it every command they apply ([`Trace::moved`]).
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::LearnError;
 use crate::learner::Action;
+use crate::odometry::{self, DeadReckoning};
+use crate::percept::Percept;
 
 /// The half-life of the memory, ticks: a right-angle corner turned at the by-sight teachers'
 /// median blind turn (see the module docs).
@@ -101,6 +107,9 @@ pub enum Memory {
         /// Whether one sensor that sees resets its own memory only, or every sensor's.
         reset: Reset,
     },
+    /// The readings as they are, and the odometry since a sensor last saw
+    /// ([`crate::odometry`]).
+    Odometry,
 }
 
 /// What a reading that sees resets.
@@ -116,7 +125,7 @@ pub enum Reset {
 
 impl Memory {
     /// Every name the command line takes, in the order it lists them.
-    pub const NAMES: [&'static str; 4] = ["off", "sensor", "robot", "peak"];
+    pub const NAMES: [&'static str; 5] = ["off", "sensor", "robot", "peak", "odometry"];
 
     /// Each blind sensor's memory of what it last saw (θ = [`SEES_FROM`]).
     pub fn sensor() -> Self {
@@ -153,6 +162,7 @@ impl Memory {
             "sensor" => Some(Memory::sensor()),
             "robot" => Some(Memory::robot()),
             "peak" => Some(Memory::peak()),
+            "odometry" => Some(Memory::Odometry),
             _ => None,
         }
     }
@@ -169,6 +179,14 @@ impl Memory {
     /// read as they always did).
     pub fn is_off(&self) -> bool {
         *self == Memory::Off
+    }
+
+    /// Numbers the learner perceives per tick: the 8 readings, and the odometry's.
+    pub fn dims(&self) -> usize {
+        match self {
+            Memory::Odometry => 8 + odometry::DIMS,
+            _ => 8,
+        }
     }
 
     /// Checks the constants, naming the first that is out of range.
@@ -198,11 +216,21 @@ impl Memory {
         Ok(())
     }
 
-    /// What the learner sees at every tick of `readings`, in tick order, from an empty
-    /// memory.
-    pub fn percepts<'a>(self, readings: impl IntoIterator<Item = &'a [f64; 8]>) -> Vec<[f64; 8]> {
+    /// What the learner sees at every tick of a drive, in tick order, from an empty memory:
+    /// each tick's readings and the command applied in it.
+    pub fn percepts<'a>(
+        self,
+        ticks: impl IntoIterator<Item = (&'a [f64; 8], Action)>,
+    ) -> Vec<Percept> {
         let mut trace = Trace::new(self);
-        readings.into_iter().map(|r| trace.sense(r)).collect()
+        ticks
+            .into_iter()
+            .map(|(r, applied)| {
+                let p = trace.sense(r);
+                trace.moved(applied);
+                p
+            })
+            .collect()
     }
 }
 
@@ -214,15 +242,17 @@ pub struct Trace {
     /// Readings from which a sensor sees (−∞ with no memory: all of them).
     sees_from: f64,
     reset: Reset,
-    /// The last percept.
+    /// The last percept's readings.
     m: [f64; 8],
+    /// The wheels since a sensor last saw, with [`Memory::Odometry`].
+    odometry: Option<DeadReckoning>,
 }
 
 impl Trace {
     /// An empty memory of kind `memory` (nothing seen yet).
     pub fn new(memory: Memory) -> Self {
         let (keep, sees_from, reset) = match memory {
-            Memory::Off => (1.0, f64::NEG_INFINITY, Reset::Sensor),
+            Memory::Off | Memory::Odometry => (1.0, f64::NEG_INFINITY, Reset::Sensor),
             Memory::Trace {
                 half_life_ticks,
                 sees_from,
@@ -234,12 +264,31 @@ impl Trace {
             sees_from,
             reset,
             m: [0.0; 8],
+            odometry: (memory == Memory::Odometry).then(DeadReckoning::default),
         }
     }
 
     /// The next tick's percept from its `readings`. A reading that is not a finite number
     /// passes unchanged (the learner refuses it) and leaves that sensor's memory as it was.
-    pub fn sense(&mut self, readings: &[f64; 8]) -> [f64; 8] {
+    pub fn sense(&mut self, readings: &[f64; 8]) -> Percept {
+        Percept {
+            readings: self.remember(readings),
+            odometry: self
+                .odometry
+                .as_mut()
+                .map_or([0.0; odometry::DIMS], |d| d.sense(readings)),
+        }
+    }
+
+    /// Tells the memory the command applied in the tick just sensed (only odometry uses it).
+    pub fn moved(&mut self, applied: Action) {
+        if let Some(d) = &mut self.odometry {
+            d.moved(applied);
+        }
+    }
+
+    /// The readings through the memory of what the sensors saw.
+    fn remember(&mut self, readings: &[f64; 8]) -> [f64; 8] {
         let robot_sees = self.reset == Reset::Robot
             && readings
                 .iter()
@@ -259,25 +308,6 @@ impl Trace {
     }
 }
 
-/// A controller that drives from what it perceives: a closure of the readings (no memory),
-/// or a [`crate::Learner`], which drives through the memory it was configured with. Pass
-/// the learner itself: a closure such as `|r| learner.act(r)` is a policy too, but one that
-/// drives on the raw readings and so silently drops the memory.
-pub trait Policy {
-    /// The command for this tick's percept.
-    fn act(&self, percept: &[f64; 8]) -> Action;
-    /// The memory its percepts come through (none unless it says).
-    fn memory(&self) -> Memory {
-        Memory::Off
-    }
-}
-
-impl<F: Fn(&[f64; 8]) -> Action> Policy for F {
-    fn act(&self, percept: &[f64; 8]) -> Action {
-        self(percept)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -287,7 +317,7 @@ mod tests {
     fn no_memory_passes_readings_through_to_the_bit() {
         let mut t = Trace::new(Memory::Off);
         for r in [[0.0; 8], [1023.0; 8], [3.5; 8], [0.0; 8]] {
-            assert_eq!(t.sense(&r), r);
+            assert_eq!(t.remember(&r), r);
         }
     }
 
@@ -296,10 +326,10 @@ mod tests {
         let mut t = Trace::new(Memory::sensor());
         let mut wall = [0.0; 8];
         wall[5] = 330.0; // 22 mm off the wall on the right
-        assert_eq!(t.sense(&wall)[5], 330.0);
+        assert_eq!(t.remember(&wall)[5], 330.0);
         let mut m = 0.0;
         for _ in 0..16 {
-            m = t.sense(&[0.0; 8])[5];
+            m = t.remember(&[0.0; 8])[5];
         }
         assert!(
             (m - 165.0).abs() < 1e-9,
@@ -310,11 +340,11 @@ mod tests {
     #[test]
     fn sighted_readings_pass_unchanged_and_reset_the_memory() {
         let mut t = Trace::new(Memory::sensor());
-        t.sense(&[900.0; 8]);
+        t.remember(&[900.0; 8]);
         // A reading that sees (≥ 50) is itself, however much more was seen before.
-        assert_eq!(t.sense(&[60.0; 8]), [60.0; 8]);
+        assert_eq!(t.remember(&[60.0; 8]), [60.0; 8]);
         // So a wall leaving gradually leaves a memory near the threshold.
-        assert!(t.sense(&[0.0; 8]).iter().all(|&m| m < 60.0));
+        assert!(t.remember(&[0.0; 8]).iter().all(|&m| m < 60.0));
     }
 
     #[test]
@@ -322,38 +352,38 @@ mod tests {
         let mut t = Trace::new(Memory::robot());
         let mut wall = [0.0; 8];
         wall[5] = 330.0;
-        t.sense(&wall);
+        t.remember(&wall);
         // Another sensor sees: the percept is the readings, the lost wall forgotten.
         let mut front = [0.0; 8];
         front[2] = 80.0;
-        assert_eq!(t.sense(&front), front);
+        assert_eq!(t.remember(&front), front);
         // Blind: the last sighted readings, fading; the same blind readings with another
         // past read otherwise.
-        let m = t.sense(&[0.0; 8]);
+        let m = t.remember(&[0.0; 8]);
         assert!(m[2] > 70.0 && m[5] == 0.0, "{m:?}");
         let mut other = Trace::new(Memory::robot());
-        other.sense(&wall);
-        assert!(other.sense(&[0.0; 8])[5] > 300.0);
+        other.remember(&wall);
+        assert!(other.remember(&[0.0; 8])[5] > 300.0);
     }
 
     #[test]
     fn the_peak_keeps_every_sensor() {
         let mut t = Trace::new(Memory::peak());
-        t.sense(&[900.0; 8]);
-        let m = t.sense(&[60.0; 8]);
+        t.remember(&[900.0; 8]);
+        let m = t.remember(&[60.0; 8]);
         assert!(m.iter().all(|&v| v > 850.0), "{m:?}");
     }
 
     #[test]
     fn invalid_readings_pass_and_keep_the_memory() {
         let mut t = Trace::new(Memory::sensor());
-        t.sense(&[400.0; 8]);
+        t.remember(&[400.0; 8]);
         let mut r = [0.0; 8];
         r[2] = f64::NAN;
-        let m = t.sense(&r);
+        let m = t.remember(&r);
         assert!(m[2].is_nan());
         r[2] = 0.0;
-        assert!(t.sense(&r)[2] > 300.0, "the memory of sensor 3 survived");
+        assert!(t.remember(&r)[2] > 300.0, "the memory of sensor 3 survived");
     }
 
     #[test]
@@ -387,6 +417,12 @@ mod tests {
         }
     }
 
+    /// The readings `memory` passes at each tick of `rs`, the robot standing still.
+    fn readings_through(memory: Memory, rs: &[[f64; 8]]) -> Vec<[f64; 8]> {
+        let still = rs.iter().map(|r| (r, Action::default()));
+        memory.percepts(still).iter().map(|p| p.readings).collect()
+    }
+
     fn readings() -> impl Strategy<Value = Vec<[f64; 8]>> {
         prop::collection::vec(prop::array::uniform8(0.0..=1023.0f64), 1..60)
     }
@@ -404,7 +440,7 @@ mod tests {
             let reset = if robot { Reset::Robot } else { Reset::Sensor };
             let memory = Memory::Trace { half_life_ticks: h, sees_from: theta, reset };
             let mut top = [0.0f64; 8];
-            for (r, m) in rs.iter().zip(memory.percepts(&rs)) {
+            for (r, m) in rs.iter().zip(readings_through(memory, &rs)) {
                 for i in 0..8 {
                     top[i] = top[i].max(r[i]);
                     prop_assert!(m[i] >= r[i] && m[i] <= top[i]);
@@ -426,13 +462,13 @@ mod tests {
             let memory = Memory::sensor();
             let mut rs = vec![[seen; 8]];
             rs.extend(std::iter::repeat_n([0.0; 8], k));
-            let ms = memory.percepts(&rs);
+            let ms = readings_through(memory, &rs);
             let gamma = (-1.0 / HALF_LIFE_TICKS).exp2();
             for w in ms.windows(2) {
                 prop_assert!(w[1][0] < w[0][0]);
                 prop_assert!((w[1][0] - gamma * w[0][0]).abs() < 1e-9);
             }
-            let open = memory.percepts(&vec![[0.0; 8]; k + 1]);
+            let open = readings_through(memory, &vec![[0.0; 8]; k + 1]);
             prop_assert!(ms[k][0] > open[k][0]);
         }
     }

@@ -24,6 +24,42 @@
 //! The estimate is streamed (shifted sums, O(1) memory), so a long teleoperation lap costs
 //! nothing, and it is exact arithmetic on the readings in order: the same readings give the
 //! same weights bit for bit.
+//!
+//! [`crate::LearnerConfig::relevance`] (off by default: the paper's learner) weights each
+//! sensor dimension by how smooth its readings were before the first example: readings the
+//! robot saw are handed to [`crate::Learner::observe`] (in a session, every tick of the
+//! teleoperation lap: the learner is fed its readings, not its examples), and the first
+//! [`crate::Learner::learn`] freezes the weights. Every reading the maps see, learn from or act on
+//! is then scaled by them before the sensor map, so the sensor map and its MQE (eq. 2) live
+//! in the weighted space: eq. 2 and eq. 3 keep their meaning — the quantization error of the
+//! map the robot acts from, over every example as that map sees it — and with every weight 1
+//! they are the paper's to the bit. The action map is never weighted.
+//!
+//! Measured (protocol fixed before measuring, in the commit that opens branch `relevance`):
+//! `coherence study --behavior wall-following --subjects 30 --seed S --heldout
+//! [--relevance smoothness]`, S = 2 reported (S = 1 in brackets); per subject, paired sign
+//! tests over 30 subjects; held-out error averaged over laps 1–9, "mean action" predicting
+//! the mean action of laps 1..k.
+//!
+//! | case | eq. 4 after lap 10, off → smoothness | held-out error, off → smoothness | mean action (smoothness arm) | sessions uncensored after lap 10 |
+//! |---|---|---|---|---|
+//! | 1 | 2.17 → 2.19 (+0.07, p = 0.043) [2.16 → 2.18, p = 0.36] | 3.79 → 3.95 (p = 0.20) [p = 1.0] | 5.80 | 30 → 30 |
+//! | 2 | 10.22 → 8.49 (−1.68, p < 0.001) [10.11 → 8.87, p = 0.016] | 5.78 → 4.99 (p < 0.001) [5.77 → 4.96] | 5.25 | 1 → 18 [1 → 14] |
+//! | 4 | 10.15 → 7.69 (−2.32, p = 0.005) [10.12 → 8.06, p = 0.016] | 6.00 → 5.13 (p < 0.001) [5.99 → 5.27] | 5.46 | 2 → 18 [0 → 16] |
+//!
+//! So with the option the case-2/4 learner predicts its teacher better than the mean action
+//! (median −0.34 and −0.29 per wheel, p < 0.001; without it, +0.10 worse), drives better, and
+//! most of its sessions are no longer censored. It stays far from the bound (eq. 4 = 1.12 for a
+//! controller evolved on case 2's view; the learner's median over laps 8–10 is 8.23, 7.3×) and
+//! from the case-1 learner (2.19). Why, measured on one intermediate teacher's session (seed
+//! 1): the weights come out ≈ 0 for the three noise sensors (r₁ 0.04, −0.00, −0.08), but also
+//! for sensors 1 and 2 (0.03, −0.02), which see no wall in the teleoperation lap and read only
+//! their own noise; what remains is sensor 3 (0.57) and the back sensors 7–8 (0.68, 0.62). In
+//! 84 % of the case-2 examples all five clean sensors read under 50 of 1023: the teachers keep
+//! the wall 10–40 mm away on the right, where only the lost sensors 4–6 see it, and sensor 7
+//! sees it in 12 % of them. The bound drives 6.8 mm from the wall, a state the teachers never
+//! show. The option's price in case 1 is those left-hand sensors weighted out: +0.07 on eq. 4
+//! on seed 2 (significant, 3 %), +0.06 on seed 1 (not). The paper's learner stays the default.
 
 use serde::{Deserialize, Serialize};
 

@@ -1,5 +1,6 @@
 //! The memory option: a learner driven through a trace tells blind states apart by what it
-//! last saw, and with no memory it is the paper's learner to the bit.
+//! last saw, or by its odometry since then, and with no memory it is the paper's learner to
+//! the bit.
 
 use coherence_learn::{Action, Example, Learner, LearnerConfig, Memory, Policy, Trace};
 
@@ -40,8 +41,9 @@ fn taught(memory: Memory, laps: usize) -> Learner {
     let mut trace = Trace::new(l.memory());
     for _ in 0..laps {
         for (r, action) in stretch() {
-            let sensors = trace.sense(&r);
-            l.learn(&Example { sensors, action }).expect("finite");
+            let percept = trace.sense(&r);
+            l.learn_percept(&percept, action).expect("finite");
+            trace.moved(action);
         }
     }
     l
@@ -52,7 +54,11 @@ fn acts(l: &Learner) -> Vec<Action> {
     let mut trace = Trace::new(l.memory());
     stretch()
         .iter()
-        .map(|(r, _)| Policy::act(l, &trace.sense(r)))
+        .map(|(r, _)| {
+            let a = Policy::act(l, &trace.sense(r));
+            trace.moved(a);
+            a
+        })
         .collect()
 }
 
@@ -62,27 +68,44 @@ fn turn(a: Action) -> f64 {
 
 #[test]
 fn the_blind_robot_turns_the_corner_it_just_lost_and_drives_straight_in_the_open() {
-    let l = taught(Memory::robot(), 5);
-    let a = acts(&l);
-    // Just past the corner (ticks 31–35) and deep in the open (the last 20 ticks) the
-    // readings are the same zeros; only the memory tells them apart.
-    let corner: f64 = a[31..36].iter().map(|&x| turn(x)).sum::<f64>() / 5.0;
-    let open: f64 = a[110..].iter().map(|&x| turn(x)).sum::<f64>() / 20.0;
-    assert!(corner > 6.0, "turns round the corner: {corner}");
-    assert!(open.abs() < 3.0, "straight in the open: {open}");
+    for memory in [Memory::robot(), Memory::Odometry] {
+        let l = taught(memory, 5);
+        let a = acts(&l);
+        // Just past the corner (ticks 31–35) and deep in the open (the last 20 ticks) the
+        // readings are the same zeros; only the memory tells them apart.
+        let corner: f64 = a[31..36].iter().map(|&x| turn(x)).sum::<f64>() / 5.0;
+        let open: f64 = a[110..].iter().map(|&x| turn(x)).sum::<f64>() / 20.0;
+        assert!(corner > 6.0, "{memory:?} turns round the corner: {corner}");
+        assert!(open.abs() < 3.0, "{memory:?} straight in the open: {open}");
+    }
 }
 
 #[test]
 fn only_the_memory_tells_the_lost_corner_from_the_open() {
     // The same zero readings at both ticks: without memory one state, one action; with the
-    // robot's memory two states, and the taught corner turn differs from the open's.
+    // robot's memory or its odometry two states, and the taught corner turn differs from
+    // the open's.
     let plain = acts(&taught(Memory::Off, 5));
     assert_eq!(plain[31], plain[120], "the same readings, the same action");
-    let remembering = acts(&taught(Memory::robot(), 5));
-    assert_ne!(
-        remembering[31], remembering[120],
-        "the memory splits the state"
-    );
+    for memory in [Memory::robot(), Memory::Odometry] {
+        let remembering = acts(&taught(memory, 5));
+        assert_ne!(
+            remembering[31], remembering[120],
+            "{memory:?} splits the state"
+        );
+    }
+}
+
+#[test]
+fn odometry_widens_the_sensor_map_and_passes_the_readings() {
+    let l = taught(Memory::Odometry, 1);
+    assert_eq!(l.sensor_map().som().node(0).len(), 11);
+    assert_eq!(taught(Memory::Off, 1).sensor_map().som().node(0).len(), 8);
+    // While a sensor sees, the percept is the readings and zero odometry: what a learner
+    // without memory would be handed.
+    let mut trace = Trace::new(Memory::Odometry);
+    trace.moved(ALONG);
+    assert_eq!(trace.sense(&readings(true)), readings(true).into());
 }
 
 #[test]
@@ -101,7 +124,7 @@ fn no_memory_is_the_paper_learner_to_the_bit() {
         assert_eq!(som.node(k), traced.sensor_map().som().node(k));
     }
     for (r, _) in stretch() {
-        assert_eq!(plain.act(&r), Policy::act(&traced, &r));
+        assert_eq!(plain.act(&r), Policy::act(&traced, &r.into()));
     }
 }
 

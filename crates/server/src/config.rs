@@ -6,6 +6,7 @@ use std::ops::Deref;
 use std::path::PathBuf;
 use std::time::Duration;
 
+use coherence_learn::LearnerConfig;
 use coherence_sim::Arena;
 
 /// How long shutdown waits for sessions to finish their recordings.
@@ -78,6 +79,8 @@ pub struct ServerParams {
     pub stick_timeout: Duration,
     /// Control tick (default 100 ms, the simulator's 10 Hz).
     pub tick: Duration,
+    /// The learner every session starts with (default the paper's).
+    pub learner: LearnerConfig,
 }
 
 /// A setting out of its range.
@@ -115,6 +118,7 @@ impl ServerParams {
             send_buffer_bytes: 32 << 10,
             stick_timeout: Duration::from_millis(500),
             tick: Duration::from_millis(100),
+            learner: LearnerConfig::default(),
         }
     }
 
@@ -214,6 +218,13 @@ impl ServerParams {
         )?;
         rate("rate_per_s", self.rate_per_s, f64::MIN_POSITIVE)?;
         rate("burst", self.burst, 1.0)?;
+        if let Err(e) = coherence_learn::Learner::new(&self.learner) {
+            return Err(fail(
+                "learner",
+                format!("{:?}", self.learner.memory),
+                e.to_string(),
+            ));
+        }
         Ok(ServerConfig(self))
     }
 }
@@ -258,7 +269,7 @@ mod tests {
     #[test]
     fn each_limit_is_checked_and_named() {
         type Spoil = fn(&mut ServerParams);
-        let cases: [(&str, Spoil); 11] = [
+        let cases: [(&str, Spoil); 12] = [
             ("max_sessions", |p| p.max_sessions = 0),
             ("max_sessions", |p| p.max_sessions = 5000),
             ("max_connections", |p| p.max_connections = p.max_sessions),
@@ -272,6 +283,7 @@ mod tests {
             ("rate_per_s", |p| p.rate_per_s = f64::NAN),
             ("burst", |p| p.burst = 0.5),
             ("arenas", |p| p.arenas.clear()),
+            ("learner", |p| p.learner.sensor_map.width = 0),
         ];
         for (field, spoil) in cases {
             let mut p = params();

@@ -95,6 +95,7 @@ pub fn session_config(
     }
     let mut config = SessionConfig::new(behavior, case, seed);
     config.arena = arena.clone();
+    config.learner = server.learner.clone();
     Ok(config)
 }
 
@@ -126,4 +127,21 @@ pub(crate) fn case_choices() -> Vec<Choice> {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::ServerParams;
+    use coherence_learn::{Memory, Policy};
+
+    #[test]
+    fn sessions_start_with_the_servers_learner() {
+        let mut params = ServerParams::new(0, "recordings".into());
+        params.learner.memory = Memory::Odometry;
+        let server = params.validate().expect("valid");
+        let config = session_config(&server, &default_settings(&server), 1).expect("offered");
+        assert_eq!(config.learner.memory, Memory::Odometry);
+        assert_eq!(fresh_run(&config).learner().memory(), Memory::Odometry);
+    }
 }

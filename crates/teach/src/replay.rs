@@ -1,6 +1,6 @@
 //! Relearning a recorded session from its ticks alone.
 
-use coherence_learn::{Example, Learner, Monitor, MqePoint};
+use coherence_learn::{Learner, Monitor, MqePoint};
 
 use crate::config::SessionConfig;
 use crate::error::TeachError;
@@ -53,18 +53,15 @@ pub fn replay(
     let percepts = config
         .learner
         .memory
-        .percepts(ticks.iter().map(|t| &t.sensors));
+        .percepts(ticks.iter().map(|t| (&t.sensors, t.action)));
     for (t, percept) in ticks.iter().zip(&percepts) {
         if t.lap == 0 && !config.feed_teleop {
-            learner.observe(percept);
+            learner.observe(&percept.readings);
         }
         if !(t.under_control && (t.lap > 0 || config.feed_teleop)) {
             continue;
         }
-        let step = learner.learn(&Example {
-            sensors: *percept,
-            action: t.action,
-        })?;
+        let step = learner.learn_percept(percept, t.action)?;
         monitor.record(t.lap, step.mqe_sensor, step.mqe_action);
     }
     let laps = period_summaries(config, &ticks, finished, &monitor);

@@ -1,6 +1,6 @@
 //! The control loop of a session, one tick at a time, and the whole protocol run through it.
 
-use coherence_learn::{Action, Example, Learner, Monitor, Noise, Trace};
+use coherence_learn::{Action, Learner, Monitor, Noise, Trace};
 use coherence_sim::{Arena, LapCounter, Pose, Robot, SimConfig, WheelCommand};
 use rand::rngs::SmallRng;
 use rand::SeedableRng;
@@ -257,19 +257,17 @@ impl SessionRun {
                 sim,
             ),
             None if self.lap == 0 => Action::default(),
-            None => executable(self.learner.act(&percept), sim),
+            None => executable(self.learner.act_percept(&percept), sim),
         };
+        self.trace.moved(action);
         let mut mqe = None;
         if self.lap == 0 && !self.config.feed_teleop {
             // The teleoperation lap's readings, not its examples: what a relevance-weighted
             // learner sets its weights from (the paper's learner ignores them).
-            self.learner.observe(&percept);
+            self.learner.observe(&percept.readings);
         }
         if under_control && (self.lap > 0 || self.config.feed_teleop) {
-            let step = self.learner.learn(&Example {
-                sensors: percept,
-                action,
-            })?;
+            let step = self.learner.learn_percept(&percept, action)?;
             self.monitor
                 .record(self.lap, step.mqe_sensor, step.mqe_action);
             mqe = Some((step.mqe_sensor, step.mqe_action));

@@ -63,11 +63,9 @@ pub fn solo_run(
         let c = robot.wall_clearance(arena);
         clearance += c;
         clearances.push(c);
-        let report = robot.step(
-            arena,
-            sim,
-            to_wheels(executable(policy.act(&trace.sense(&readings)), sim)),
-        );
+        let action = executable(policy.act(&trace.sense(&readings)), sim);
+        trace.moved(action);
+        let report = robot.step(arena, sim, to_wheels(action));
         if report.collided && !touching {
             collisions += 1;
         }

@@ -152,7 +152,7 @@ fn run_job(
     let percepts = sc
         .learner
         .memory
-        .percepts(session.ticks.iter().map(|t| &t.sensors));
+        .percepts(session.ticks.iter().map(|t| (&t.sensors, t.action)));
     for rec in &session.laps {
         let p = perf.get(rec.lap as usize).copied().flatten();
         let next_lap_action_error = learners
@@ -280,7 +280,7 @@ fn mean_action_error(ticks: &[coherence_teach::TickRecord], lap: u32) -> Option<
 fn next_lap_error(
     learner: &Learner,
     ticks: &[coherence_teach::TickRecord],
-    percepts: &[[f64; 8]],
+    percepts: &[coherence_learn::Percept],
     lap: u32,
 ) -> Option<f64> {
     let (sum, n) = ticks
@@ -288,7 +288,7 @@ fn next_lap_error(
         .zip(percepts)
         .filter(|(t, _)| t.lap == lap && t.under_control)
         .fold((0.0, 0usize), |(sum, n), (t, percept)| {
-            let a = learner.act(percept);
+            let a = learner.act_percept(percept);
             let e = ((a.left - t.action.left).abs() + (a.right - t.action.right).abs()) / 2.0;
             (sum + e, n + 1)
         });
