@@ -172,3 +172,41 @@ fn evolve_writes_a_reference_that_scores_2_on_itself() {
         "the reference scores 2 by definition"
     );
 }
+
+#[test]
+fn compare_pairs_studies_per_subject_and_refuses_other_subjects() {
+    let dir = scratch("study-compare");
+    let study = |out: &str, extra: &[&str]| {
+        let base = [
+            "study",
+            "--quick",
+            "--behavior",
+            "wall-following",
+            "--heldout",
+        ];
+        run_ok(&dir, &[&base[..], extra, &["--out", out]].concat());
+    };
+    study("a", &[]);
+    study("odo", &["--memory", "odometry"]);
+    study("seed2", &["--seed", "2"]);
+    let out = run_ok(&dir, &["compare", "a", "a", "odo", "--lap", "4"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    let rows: Vec<&str> = text.lines().collect();
+    assert_eq!(
+        rows.len(),
+        5,
+        "header, rule, the base and two others: {text}"
+    );
+    assert!(
+        rows[2].starts_with("| a | ") && !rows[2].contains("p ="),
+        "{text}"
+    );
+    // A study against itself: every subject's change is zero, which the sign test cannot
+    // call either way.
+    assert_eq!(rows[3].matches("(+0.00, p = 1.000)").count(), 3, "{text}");
+    assert!(rows[4].starts_with("| odo | "), "{text}");
+    let refused = run_in(&dir, &["compare", "a", "seed2"]);
+    assert!(!refused.status.success());
+    let said = String::from_utf8_lossy(&refused.stderr);
+    assert!(said.contains("would not pair"), "{said}");
+}

@@ -129,3 +129,23 @@ fn teach_records_what_foxglove_draws() {
     );
     println!("{}", String::from_utf8_lossy(&out.stdout));
 }
+
+#[test]
+fn a_replay_relearns_an_odometry_learner_from_its_recording() {
+    // The recording holds readings and commands per tick and the learner's settings: the
+    // odometry is rebuilt from them, so the relearned MQE is the recorded one to the bit
+    // (without the odometry the sensor map would not even have the recorded dimensions).
+    let dir = scratch("teach-odometry");
+    let args = [
+        "--teacher",
+        "by-sight",
+        "--memory",
+        "odometry",
+        "--laps",
+        "1",
+    ];
+    run_ok(&dir, &[&["teach"], &args[..], &["--out", "odo"]].concat());
+    let replayed = run_ok(&dir, &["replay", "odo/session.mcap"]);
+    let text = String::from_utf8_lossy(&replayed.stdout);
+    assert!(text.contains("MQE as recorded: yes"), "{text}");
+}

@@ -91,6 +91,11 @@
 //! worse, p = 0.004) and 2–7 points of stick, and leaves by-sight medians of 4.2–5.2, about
 //! twice the target.
 //!
+//! Odometry since a sensor last saw ([`Memory::Odometry`], [`crate::odometry`]) carries most
+//! of what the map tells a by-sight teacher, but alone it misses too (7.8 and 4.9 on seeds 2
+//! and 3); with the medoid it is the best by-sight learner measured (3.6–4.0), still no
+//! default. Its table is in [`crate::odometry`].
+//!
 //!
 //! The relevance weights ([`LearnerConfig::relevance`]) and what they measured are in
 //! [`crate::relevance`].

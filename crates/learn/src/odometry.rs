@@ -182,7 +182,13 @@ mod tests {
         assert_eq!(d.sense(&right_wall()), [0.0; DIMS]);
         let blind = d.sense(&[0.0; 8]);
         assert_eq!(blind[..2], [0.0, 0.0], "nothing moved since the wall");
-        assert!(blind[2] < -0.8, "the wall was on the right: {blind:?}");
+        // On the right: sensors at −45°, −90° and −160° weighted by their readings.
+        let s = |deg: f64| deg.to_radians().sin();
+        let right = (120.0 * s(-45.0) + 330.0 * s(-90.0) + 200.0 * s(-160.0)) / 650.0;
+        assert!(
+            (blind[2] - right).abs() < 1e-12 && right < -0.7,
+            "{blind:?}"
+        );
     }
 
     #[test]
