@@ -64,11 +64,11 @@
 //!
 //! [`Memory::Odometry`] is another kind of memory: not of the readings, which pass unchanged,
 //! but of the wheels since a sensor last saw ([`crate::odometry`]), appended to them in the
-//! [`Percept`].
+//! [`crate::Percept`].
 //!
 //! The memory belongs to a drive, not to the learner: a session keeps one across all its
 //! ticks (whoever drives), and every solo run starts with an empty one. So the learner only
-//! says which memory it wants ([`Policy::memory`]); the loops that feed it keep the
+//! says which memory it wants ([`crate::Policy::memory`]); the loops that feed it keep the
 //! [`Trace`], and tell it every command they apply ([`Trace::moved`]).
 
 use serde::{Deserialize, Serialize};

@@ -27,7 +27,7 @@
 //! Measured (protocol in `odometry.md`, committed before any run): `coherence study
 //! --behavior wall-following [--teacher by-sight] --subjects 30 --seed S --heldout [--memory
 //! odometry] [--association recent-medoid]`, case 1; eq. 4 of the learner after lap 10,
-//! median [IQR] over 30 subjects, with the paired median change per subject and its
+//! median \[IQR\] over 30 subjects, with the paired median change per subject and its
 //! sign-test p (`coherence compare`, the report's own test) against the default learner and
 //! against `--association recent-medoid`; stick: the teacher's share of lap 10's ticks
 //! (median); held-out: next-lap error over laps 1–9 (median). Seed 1 was the tuning seed;

@@ -7,7 +7,7 @@
 //!   [`ranking`]: those that rank a session's laps by eq. 3;
 //! - [`censor`]: which sessions are censored, and the "untestable" verdict;
 //! - [`control`]: the positive control of eq. 3 (a noise case switched at a known lap);
-//! - [`versus`]: one study against another, paired per subject (comparing learners).
+//! - [`versus`](mod@versus): one study against another, paired per subject (comparing learners).
 
 pub mod censor;
 pub mod control;
