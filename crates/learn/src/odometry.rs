@@ -65,6 +65,16 @@
 //! p = 0.043 on seeds 1 and 2, −1.93 with p = 0.20 on seed 3; against the medoid alone better
 //! on every seed, significantly only on seed 1), still far from 2.6.
 //!
+//! The one variant the protocol allowed on seed 1, the percept without the side (distance and
+//! heading only; built for the measurement, not kept), read a lower median there (5.55
+//! [2.75, 10.44] against 7.94, paired −0.18, p = 0.86; against the default −0.00, p = 1.0;
+//! held-out 3.95 against 3.57), so by the protocol it was run on seeds 2 and 3 as well:
+//! 4.50 [2.77, 8.96] and 4.56 [2.72, 9.67] (against the default −1.23, p = 0.20, and −0.17,
+//! p = 0.59; against the medoid −0.10, p = 0.86, and +0.12, p = 0.59; stick 30 % and 34 %;
+//! band teachers 2.22 and 2.19, paired +0.04, p = 0.20, and −0.01, p = 1.0). It misses the bar as well, and differs from the option with
+//! the side by no paired test on any seed (−0.18, −0.81, −0.13; p ≥ 0.36), so the option
+//! keeps the side it was specified with.
+//!
 //! Why, measured:
 //! - The percept holds what the teacher steers by. On the examples of one intermediate
 //!   by-sight session with the default learner (`coherence teach --teacher by-sight
