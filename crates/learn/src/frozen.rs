@@ -14,7 +14,8 @@
 use coherence_som::Subset;
 
 use crate::learner::{Action, Learner};
-use crate::memory::{Memory, Policy};
+use crate::memory::Memory;
+use crate::percept::{Percept, Policy};
 
 /// A learner's policy with every sensor node's command computed up front.
 #[derive(Debug, Clone)]
@@ -45,11 +46,12 @@ impl Learner {
 }
 
 impl Policy for Frozen<'_> {
-    fn act(&self, percept: &[f64; 8]) -> Action {
-        if self.taught.is_empty() || percept.iter().any(|v| !v.is_finite()) {
+    fn act(&self, percept: &Percept) -> Action {
+        if self.taught.is_empty() || percept.readings.iter().any(|v| !v.is_finite()) {
             return Action::default();
         }
-        self.commands[self.taught.bmu(&self.learner.input(percept)).0]
+        let x = self.learner.input(percept);
+        self.commands[self.taught.bmu(self.learner.at(&x)).0]
     }
     fn memory(&self) -> Memory {
         Policy::memory(self.learner)
@@ -61,49 +63,63 @@ mod tests {
     use rand::rngs::SmallRng;
     use rand::{RngExt, SeedableRng};
 
-    use crate::{Action, Association, Example, Learner, LearnerConfig, Policy};
+    use crate::{Action, Association, Learner, LearnerConfig, Memory, Percept, Policy};
 
-    /// Random readings and a slow walk of readings, under every association, at several
-    /// stages of learning.
+    /// Random percepts and a slow walk of readings, under every association, with and
+    /// without odometry, at several stages of learning.
     #[test]
     fn a_frozen_learner_acts_as_the_learner_does() {
-        for association in [
+        let associations = [
             Association::default(),
             Association::Vote,
             Association::RecentVote { half_life: 10.0 },
             Association::RecentMedoid { window: 25 },
-        ] {
+        ];
+        for (association, memory) in associations
+            .into_iter()
+            .flat_map(|a| [(a, Memory::Off), (a, Memory::Odometry)])
+        {
             let mut rng = SmallRng::seed_from_u64(7);
             let mut next = || rng.random::<f64>();
             let config = LearnerConfig {
                 association,
+                memory,
                 ..LearnerConfig::default()
             };
+            let odometry = memory == Memory::Odometry;
+            let percept = |next: &mut dyn FnMut() -> f64, readings: [f64; 8]| Percept {
+                readings,
+                odometry: std::array::from_fn(|_| if odometry { 2.0 * next() - 1.0 } else { 0.0 }),
+            };
             let mut learner = Learner::new(&config).expect("default config is valid");
-            assert_eq!(Policy::act(&learner.frozen(), &[0.0; 8]), Action::default());
+            let zero = Percept::from([0.0; 8]);
+            assert_eq!(Policy::act(&learner.frozen(), &zero), Action::default());
             for k in 0..300 {
                 let sensors: [f64; 8] = std::array::from_fn(|_| 1023.0 * next().powi(3));
                 let action = Action {
                     left: 20.0 * (sensors[4] / 1023.0) - (k % 7) as f64,
                     right: 10.0 - 20.0 * (sensors[1] / 1023.0),
                 };
-                learner
-                    .learn(&Example { sensors, action })
-                    .expect("finite example");
+                let p = percept(&mut next, sensors);
+                learner.learn_percept(&p, action).expect("finite example");
                 if k % 50 != 0 && k != 1 {
                     continue;
                 }
                 let frozen = learner.frozen();
                 let mut walk = [500.0; 8];
                 for _ in 0..300 {
-                    let x: [f64; 8] = std::array::from_fn(|_| 1023.0 * next());
-                    assert_eq!(Policy::act(&frozen, &x), learner.act(&x), "{association:?}");
+                    let readings = std::array::from_fn(|_| 1023.0 * next());
+                    let x = percept(&mut next, readings);
+                    let acts = learner.act_percept(&x);
+                    assert_eq!(Policy::act(&frozen, &x), acts, "{association:?} {memory:?}");
                     for w in &mut walk {
                         *w = (*w + 60.0 * (next() - 0.5)).clamp(0.0, 1023.0);
                     }
-                    assert_eq!(Policy::act(&frozen, &walk), learner.act(&walk));
+                    let w = percept(&mut next, walk);
+                    assert_eq!(Policy::act(&frozen, &w), learner.act_percept(&w));
                 }
-                assert_eq!(Policy::act(&frozen, &[f64::NAN; 8]), Action::default());
+                let nan = Percept::from([f64::NAN; 8]);
+                assert_eq!(Policy::act(&frozen, &nan), Action::default());
                 assert_eq!(frozen.memory(), learner.memory());
             }
         }

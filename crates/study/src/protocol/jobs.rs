@@ -152,7 +152,7 @@ fn run_job(
     let percepts = sc
         .learner
         .memory
-        .percepts(session.ticks.iter().map(|t| &t.sensors));
+        .percepts(session.ticks.iter().map(|t| (&t.sensors, t.action)));
     for rec in &session.laps {
         let p = perf.get(rec.lap as usize).copied().flatten();
         let next_lap_action_error = learners
@@ -280,7 +280,7 @@ fn mean_action_error(ticks: &[coherence_teach::TickRecord], lap: u32) -> Option<
 fn next_lap_error(
     learner: &Learner,
     ticks: &[coherence_teach::TickRecord],
-    percepts: &[[f64; 8]],
+    percepts: &[coherence_learn::Percept],
     lap: u32,
 ) -> Option<f64> {
     let learner = learner.frozen();
