@@ -73,10 +73,11 @@ impl ServeArgs {
         params.validate().map_err(|e| {
             // The settings a flag sets are named like the flag.
             let flag = match e.field {
-                "arenas" => "arena".to_string(),
-                f => f.replace('_', "-"),
+                "arenas" => "--arena".to_string(),
+                "learner" => "the learner flags (--association, --relevance, --memory)".to_string(),
+                f => format!("--{}", f.replace('_', "-")),
             };
-            anyhow!("--{flag} {}: expected {}", e.value, e.expected)
+            anyhow!("{flag} {}: expected {}", e.value, e.expected)
         })
     }
 }

@@ -13,6 +13,14 @@ pub enum LearnError {
         /// The value.
         value: f64,
     },
+    /// An odometry number is NaN or infinite.
+    #[error("odometry number {index} is {value}: the odometry must be finite numbers")]
+    Odometry {
+        /// Which of the odometry's numbers, 1–3 (distance, turn, side).
+        index: usize,
+        /// The value.
+        value: f64,
+    },
     /// An action value is NaN or infinite.
     #[error("action {field} is {value}: wheel speeds must be finite numbers")]
     Action {

@@ -6,7 +6,7 @@
 //! node with examples. The node that acts is the nearest node with examples (the BMU when
 //! it has some, else the nearest that has: the same node, ties to the lower index either
 //! way), so only those nodes are searched ([`coherence_som::Subset`]), with the distances the
-//! learner compares, bit for bit: [`Frozen`] acts exactly as [`Learner::act`] does (tested).
+//! learner compares, bit for bit: [`Frozen`] acts exactly as [`Learner::act_percept`] does (tested).
 //! (Searching only the nodes near the last acting node, by the triangle inequality or by
 //! bounds carried from tick to tick, was tried: readings jump too far between ticks, and
 //! either cost more instructions than the vectorised search of every node.)
@@ -28,7 +28,7 @@ pub struct Frozen<'a> {
 }
 
 impl Learner {
-    /// This learner as a policy that cannot learn and acts faster: [`Learner::act`]'s
+    /// This learner as a policy that cannot learn and acts faster: [`Learner::act_percept`]'s
     /// commands, each sensor node's computed once here.
     pub fn frozen(&self) -> Frozen<'_> {
         let som = self.sensor_map().som();
@@ -47,7 +47,7 @@ impl Learner {
 
 impl Policy for Frozen<'_> {
     fn act(&self, percept: &Percept) -> Action {
-        if self.taught.is_empty() || percept.readings.iter().any(|v| !v.is_finite()) {
+        if self.taught.is_empty() || !percept.is_finite() {
             return Action::default();
         }
         let x = self.learner.input(percept);
@@ -120,6 +120,12 @@ mod tests {
                 }
                 let nan = Percept::from([f64::NAN; 8]);
                 assert_eq!(Policy::act(&frozen, &nan), Action::default());
+                let lost = Percept {
+                    odometry: [f64::NAN, 0.0, 0.0],
+                    ..Percept::from([500.0; 8])
+                };
+                assert_eq!(Policy::act(&frozen, &lost), Action::default());
+                assert_eq!(learner.act_percept(&lost), Action::default());
                 assert_eq!(frozen.memory(), learner.memory());
             }
         }

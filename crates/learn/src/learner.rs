@@ -1,5 +1,5 @@
-//! The interactive learner: a sensor map over the 8 IR readings, an action map over the two
-//! wheel speeds, and the association X̂ → Ŷ between their nodes.
+//! The interactive learner: a sensor map over the 8 IR readings (and the odometry, with
+//! [`Memory::Odometry`]), an action map over the two wheel speeds, and the association X̂ → Ŷ between their nodes.
 //!
 //! Every example's BMUs are taken under the *current* weights; the exact MQE trackers report
 //! every BMU change, so the association is kept exact at no extra search. To act, the robot
@@ -95,7 +95,6 @@
 //! of what the map tells a by-sight teacher, but alone it misses too (7.8 and 4.9 on seeds 2
 //! and 3); with the medoid it is the best by-sight learner measured (3.6–4.0), still no
 //! default. Its table is in [`crate::odometry`].
-//!
 //!
 //! The relevance weights ([`LearnerConfig::relevance`]) and what they measured are in
 //! [`crate::relevance`].
@@ -205,17 +204,23 @@ pub struct Learner {
     memory: Memory,
 }
 
-fn check(example: &Example) -> Result<(), LearnError> {
-    if let Some(i) = example.sensors.iter().position(|v| !v.is_finite()) {
+fn check(percept: &Percept, action: Action) -> Result<(), LearnError> {
+    let bad = |v: &[f64]| v.iter().position(|v| !v.is_finite());
+    if let Some(i) = bad(&percept.readings) {
+        let value = percept.readings[i];
         return Err(LearnError::Sensor {
             sensor: i + 1,
-            value: example.sensors[i],
+            value,
         });
     }
-    for (field, value) in [
-        ("left", example.action.left),
-        ("right", example.action.right),
-    ] {
+    if let Some(i) = bad(&percept.odometry) {
+        let value = percept.odometry[i];
+        return Err(LearnError::Odometry {
+            index: i + 1,
+            value,
+        });
+    }
+    for (field, value) in [("left", action.left), ("right", action.right)] {
         if !value.is_finite() {
             return Err(LearnError::Action { field, value });
         }
@@ -342,10 +347,7 @@ impl Learner {
         percept: &Percept,
         action: Action,
     ) -> Result<LearnStep, LearnError> {
-        check(&Example {
-            sensors: percept.readings,
-            action,
-        })?;
+        check(percept, action)?;
         if let Some(s) = self.observed.take() {
             self.weights = s.weights();
         }
@@ -468,7 +470,7 @@ impl Learner {
     /// What the robot does when it perceives `percept` (invalid readings make it stand
     /// still).
     pub fn act_percept(&self, percept: &Percept) -> Action {
-        if percept.readings.iter().any(|v| !v.is_finite()) {
+        if !percept.is_finite() {
             return Action::default();
         }
         self.acting_node(percept)

@@ -1,7 +1,8 @@
 //! Learning a reactive behaviour from teleoperation examples, and measuring how coherent they
 //! are (sections III–IV of the paper).
 //!
-//! - [`Learner`]: a sensor SOM over the 8 IR readings, an action SOM over the two wheel
+//! - [`Learner`]: a sensor SOM over the 8 IR readings (and the odometry, with
+//!   [`Memory::Odometry`]), an action SOM over the two wheel
 //!   speeds, and the association X̂ → Ŷ ([`Association`]: by default the action node nearest
 //!   the recent mean action of the sensor node, so later corrections win); learns online
 //!   ([`Learner::learn`]) or in batch ([`Learner::batch`]), and acts ([`Learner::act`]);

@@ -15,6 +15,17 @@ pub struct Percept {
     pub odometry: [f64; odometry::DIMS],
 }
 
+impl Percept {
+    /// Whether every number is finite: a controller given anything else stands still, and
+    /// a learner refuses to learn from it.
+    pub fn is_finite(&self) -> bool {
+        self.readings
+            .iter()
+            .chain(&self.odometry)
+            .all(|v| v.is_finite())
+    }
+}
+
 /// Readings alone: the percept of a learner without odometry.
 impl From<[f64; 8]> for Percept {
     fn from(readings: [f64; 8]) -> Self {

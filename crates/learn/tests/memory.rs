@@ -141,3 +141,29 @@ fn a_memory_with_constants_out_of_range_is_refused() {
     let e = Learner::new(&config).expect_err("negative half-life");
     assert!(e.to_string().contains("half_life_ticks = -1"), "{e}");
 }
+
+#[test]
+fn a_percept_with_non_finite_odometry_is_refused_by_name_and_makes_the_robot_stand_still() {
+    let config = LearnerConfig {
+        memory: Memory::Odometry,
+        ..LearnerConfig::default()
+    };
+    let mut learner = Learner::new(&config).expect("default config is valid");
+    for (sensors, action) in stretch() {
+        learner
+            .learn(&Example { sensors, action })
+            .expect("finite example");
+    }
+    let lost = coherence_learn::Percept {
+        odometry: [0.5, f64::INFINITY, 0.0],
+        ..coherence_learn::Percept::from(readings(false))
+    };
+    let err = learner
+        .learn_percept(&lost, Action::default())
+        .expect_err("infinite odometry");
+    assert!(
+        err.to_string().contains("odometry number 2 is inf"),
+        "{err}"
+    );
+    assert_eq!(learner.act_percept(&lost), Action::default());
+}

@@ -221,7 +221,7 @@ impl ServerParams {
         if let Err(e) = coherence_learn::Learner::new(&self.learner) {
             return Err(fail(
                 "learner",
-                format!("{:?}", self.learner.memory),
+                format!("{:?}", self.learner),
                 e.to_string(),
             ));
         }

@@ -135,6 +135,12 @@ pub fn report(
             info.memory.name().unwrap_or("trace")
         );
     }
+    if info.memory == coherence_learn::Memory::Odometry {
+        let _ = writeln!(
+            out,
+            "- learner: memory `odometry` — the distance travelled, the turn made and the side a wall was last seen on since a sensor last saw, from the wheel commands, appended to the sensor map's input (not the paper's learner)"
+        );
+    }
     if !info.association.is_default() {
         let _ = writeln!(
             out,

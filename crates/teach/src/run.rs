@@ -369,9 +369,10 @@ pub fn run_session(
 }
 
 /// [`run_session`], calling `lap_done(period, learner)` as each period ends with the learner
-/// as it stands then. That learner is the one batch learning from the examples of periods
-/// `1..=period` builds ([`Learner::batch`] replays examples through the same online steps), so
-/// evaluating it there avoids relearning every prefix.
+/// as it stands then. For a learner without odometry that is the one batch learning from the
+/// examples of periods `1..=period` builds ([`Learner::batch`] replays examples through the
+/// same online steps; an example carries no odometry), so evaluating it there avoids
+/// relearning every prefix.
 pub fn run_session_with(
     config: &SessionConfig,
     teacher: &mut dyn Teacher,
