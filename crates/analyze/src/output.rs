@@ -318,6 +318,25 @@ pub struct Summary {
     pub peak_rss_mib: Option<f64>,
 }
 
+impl Summary {
+    /// What `coherence analyze` prints of it on one line: the size, the overall incoherence
+    /// and the least coherent episodes (or why none are named).
+    pub fn headline(&self) -> String {
+        let least = if self.least_coherent_episodes.is_empty() {
+            self.ranking_note.clone().unwrap_or_default()
+        } else {
+            format!(
+                "least coherent: {}",
+                self.least_coherent_episodes.join(", ")
+            )
+        };
+        format!(
+            "{} rows, {} episodes, overall incoherence {:.3}; {least}",
+            self.rows, self.episodes, self.overall_incoherence
+        )
+    }
+}
+
 /// Wall-clock seconds of a run, by phase.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct Timings {

@@ -8,7 +8,7 @@ use coherence_analyze::command::{self, Progress};
 use coherence_analyze::{export, output, AnalyzeConfig, AnalyzeError, Normalize, Request};
 use indicatif::ProgressBar;
 
-use crate::flags::{parse_map_size, UsageError};
+use crate::flags::{named, parse_map_size, UsageError};
 use crate::io::{bar_style, OutputDir};
 
 /// Flags of `coherence analyze`.
@@ -35,9 +35,11 @@ pub struct AnalyzeArgs {
     /// Column giving the order of the rows (default: file order).
     #[arg(long)]
     pub order_col: Option<String>,
-    /// Per-column scaling.
-    #[arg(long, value_enum, default_value = "minmax")]
-    pub normalize: NormalizeArg,
+    /// Per-column scaling: minmax (to [0, 1] by each column's range), zscore (to mean 0.5
+    /// and standard deviation 0.25) or none (as is).
+    #[arg(long, default_value = "minmax",
+          value_parser = named(&Normalize::ALL.map(Normalize::name), Normalize::from_name))]
+    pub normalize: Normalize,
     /// Sensor map size WIDTHxHEIGHT.
     #[arg(long, default_value = "10x10")]
     pub map: String,
@@ -67,17 +69,6 @@ pub struct AnalyzeArgs {
     pub json: bool,
 }
 
-/// Scaling names on the command line.
-#[derive(Clone, Copy, clap::ValueEnum)]
-pub enum NormalizeArg {
-    /// To [0, 1] by each column's range.
-    Minmax,
-    /// By each column's mean and standard deviation.
-    Zscore,
-    /// As is.
-    None,
-}
-
 impl From<&AnalyzeArgs> for Request {
     fn from(args: &AnalyzeArgs) -> Self {
         Request {
@@ -99,11 +90,7 @@ impl TryFrom<&AnalyzeArgs> for AnalyzeConfig {
         let mut config = AnalyzeConfig::default();
         config.sensor_map.width = width;
         config.sensor_map.height = height;
-        config.normalize = match args.normalize {
-            NormalizeArg::Minmax => Normalize::Minmax,
-            NormalizeArg::Zscore => Normalize::Zscore,
-            NormalizeArg::None => Normalize::None,
-        };
+        config.normalize = args.normalize;
         config.mqe_every = args.mqe_every;
         config.stability_seeds = args.stability_seeds;
         config.validate().map_err(|e| {
@@ -139,21 +126,7 @@ pub fn run(args: AnalyzeArgs) -> Result<()> {
     if args.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
-        let least = if summary.least_coherent_episodes.is_empty() {
-            summary.ranking_note.clone().unwrap_or_default()
-        } else {
-            format!(
-                "least coherent: {}",
-                summary.least_coherent_episodes.join(", ")
-            )
-        };
-        println!(
-            "wrote {}: {} rows, {} episodes, overall incoherence {:.3}; {least}",
-            args.out.display(),
-            summary.rows,
-            summary.episodes,
-            summary.overall_incoherence,
-        );
+        println!("wrote {}: {}", args.out.display(), summary.headline());
     }
     Ok(())
 }
@@ -235,13 +208,9 @@ pub fn export(args: ExportArgs) -> Result<()> {
     export::lerobot::write(&frames, out.path(), export::lerobot::FRAMES_PER_FILE)?;
     out.commit("export")?;
     println!(
-        "wrote {}: LeRobot {} data set, {} episodes, {} frames, {} examples (frames under \
-         teacher control)",
+        "wrote {}: {}",
         args.out.display(),
-        export::lerobot::CODEBASE_VERSION,
-        frames.episode_len.len(),
-        frames.len(),
-        frames.examples()
+        export::lerobot::describe(&frames)
     );
     Ok(())
 }

@@ -6,6 +6,7 @@ use anyhow::{Context, Result};
 use clap::Subcommand;
 use coherence_sim::{Arena, SimConfig};
 use coherence_som::SomParams;
+use serde_json::json;
 
 use crate::bench_report;
 use crate::flags::{parse_map_size, UsageError};
@@ -128,20 +129,8 @@ pub fn run(c: BenchCommand) -> Result<()> {
                 64,
                 repeats as usize,
             );
-            if markdown {
-                print!(
-                    "{}",
-                    bench_report::sim_markdown(&command_line(), &sysinfo::machine(), &report)
-                );
-                return Ok(());
-            }
-            let json = serde_json::json!({
-                "bench": "sim",
-                "machine": sysinfo::machine(),
-                "result": report.summary(),
-            });
-            println!("{}", serde_json::to_string_pretty(&json)?);
-            Ok(())
+            let table = markdown.then(|| bench_report::provenance() + &report.markdown());
+            bench_report::print("sim", table, json!({ "result": report.summary() }))
         }
         BenchCommand::Analyze {
             rows,
@@ -195,17 +184,8 @@ pub fn run(c: BenchCommand) -> Result<()> {
             let bar = crate::io::bar(seeds as usize, "seeds {bar:30} {pos}/{len}");
             let report = bench::run(&config, &mut |done| bar.set_position(done as u64))?;
             bar.finish_and_clear();
-            if markdown {
-                print!("{}", report.markdown());
-            } else {
-                let json = serde_json::json!({
-                    "bench": "score",
-                    "machine": sysinfo::machine(),
-                    "result": report,
-                });
-                println!("{}", serde_json::to_string_pretty(&json)?);
-            }
-            Ok(())
+            let table = markdown.then(|| report.markdown());
+            bench_report::print("score", table, json!({ "result": report }))
         }
         BenchCommand::Mqe {
             mut n,
@@ -230,34 +210,17 @@ pub fn run(c: BenchCommand) -> Result<()> {
                 .into());
             }
             let rows = coherence_som::bench::run(config, 8, &n, seed, repeats as usize)?;
-            if markdown {
-                print!(
-                    "{}",
-                    bench_report::mqe_markdown(&command_line(), &sysinfo::machine(), &rows)
-                );
-                return Ok(());
-            }
-            let json = serde_json::json!({
-                "bench": "mqe",
-                "machine": sysinfo::machine(),
+            let table = markdown
+                .then(|| bench_report::provenance() + &coherence_som::bench::markdown(&rows));
+            let fields = json!({
                 "map": map,
                 "dim": 8,
                 "data": "sensor-like 2-D manifold in 8-D, i.i.d. order",
                 "rows": coherence_som::bench::json(&rows),
             });
-            println!("{}", serde_json::to_string_pretty(&json)?);
-            Ok(())
+            bench_report::print("mqe", table, fields)
         }
     }
-}
-
-/// The command as typed, for the provenance line of a Markdown table.
-fn command_line() -> String {
-    let args: Vec<String> = std::env::args_os()
-        .skip(1)
-        .map(|a| a.to_string_lossy().into_owned())
-        .collect();
-    format!("coherence {}", args.join(" "))
 }
 
 /// Runs `coherence` with `command` (an `analyze` command line) as its own process, as a

@@ -151,23 +151,12 @@ pub struct RecoverArgs {
 }
 
 pub fn recover_cmd(args: RecoverArgs) -> Result<()> {
-    let name = args.file.display();
+    let name = args.file.display().to_string();
     let bytes = std::fs::read(&args.file).with_context(|| format!("{name}: cannot read"))?;
     let out = OutputDir::create(&args.out)?;
     let got = coherence_record::recover_into(&bytes, &SessionDir::new(out.path()))
         .with_context(|| format!("{name}"))?;
     out.commit("recover")?;
-    println!(
-        "wrote {}: {} whole ticks ({:.1} s), {} messages from {name}{}",
-        args.out.display(),
-        got.ticks,
-        got.ticks as f64 * got.tick_s.unwrap_or(f64::NAN),
-        got.messages,
-        if got.was_complete {
-            " (it was already complete)"
-        } else {
-            ", which was cut off before its summary"
-        }
-    );
+    println!("wrote {}: {}", args.out.display(), got.describe(&name));
     Ok(())
 }

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::{bail, Result};
+use anyhow::Result;
 use clap::Args;
 use coherence_eval::{EvalSettings, Reference};
 use coherence_learn::{Noise, NoiseCase, NoiseParams};
@@ -288,9 +288,6 @@ impl TryFrom<&EvolveArgs> for EvolveConfig {
     type Error = anyhow::Error;
 
     fn try_from(args: &EvolveArgs) -> Result<Self> {
-        if args.behavior != Behavior::WallFollowing.name() {
-            bail!("only wall-following has a reference controller");
-        }
         let config = EvolveConfig {
             arena: Arena::by_name_or_path(&args.arena)?,
             sim: SimConfig::default(),

@@ -28,6 +28,24 @@ pub struct Recovered {
     pub tick_s: Option<f64>,
 }
 
+impl Recovered {
+    /// What `coherence recover` says of it: the ticks, their duration and messages written
+    /// from `source`, and whether it was cut off.
+    pub fn describe(&self, source: &str) -> String {
+        format!(
+            "{} whole ticks ({:.1} s), {} messages from {source}{}",
+            self.ticks,
+            self.ticks as f64 * self.tick_s.unwrap_or(f64::NAN),
+            self.messages,
+            if self.was_complete {
+                " (it was already complete)"
+            } else {
+                ", which was cut off before its summary"
+            }
+        )
+    }
+}
+
 /// The tick of a per-tick message (the other channels are written whole).
 #[derive(Deserialize)]
 struct TickOf {

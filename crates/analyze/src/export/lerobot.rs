@@ -310,6 +310,17 @@ fn episodes_batch(
 /// Frames per data file: about LeRobot's 100 MB default at 8 state and 2 action elements.
 pub const FRAMES_PER_FILE: usize = 1_000_000;
 
+/// What `coherence export` says of the data set it wrote of `frames`.
+pub fn describe(frames: &Frames) -> String {
+    format!(
+        "LeRobot {CODEBASE_VERSION} data set, {} episodes, {} frames, {} examples (frames under \
+         teacher control)",
+        frames.episode_len.len(),
+        frames.len(),
+        frames.examples()
+    )
+}
+
 /// Writes `frames` as a LeRobot v3.0 data set into the folder `dir` (created if missing;
 /// the caller stages and commits it), starting a new data file after `frames_per_file`
 /// frames at the next episode end.

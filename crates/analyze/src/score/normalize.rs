@@ -15,6 +15,25 @@ pub enum Normalize {
     None,
 }
 
+impl Normalize {
+    /// Every scaling, in the order `--help` lists them.
+    pub const ALL: [Self; 3] = [Self::Minmax, Self::Zscore, Self::None];
+
+    /// The name on the command line and in `summary.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Minmax => "minmax",
+            Self::Zscore => "zscore",
+            Self::None => "none",
+        }
+    }
+
+    /// The scaling called `name`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|n| n.name() == name)
+    }
+}
+
 /// Per-column statistics gathered chunk by chunk (minimum, maximum, and mean and variance by
 /// Welford's update), so that a streamed data set is scaled exactly as one held in memory.
 #[derive(Debug, Clone)]
@@ -101,4 +120,21 @@ pub fn apply(values: &[f64], dim: usize, s: &[(f64, f64)]) -> Vec<f64> {
         .enumerate()
         .map(|(i, v)| (v - s[i % dim].0) * s[i % dim].1)
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_scaling_is_named_as_serde_writes_it() {
+        for n in Normalize::ALL {
+            assert_eq!(
+                serde_json::to_value(n).ok(),
+                Some(serde_json::json!(n.name()))
+            );
+            assert_eq!(Normalize::from_name(n.name()), Some(n));
+        }
+        assert_eq!(Normalize::from_name("MinMax"), None);
+    }
 }
