@@ -155,7 +155,7 @@ pub fn recover_cmd(args: RecoverArgs) -> Result<()> {
     let bytes = std::fs::read(&args.file).with_context(|| format!("{name}: cannot read"))?;
     let out = OutputDir::create(&args.out)?;
     let got = coherence_record::recover_into(&bytes, &SessionDir::new(out.path()))
-        .with_context(|| format!("{name}"))?;
+        .with_context(|| name.clone())?;
     out.commit("recover")?;
     println!("wrote {}: {}", args.out.display(), got.describe(&name));
     Ok(())

@@ -1,6 +1,6 @@
 //! `coherence analyze` and `coherence export` as a user runs them.
 
-use crate::common::{is_png, run_in, run_ok, scratch};
+use crate::common::{is_png, run_in, run_ok, scratch, words};
 
 /// The number in `text` right after `label` (e.g. "3417 examples" → 3417 for "examples").
 fn count_before(text: &str, label: &str) -> Option<u64> {
@@ -16,17 +16,7 @@ fn teach_export_and_analyze_count_the_same_examples_and_the_export_scores_as_the
     let dir = scratch("analyze-session");
     let taught = run_ok(
         &dir,
-        &[
-            "teach",
-            "--case",
-            "2",
-            "--expertise",
-            "novice",
-            "--laps",
-            "2",
-            "--out",
-            "sess",
-        ],
+        &words("teach --case 2 --expertise novice --laps 2 --out sess"),
     );
     let examples = count_before(&String::from_utf8_lossy(&taught.stdout), "examples");
     assert!(examples.is_some_and(|n| n > 0), "teach prints its examples");
@@ -123,17 +113,7 @@ fn teach_export_and_analyze_count_the_same_examples_and_the_export_scores_as_the
     assert!(dir.join("lr/meta/info.json").exists());
 
     // With the teleoperation lap, all three agree again.
-    let out = run_ok(
-        &dir,
-        &[
-            "analyze",
-            "sess",
-            "--include-teleop",
-            "--out",
-            "c",
-            "--json",
-        ],
-    );
+    let out = run_ok(&dir, &words("analyze sess --include-teleop --out c --json"));
     let with_teleop: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap_or_default();
     assert_eq!(with_teleop["episodes"], 3);
     let exported = run_ok(
@@ -216,18 +196,9 @@ fn csv_with_operators_writes_operators_csv() {
     let with = |more: &[&'static str]| -> Vec<&'static str> { [&columns[..], more].concat() };
     run_ok(
         &dir,
-        &with(&[
-            "--episode-col",
-            "ep",
-            "--operator-col",
-            "who",
-            "--order-col",
-            "t",
-            "--map",
-            "5x5",
-            "--out",
-            "o",
-        ]),
+        &with(&words(
+            "--episode-col ep --operator-col who --order-col t --map 5x5 --out o",
+        )),
     );
     let ops = std::fs::read_to_string(dir.join("o/operators.csv")).unwrap_or_default();
     assert!(ops.starts_with("operator,examples,"), "{ops}");

@@ -1,6 +1,6 @@
 //! `coherence bench …` prints parseable JSON (min/median over repeats) or a Markdown table.
 
-use crate::common::{run_in, run_ok, scratch};
+use crate::common::{run_in, run_ok, scratch, words};
 
 #[test]
 fn bench_sim_prints_json() {
@@ -33,19 +33,7 @@ fn bench_sim_prints_json() {
 #[test]
 fn bench_mqe_reports_exact_agreement_and_a_ratio() {
     let dir = scratch("bench-mqe");
-    let out = run_ok(
-        &dir,
-        &[
-            "bench",
-            "mqe",
-            "--n",
-            "300,600",
-            "--map",
-            "5x5",
-            "--repeats",
-            "2",
-        ],
-    );
+    let out = run_ok(&dir, &words("bench mqe --n 300,600 --map 5x5 --repeats 2"));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
     let rows = v["rows"].as_array().expect("rows");
     assert_eq!(rows.len(), 2);
@@ -76,16 +64,7 @@ fn bench_serve_drives_clients_and_reports_ticks() {
     let dir = scratch("bench-serve");
     let out = run_ok(
         &dir,
-        &[
-            "bench",
-            "serve",
-            "--clients",
-            "4",
-            "--seconds",
-            "2.5",
-            "--session-seconds",
-            "1",
-        ],
+        &words("bench serve --clients 4 --seconds 2.5 --session-seconds 1"),
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
     assert_eq!(v["bench"], "serve");

@@ -25,6 +25,52 @@ pub fn run_ok(dir: &std::path::Path, args: &[&str]) -> Output {
     out
 }
 
+/// The words of a command line (no word holds a space), e.g. `words("teach --laps 2")`.
+pub fn words(line: &'static str) -> Vec<&'static str> {
+    line.split_whitespace().collect()
+}
+
+/// The other side's software that `.ci/run` installs, named by the environment variable
+/// `var` (a Python with the readers, or a `node_modules` folder). Unset, it is `None` and the
+/// test says that `check` is left to `.ci/run`; but a CI run must not pass without the other
+/// side's verdict, so under `CI` an unset `var` fails the test.
+pub fn other_side(var: &str, check: &str) -> Option<std::ffi::OsString> {
+    let found = std::env::var_os(var);
+    if found.is_none() {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI is set but {var} is not: {check} would be skipped (.ci/run sets it)"
+        );
+        println!("{var} not set: {check} is left to .ci/run");
+    }
+    found
+}
+
+/// Runs `command` on `scripts/SCRIPT FILE` and fails the test, showing what it printed,
+/// unless it succeeds; what it printed on stdout.
+pub fn run_script(
+    mut command: Command,
+    script: &str,
+    file: &std::path::Path,
+    what: &str,
+) -> String {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scripts")
+        .join(script);
+    let out = command
+        .arg(&path)
+        .arg(file)
+        .output()
+        .expect("the checker runs");
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "{what}: {text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    text
+}
+
 /// A fresh, empty scratch folder unique to `name`.
 pub fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("coherence-e2e-{name}-{}", std::process::id()));

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use futures_util::{SinkExt, StreamExt};
 use tokio_tungstenite::tungstenite::Message;
 
-use crate::common::{run_ok, scratch};
+use crate::common::{other_side, run_ok, run_script, scratch};
 use crate::serve::{serve, the_session};
 
 /// Data rows of the CSV file at `path` (0 while it does not exist).
@@ -80,31 +80,13 @@ fn a_killed_server_leaves_a_recording_that_reads_and_recovers() {
         "the held stick taught examples"
     );
 
-    if let Some(python) = std::env::var_os("COHERENCE_MCAP_PYTHON") {
-        let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts/check_cut_mcap.py");
-        let out = Command::new(python)
-            .arg(&script)
-            .arg(&mcap)
-            .output()
-            .expect("python runs");
-        let text = String::from_utf8_lossy(&out.stdout);
-        assert!(
-            out.status.success(),
-            "official Python MCAP readers on the cut file: {text}{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+    if let Some(python) = other_side("COHERENCE_MCAP_PYTHON", "the official Python reader check") {
+        let what = "official Python MCAP readers on the cut file";
+        let text = run_script(Command::new(python), "check_cut_mcap.py", &mcap, what);
         let got: serde_json::Value = serde_json::from_str(&text).expect("the script's JSON");
         assert!(got["pose_seconds"].as_f64() >= Some(5.0), "{got}");
         assert_eq!(got["messages"], got["streamed_messages"], "{got}");
         println!("official readers on the cut recording: {got}");
-    } else {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI is set but COHERENCE_MCAP_PYTHON is not (.ci/run sets it)"
-        );
-        println!(
-            "COHERENCE_MCAP_PYTHON not set: the official Python reader check is left to .ci/run"
-        );
     }
 
     let mcap_arg = mcap.to_str().expect("utf-8 path");

@@ -32,52 +32,44 @@ fn refused(name: &str, args: &[&str], flag: &str, needle: &str) {
 /// `ANALYZE` at the start of a case's command line stands for an analysis of `d.csv`.
 const ANALYZE: &str = "analyze d.csv --sensor-cols s1 --action-cols a1 --episode-col episode";
 
-/// Each case: the command line, the start of the error after `error: ` and a phrase of
-/// what the flag expects.
-const CASES: [(&str, &str, &str); 19] = [
-    (
-        "ANALYZE --map 300x300",
-        "--map 300x300",
-        "at most 65536 nodes",
-    ),
-    ("ANALYZE --map 0x5", "--map 0x5", "WIDTHxHEIGHT"),
-    ("ANALYZE --mqe-every 0", "--mqe-every 0", "at least 1"),
-    (
-        "ANALYZE --stability-seeds 101",
-        "--stability-seeds 101",
-        "at most 100",
-    ),
-    // A flag is refused before any input is read.
-    ("analyze missing.csv --map 1x0", "--map 1x0", "WIDTHxHEIGHT"),
-    ("teach --laps 0", "--laps 0", "1 to 1000"),
-    ("teach --laps 5000", "--laps 5000", "1 to 1000"),
-    ("study --subjects 0", "--subjects 0", "1 to 10000"),
-    ("study --quick --laps 1", "--laps 1", "2 to 100"),
-    ("study --shard 2/2", "--shard 2/2", "0 ≤ K < N"),
-    ("evolve --population 2", "--population 2", "4 to 10000"),
-    ("evolve --generations 0", "--generations 0", "1 to 10000"),
-    (
-        "bench mqe --map 1000x1000",
-        "--map 1000x1000",
-        "at most 65536",
-    ),
-    ("bench mqe --n 0", "--n 0", "positive"),
-    ("bench analyze --rows 0", "--rows 0", "at least 1"),
-    ("bench analyze --mqe-every 0", "--mqe-every 0", "at least 1"),
-    ("bench serve --clients 0", "--clients 0", "at least 1"),
-    ("bench serve --seconds 0", "--seconds 0", "more than 0"),
-    (
-        "bench serve --session-seconds 0",
-        "--session-seconds 0",
-        "more than 0",
-    ),
-];
+/// Each case, a line: the command line, then after `=>` a phrase of what the flag expects.
+/// The flag and its value are the command line's last two words, and the error starts with
+/// them.
+const CASES: &str = "
+    ANALYZE --map 300x300 => at most 65536 nodes
+    ANALYZE --map 0x5 => WIDTHxHEIGHT
+    ANALYZE --mqe-every 0 => at least 1
+    ANALYZE --stability-seeds 101 => at most 100
+    analyze missing.csv --map 1x0 => WIDTHxHEIGHT
+    teach --laps 0 => 1 to 1000
+    teach --laps 5000 => 1 to 1000
+    study --subjects 0 => 1 to 10000
+    study --quick --laps 1 => 2 to 100
+    study --shard 2/2 => 0 ≤ K < N
+    evolve --population 2 => 4 to 10000
+    evolve --generations 0 => 1 to 10000
+    bench mqe --map 1000x1000 => at most 65536
+    bench mqe --n 0 => positive
+    bench analyze --rows 0 => at least 1
+    bench analyze --mqe-every 0 => at least 1
+    bench serve --clients 0 => at least 1
+    bench serve --seconds 0 => more than 0
+    bench serve --session-seconds 0 => more than 0
+";
 
 #[test]
 fn flag_values_the_libraries_refuse_are_usage_errors_naming_the_flag() {
-    for (i, (line, flag, needle)) in CASES.iter().enumerate() {
+    let cases: Vec<&str> = CASES
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect();
+    assert_eq!(cases.len(), 19, "{CASES}");
+    for (i, case) in cases.iter().enumerate() {
+        let (line, needle) = case.split_once(" => ").expect("a case holds =>");
         let line = line.replacen("ANALYZE", ANALYZE, 1);
         let args: Vec<&str> = line.split_whitespace().collect();
-        refused(&format!("case{i}"), &args, flag, needle);
+        let flag = args[args.len() - 2..].join(" ");
+        refused(&format!("case{i}"), &args, &flag, needle);
     }
 }

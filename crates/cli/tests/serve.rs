@@ -13,7 +13,7 @@ use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
 use crate::cdp::Browser;
-use crate::common::{run_ok, scratch};
+use crate::common::{other_side, run_ok, run_script, scratch};
 
 pub(crate) struct Served {
     pub(crate) child: Child,
@@ -278,29 +278,14 @@ fn check_recording(dir: &Path, session: &Path, examples: usize) {
     assert!(stats.message_count > 0 && !summary.chunk_indexes.is_empty());
     let rec = coherence_teach::mcap_record::read_recording(&bytes).expect("recording");
     assert_eq!(rec.mqe.len(), examples);
-    if let Some(python) = std::env::var_os("COHERENCE_MCAP_PYTHON") {
-        let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts/check_mcap.py");
-        let out = Command::new(python)
-            .arg(&script)
-            .arg(&mcap_path)
-            .output()
-            .expect("python runs");
-        assert!(
-            out.status.success(),
-            "official Python MCAP reader: {}{}",
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr)
-        );
-        println!("{}", String::from_utf8_lossy(&out.stdout));
-    } else {
-        // A CI run must not pass without the independent reader's verdict.
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI is set but COHERENCE_MCAP_PYTHON is not: the official Python MCAP reader check \
-             would be skipped (.ci/run sets it)"
-        );
+    if let Some(python) = other_side(
+        "COHERENCE_MCAP_PYTHON",
+        "the official Python MCAP reader check",
+    ) {
+        let what = "official Python MCAP reader";
         println!(
-            "COHERENCE_MCAP_PYTHON not set: the official Python reader check is left to .ci/run"
+            "{}",
+            run_script(Command::new(python), "check_mcap.py", &mcap_path, what)
         );
     }
     let replayed = run_ok(dir, &["replay", mcap_path.to_str().expect("utf-8 path")]);

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use crate::common::{is_png, run_in, run_ok, scratch};
+use crate::common::{is_png, run_in, run_ok, scratch, words};
 
 fn csv_rows(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     let mut r = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -145,15 +145,7 @@ fn evolve_writes_a_reference_that_scores_2_on_itself() {
     let dir = scratch("evolve");
     run_ok(
         &dir,
-        &[
-            "evolve",
-            "--generations",
-            "3",
-            "--population",
-            "8",
-            "--out",
-            "ref.json",
-        ],
+        &words("evolve --generations 3 --population 8 --out ref.json"),
     );
     let r: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("ref.json")).unwrap_or_default())

@@ -1,6 +1,6 @@
 //! `coherence teach` as a user runs it.
 
-use crate::common::{is_png, run_in, run_ok, scratch};
+use crate::common::{is_png, other_side, run_in, run_ok, run_script, scratch, words};
 
 #[test]
 fn teach_writes_its_records_identically_for_the_same_seed() {
@@ -41,18 +41,7 @@ fn teach_writes_its_records_identically_for_the_same_seed() {
 #[test]
 fn wandering_sessions_run_too() {
     let dir = scratch("teach-wander");
-    run_ok(
-        &dir,
-        &[
-            "teach",
-            "--behavior",
-            "wandering",
-            "--laps",
-            "1",
-            "--out",
-            "w",
-        ],
-    );
+    run_ok(&dir, &words("teach --behavior wandering --laps 1 --out w"));
     assert!(dir.join("w/mqe.csv").exists());
 }
 
@@ -83,51 +72,23 @@ fn out_of_range_flags_are_rejected_by_clap() {
 #[test]
 fn teach_records_what_foxglove_draws() {
     let dir = scratch("teach-foxglove");
-    run_ok(
-        &dir,
-        &[
-            "teach",
-            "--teacher",
-            "by-sight",
-            "--laps",
-            "1",
-            "--out",
-            "f",
-        ],
-    );
+    run_ok(&dir, &words("teach --teacher by-sight --laps 1 --out f"));
     let mcap = dir.join("f/session.mcap");
     let bytes = std::fs::read(&mcap).unwrap_or_default();
     let rec = coherence_teach::mcap_record::read_recording(&bytes).expect("a recording");
     let examples = std::fs::read_to_string(dir.join("f/examples.csv")).unwrap_or_default();
     assert_eq!(rec.ticks.len() + 1, examples.lines().count());
-    let Some(modules) = std::env::var_os("COHERENCE_FOXGLOVE_NODE_MODULES") else {
-        // A CI run must not pass without the official reader's and schemas' verdict.
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI is set but COHERENCE_FOXGLOVE_NODE_MODULES is not: the @mcap/core + \
-             @foxglove/schemas check would be skipped (.ci/run sets it)"
-        );
-        println!(
-            "COHERENCE_FOXGLOVE_NODE_MODULES not set (a node_modules with @mcap/core, \
-             @mcap/nodejs, @foxglove/schemas and ajv): the Foxglove schema check is left to .ci/run"
-        );
+    let Some(modules) = other_side(
+        "COHERENCE_FOXGLOVE_NODE_MODULES",
+        "the @mcap/core + @foxglove/schemas check (a node_modules with @mcap/core, \
+         @mcap/nodejs, @foxglove/schemas and ajv)",
+    ) else {
         return;
     };
-    let script =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts/check_foxglove.cjs");
-    let out = std::process::Command::new("node")
-        .arg(&script)
-        .arg(&mcap)
-        .env("NODE_PATH", modules)
-        .output()
-        .expect("node runs");
-    assert!(
-        out.status.success(),
-        "@mcap/core + @foxglove/schemas: {}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    println!("{}", String::from_utf8_lossy(&out.stdout));
+    let mut node = std::process::Command::new("node");
+    node.env("NODE_PATH", modules);
+    let what = "@mcap/core + @foxglove/schemas";
+    println!("{}", run_script(node, "check_foxglove.cjs", &mcap, what));
 }
 
 #[test]
