@@ -142,14 +142,8 @@ fn scratch(name: &str) -> PathBuf {
 /// Small maps, so that analysing an accepted table costs little.
 fn small_config() -> AnalyzeConfig {
     AnalyzeConfig {
-        sensor_map: SomParams {
-            seed: 1,
-            ..SomParams::with_grid(3, 3)
-        },
-        action_map: SomParams {
-            seed: 2,
-            ..SomParams::with_grid(3, 3)
-        },
+        sensor_map: SomParams::with_grid(3, 3).with_seed(1),
+        action_map: SomParams::with_grid(3, 3).with_seed(2),
         stability_seeds: 0,
         ..AnalyzeConfig::default()
     }

@@ -106,6 +106,11 @@ impl SomParams {
         }
     }
 
+    /// The same parameters with the initial weights drawn from `seed`.
+    pub fn with_seed(self, seed: u64) -> Self {
+        Self { seed, ..self }
+    }
+
     /// Checks every rule and returns the configuration the map accepts.
     pub fn validate(self) -> Result<SomConfig, SomError> {
         if self.width == 0 || self.height == 0 {

@@ -26,16 +26,10 @@ impl Default for AnalyzeConfig {
     fn default() -> Self {
         Self {
             normalize: Normalize::Minmax,
-            sensor_map: SomParams {
-                seed: 1,
-                ..SomParams::with_grid(10, 10)
-            },
+            sensor_map: SomParams::with_grid(10, 10).with_seed(1),
             // As fine as the sensor map: data sets' action spaces are not known to be small, and
             // fewer examples per node keeps the exact MQE cheap.
-            action_map: SomParams {
-                seed: 2,
-                ..SomParams::with_grid(10, 10)
-            },
+            action_map: SomParams::with_grid(10, 10).with_seed(2),
             mqe_every: 1,
             stability_seeds: 5,
         }
@@ -91,10 +85,7 @@ impl AnalyzeConfig {
         self.other_seeds()
             .into_iter()
             .map(|seed| {
-                let params = SomParams {
-                    seed,
-                    ..self.sensor_map.clone()
-                };
+                let params = self.sensor_map.clone().with_seed(seed);
                 Ok(Som::new(params.validate()?, ds)?)
             })
             .collect()

@@ -280,10 +280,7 @@ mod tests {
     #[test]
     fn masked_nodes_are_the_nearest_over_the_other_dimensions() {
         // An untrained map's random weights, against a direct search leaving each dimension out.
-        let params = coherence_som::SomParams {
-            seed: 9,
-            ..coherence_som::SomParams::with_grid(4, 3)
-        };
+        let params = coherence_som::SomParams::with_grid(4, 3).with_seed(9);
         let som = Som::new(params.validate().unwrap_or_else(|e| panic!("{e}")), 3)
             .unwrap_or_else(|e| panic!("{e}"));
         let (mut dist, mut out) = (Vec::new(), [0u32; 3]);
@@ -328,10 +325,7 @@ mod tests {
             seed in 0u64..1000,
             x in proptest::collection::vec(0.0f64..1.0, 5),
         ) {
-            let params = coherence_som::SomParams {
-                seed,
-                ..coherence_som::SomParams::with_grid(3, 4)
-            };
+            let params = coherence_som::SomParams::with_grid(3, 4).with_seed(seed);
             let mut som = Som::new(params.validate().unwrap_or_else(|e| panic!("{e}")), 5)
                 .unwrap_or_else(|e| panic!("{e}"));
             // A few steps of training, so that the nodes are not all near the centre.

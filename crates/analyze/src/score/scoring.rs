@@ -346,10 +346,7 @@ mod tests {
     use crate::score::Normalize;
 
     fn map(seed: u64, dim: usize) -> Som {
-        let params = coherence_som::SomParams {
-            seed,
-            ..coherence_som::SomParams::with_grid(4, 3)
-        };
+        let params = coherence_som::SomParams::with_grid(4, 3).with_seed(seed);
         Som::new(params.validate().unwrap_or_else(|e| panic!("{e}")), dim)
             .unwrap_or_else(|e| panic!("{e}"))
     }
