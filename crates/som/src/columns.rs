@@ -9,6 +9,13 @@ const LANES: usize = 16;
 /// Nodes whose squared distances are held at once on the stack.
 const CHUNK: usize = 64;
 
+/// Whether the CPU has AVX2, for the distance loops (looked up once, then cached by `std`).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+fn wide() -> bool {
+    std::arch::is_x86_feature_detected!("avx2")
+}
+
 /// Node weights by dimension: `data[d · nodes + i]` is node i's d-th weight.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub(crate) struct Columns {
@@ -41,6 +48,28 @@ impl Columns {
     /// registers while the dimensions go by.
     #[inline]
     pub(crate) fn squared_into(&self, x: &[f64], start: usize, out: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if wide() {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            return unsafe { self.squared_into_avx2(x, start, out) };
+        }
+        self.squared_into_here(x, start, out);
+    }
+
+    /// [`Columns::squared_into`] compiled for AVX2: four lanes to a register instead of two,
+    /// the same additions in the same order (no fused multiply-add), so the same bits.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn squared_into_avx2(&self, x: &[f64], start: usize, out: &mut [f64]) {
+        self.squared_into_here(x, start, out);
+    }
+
+    /// The body of [`Columns::squared_into`], inlined into each instruction set's copy.
+    #[inline(always)]
+    fn squared_into_here(&self, x: &[f64], start: usize, out: &mut [f64]) {
         let u = self.nodes;
         let mut lanes = out.chunks_exact_mut(LANES);
         let mut first = start;
@@ -90,12 +119,33 @@ impl Columns {
     /// pre-test). A later chunk wins only with a strictly smaller root, so ties across chunks
     /// also go to the lower index.
     pub(crate) fn bmu(&self, x: &[f64]) -> (usize, f64) {
+        #[cfg(target_arch = "x86_64")]
+        if wide() {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            return unsafe { self.bmu_avx2(x) };
+        }
+        self.bmu_here(x)
+    }
+
+    /// [`Columns::bmu`] compiled for AVX2, as [`Columns::squared_into_avx2`].
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn bmu_avx2(&self, x: &[f64]) -> (usize, f64) {
+        self.bmu_here(x)
+    }
+
+    /// The body of [`Columns::bmu`].
+    #[inline(always)]
+    fn bmu_here(&self, x: &[f64]) -> (usize, f64) {
         let u = self.nodes;
         let mut best = (0, f64::INFINITY);
         let mut buf = [0.0f64; CHUNK];
         for start in (0..u).step_by(CHUNK) {
             let sq = &mut buf[..CHUNK.min(u - start)];
-            self.squared_into(x, start, sq);
+            self.squared_into_here(x, start, sq);
             let m = sq.iter().copied().fold(f64::INFINITY, f64::min);
             let root = m.sqrt();
             if root < best.1 {
@@ -139,7 +189,30 @@ mod tests {
     use rand::rngs::SmallRng;
     use rand::{RngExt, SeedableRng};
 
+    use super::Columns;
     use crate::{distance, Som, SomParams};
+
+    /// The copy the CPU runs (AVX2 where it has it) and the portable one agree bit for bit,
+    /// for every count of nodes around the lanes and chunks.
+    #[test]
+    fn every_instruction_set_gives_the_same_bits() {
+        let mut rng = SmallRng::seed_from_u64(5);
+        for dim in [1, 2, 3, 8] {
+            for nodes in [1, 2, 15, 16, 17, 33, 64, 65, 130] {
+                let weights: Vec<f64> = (0..nodes * dim).map(|_| rng.random::<f64>()).collect();
+                let columns = Columns::of(&weights, dim);
+                for _ in 0..20 {
+                    let x: Vec<f64> = (0..dim).map(|_| rng.random::<f64>()).collect();
+                    let (mut a, mut b) = (vec![0.0; nodes], vec![0.0; nodes]);
+                    columns.squared_into(&x, 0, &mut a);
+                    columns.squared_into_here(&x, 0, &mut b);
+                    let bits = |v: &[f64]| v.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&a), bits(&b), "{nodes} nodes of {dim}");
+                    assert_eq!(columns.bmu(&x), columns.bmu_here(&x));
+                }
+            }
+        }
+    }
 
     /// Over subsets of every size past a few chunks and lanes, the subset's answer is the
     /// first listed node at the least distance, the distance bit for bit.
