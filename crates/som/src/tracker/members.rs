@@ -131,14 +131,17 @@ pub(super) struct Scratch {
     /// Weights at the last refresh, for batches.
     pub(super) snapshot: Vec<f64>,
     pub(super) is_moved: Vec<bool>,
-    /// `moved × nodes` distances from each moved node's new weights to every node.
+    /// `moved × nodes` squared distances from each moved node's new weights to every node.
     pub(super) moved_to_node: Vec<f64>,
+    /// For the unmoved node being scanned, the moved nodes near enough to take a member,
+    /// with their distances.
+    pub(super) near: Vec<(f64, u32)>,
     /// For moved node `i` (by position in `moved`), the other nodes its members can reach,
     /// with their distances, built on demand.
     pub(super) candidates: Vec<Vec<(f64, u32)>>,
     /// For moved node `i`, the distance to its nearest other node.
     pub(super) nearest_gap: Vec<f64>,
-    /// For each node, the distance to the nearest moved node (itself, 0, if it moved).
+    /// For each node, the squared distance to the nearest moved node (0 if it moved).
     pub(super) nearest_moved: Vec<f64>,
     /// For moved node `i`, the distance to the nearest node left out of `candidates[i]`.
     pub(super) beyond: Vec<f64>,

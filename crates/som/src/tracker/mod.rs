@@ -263,17 +263,15 @@ impl MqeTracker {
             s.moved_to_node.resize(start + u, 0.0);
             let row = &mut s.moved_to_node[start..];
             let a = m.node as usize;
-            // Bit-identical to `distance(a, node(b))`, computed for all nodes side by side,
-            // the roots in a loop of their own so that they vectorise.
+            // Bit-identical to the squares of `distance(a, node(b))`, for all nodes side by
+            // side. Roots are taken only where needed: `sqrt` is monotonic and correctly
+            // rounded, so the root of the least square is the least root, bit for bit.
             self.som.squared_into(self.som.node(a), 0, row);
-            for d in row.iter_mut() {
-                *d = d.sqrt();
-            }
             // Minima do not depend on the order they are taken in; `a` itself is left out.
             let own = std::mem::replace(&mut row[a], f64::INFINITY);
             let gap = row.iter().copied().fold(f64::INFINITY, f64::min);
             row[a] = own;
-            s.nearest_gap.push(gap);
+            s.nearest_gap.push(gap.sqrt());
             for (near, &d) in s.nearest_moved.iter_mut().zip(row.iter()) {
                 *near = near.min(d);
             }

@@ -12,7 +12,11 @@ fn moved_take(som: &Som, s: &Scratch, mi: usize, a: usize, x: &[f64], d: f64) ->
     let row = &s.moved_to_node[mi * u..(mi + 1) * u];
     s.moved.iter().any(|m| {
         let j = m.node as usize;
-        if j == a || row[j] > 2.0 * d + tri_slack(row[j], d) {
+        if j == a {
+            return false;
+        }
+        let g = row[j].sqrt();
+        if g > 2.0 * d + tri_slack(g, d) {
             return false;
         }
         let dj2 = squared_distance(som.node(j), x);
@@ -88,19 +92,22 @@ impl MqeTracker {
                     let reach =
                         (self.node_radius[a] + s.moved[mi].displacement) * (1.0 + 1e-9) + 1e-12;
                     let cut = 2.0 * reach + tri_slack(reach, reach);
+                    // Left out only if surely beyond `cut`; roots only for those kept.
+                    let cut_sq = cut * cut * (1.0 + 1e-12);
                     let list = &mut s.candidates[mi];
                     list.clear();
-                    s.beyond[mi] = f64::INFINITY;
-                    for (c, &g) in row.iter().enumerate() {
+                    let mut beyond = f64::INFINITY;
+                    for (c, &g2) in row.iter().enumerate() {
                         if c == a {
                             continue;
                         }
-                        if g > cut {
-                            s.beyond[mi] = s.beyond[mi].min(g);
+                        if g2 > cut_sq {
+                            beyond = beyond.min(g2);
                         } else {
-                            list.push((g, c as u32));
+                            list.push((g2.sqrt(), c as u32));
                         }
                     }
+                    s.beyond[mi] = beyond.sqrt();
                     s.candidates_ready[mi] = true;
                 }
                 let mut unscanned = s.beyond[mi] - d;
@@ -137,10 +144,18 @@ impl MqeTracker {
             if s.is_moved[b] || self.members[b].is_empty() {
                 continue;
             }
-            let nearest_moved = s.nearest_moved[b];
+            let nearest_moved = s.nearest_moved[b].sqrt();
             let r = self.node_radius[b];
             if nearest_moved > 2.0 * r + tri_slack(nearest_moved, r) {
                 continue;
+            }
+            // No member is farther than `r`: a moved node that none can reach is left out.
+            s.near.clear();
+            for (mi, m) in s.moved.iter().enumerate() {
+                let g = s.moved_to_node[mi * u + b].sqrt();
+                if g <= 2.0 * r + tri_slack(g, r) {
+                    s.near.push((g, m.node));
+                }
             }
             // Sorting pays only for a node scanned several times before it changes again.
             if !self.sorted[b] {
@@ -167,12 +182,11 @@ impl MqeTracker {
                 }
                 let xk = mem.row(at, n);
                 let (mut best, mut best_d, mut second) = (b, d, f64::INFINITY);
-                for (mi, m) in s.moved.iter().enumerate() {
-                    let g = s.moved_to_node[mi * u + b];
+                for &(g, j) in &s.near {
                     if g > 2.0 * d + tri_slack(g, d) {
                         continue;
                     }
-                    let j = m.node as usize;
+                    let j = j as usize;
                     // Only a node as near as the BMU matters; the others' exact distances cannot
                     // change the result (if another node takes the example, `d` bounds them).
                     let dj2 = squared_distance(self.som.node(j), xk);
