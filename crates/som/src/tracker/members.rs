@@ -104,6 +104,11 @@ impl Members {
     ) {
         // Distances are ≥ 0, where the bit patterns order as the values: sorting the
         // complemented bits ascending puts the farthest first, and the id breaks ties.
+        let key = |i: usize| (!self.dist[i].to_bits(), self.id[i]);
+        // Keys are unique, so a list already in order is the sorted one: nothing moves.
+        if (1..self.len()).all(|i| key(i - 1) < key(i)) {
+            return;
+        }
         order.clear();
         order.extend((0..self.len()).map(|i| (!self.dist[i].to_bits(), self.id[i], i as u32)));
         order.sort_unstable();

@@ -235,6 +235,26 @@ impl MqeTracker {
     /// After the map moved (the nodes in `s.moved`), revisits what may have changed and adds
     /// the new `rows`; returns the BMU of the last one.
     fn refresh(&mut self, rows: &[f64], s: &mut Scratch) -> usize {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            return unsafe { self.refresh_avx2(rows, s) };
+        }
+        self.refresh_here(rows, s)
+    }
+
+    /// [`MqeTracker::refresh`] compiled for AVX2 (no fused multiply-add, so the same bits).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn refresh_avx2(&mut self, rows: &[f64], s: &mut Scratch) -> usize {
+        self.refresh_here(rows, s)
+    }
+
+    #[inline(always)]
+    fn refresh_here(&mut self, rows: &[f64], s: &mut Scratch) -> usize {
         self.changes.clear();
         self.drift.step(&s.moved);
         self.prepare(s);
@@ -252,6 +272,7 @@ impl MqeTracker {
         bmu
     }
 
+    #[inline(always)]
     fn prepare(&self, s: &mut Scratch) {
         let u = self.som.nodes();
         s.moved_to_node.clear();
@@ -290,6 +311,7 @@ impl MqeTracker {
         }
     }
 
+    #[inline(always)]
     fn add_example(&mut self, x: &[f64], s: &mut Scratch) -> usize {
         let ((b, d), (_, d2)) = self.som.best_two(x);
         let k = self.bmu.len() as u32;
@@ -302,6 +324,7 @@ impl MqeTracker {
         b
     }
 
+    #[inline(always)]
     fn apply(&mut self, s: &mut Scratch) {
         let n = self.som.dim();
         for i in 0..s.pending.len() {
@@ -329,6 +352,7 @@ impl MqeTracker {
     }
 
     /// Re-adds the member distances of every node touched this step; their order is now stale.
+    #[inline(always)]
     fn refresh_sums(&mut self, s: &mut Scratch) {
         for &i in &s.dirty_list {
             let i = i as usize;

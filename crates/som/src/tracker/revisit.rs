@@ -30,6 +30,7 @@ fn moved_take(som: &Som, s: &Scratch, mi: usize, a: usize, x: &[f64], d: f64) ->
 
 impl MqeTracker {
     /// Examples whose BMU moved: new distance, and a new BMU if the bound no longer holds.
+    #[inline(always)]
     pub(super) fn revisit_moved(&mut self, s: &mut Scratch) {
         let u = self.som.nodes();
         let n = self.som.dim();
@@ -136,6 +137,7 @@ impl MqeTracker {
     }
 
     /// Examples of nodes that did not move: only a moved node can have taken them.
+    #[inline(always)]
     pub(super) fn revisit_unmoved(&mut self, s: &mut Scratch) {
         let u = self.som.nodes();
         let n = self.som.dim();
