@@ -15,17 +15,28 @@ use crate::grid::Grid;
 /// bit-identical values.
 #[inline]
 pub fn distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y) * (x - y))
-        .sum::<f64>()
-        .sqrt()
+    squared_distance(a, b).sqrt()
 }
 
 /// Squared Euclidean distance: a cheap pre-test before [`distance`] is needed exactly.
+///
+/// The squares are added one after another from the first dimension (what
+/// `iter().sum()` does), four to a loop turn so that the loop's own overhead is shared.
 #[inline]
 pub fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>()
+    let n = a.len().min(b.len());
+    let (mut qa, mut qb) = (a[..n].chunks_exact(4), b[..n].chunks_exact(4));
+    let mut sum = 0.0;
+    for (x, y) in (&mut qa).zip(&mut qb) {
+        sum += (x[0] - y[0]) * (x[0] - y[0]);
+        sum += (x[1] - y[1]) * (x[1] - y[1]);
+        sum += (x[2] - y[2]) * (x[2] - y[2]);
+        sum += (x[3] - y[3]) * (x[3] - y[3]);
+    }
+    for (x, y) in qa.remainder().iter().zip(qb.remainder()) {
+        sum += (x - y) * (x - y);
+    }
+    sum
 }
 
 /// An online SOM over `dim`-dimensional data.
@@ -413,6 +424,20 @@ mod tests {
         }
         check(&s);
         check(&Som::from_json(&s.to_json()).unwrap());
+    }
+
+    #[test]
+    fn squared_distance_adds_in_order_like_a_plain_sum() {
+        let mut rng = SmallRng::seed_from_u64(9);
+        for n in 1..=13 {
+            for _ in 0..50 {
+                let a: Vec<f64> = (0..n).map(|_| rng.random::<f64>() * 3.0 - 1.0).collect();
+                let b: Vec<f64> = (0..n).map(|_| rng.random::<f64>()).collect();
+                let plain: f64 = a.iter().zip(&b).map(|(x, y)| (x - y) * (x - y)).sum();
+                assert_eq!(squared_distance(&a, &b).to_bits(), plain.to_bits(), "{n}");
+                assert_eq!(distance(&a, &b).to_bits(), plain.sqrt().to_bits());
+            }
+        }
     }
 
     #[test]
