@@ -67,33 +67,41 @@ impl Columns {
         self.squared_into_here(x, start, out);
     }
 
-    /// The body of [`Columns::squared_into`], inlined into each instruction set's copy.
+    /// The body of [`Columns::squared_into`], inlined into each instruction set's copy: the
+    /// nodes [`LANES`] at a time, then the rest four at a time, then one by one.
     #[inline(always)]
     fn squared_into_here(&self, x: &[f64], start: usize, out: &mut [f64]) {
-        let u = self.nodes;
         let mut lanes = out.chunks_exact_mut(LANES);
         let mut first = start;
         for acc in &mut lanes {
-            // The sums live in an array of their own, not in `out`, so that they stay in
-            // registers (a store per dimension otherwise), and each dimension's row is cut
-            // once, so that the lanes carry no bounds checks.
-            let mut sum = [0.0f64; LANES];
-            for (d, &xd) in x.iter().enumerate() {
-                let at = d * u + first;
-                for (a, &w) in sum.iter_mut().zip(&self.data[at..at + LANES]) {
-                    *a += (w - xd) * (w - xd);
-                }
-            }
-            acc.copy_from_slice(&sum);
+            self.block::<LANES>(x, first, acc);
             first += LANES;
         }
-        for (k, a) in lanes.into_remainder().iter_mut().enumerate() {
-            let i = first + k;
-            *a = x.iter().enumerate().fold(0.0, |sum, (d, &xd)| {
-                let w = self.data[d * u + i];
-                sum + (w - xd) * (w - xd)
-            });
+        let mut fours = lanes.into_remainder().chunks_exact_mut(4);
+        for acc in &mut fours {
+            self.block::<4>(x, first, acc);
+            first += 4;
         }
+        for (k, acc) in fours.into_remainder().chunks_exact_mut(1).enumerate() {
+            self.block::<1>(x, first + k, acc);
+        }
+    }
+
+    /// `‖m_i − x‖²` for the `L` nodes from `first` into `out`, side by side.
+    #[inline(always)]
+    fn block<const L: usize>(&self, x: &[f64], first: usize, out: &mut [f64]) {
+        let u = self.nodes;
+        // The sums live in an array of their own, not in `out`, so that they stay in
+        // registers (a store per dimension otherwise), and each dimension's row is cut once,
+        // so that the lanes carry no bounds checks.
+        let mut sum = [0.0f64; L];
+        for (d, &xd) in x.iter().enumerate() {
+            let at = d * u + first;
+            for (a, &w) in sum.iter_mut().zip(&self.data[at..at + L]) {
+                *a += (w - xd) * (w - xd);
+            }
+        }
+        out.copy_from_slice(&sum);
     }
 
     /// Calls `f(i, ‖m_i − x‖²)` for every node i in order, the values of
