@@ -22,6 +22,14 @@ pub enum Kernel {
 }
 
 impl Kernel {
+    /// The farthest grid distance at which [`Kernel::weight`] can be above 0.
+    pub(crate) fn reach(&self, sigma: f64) -> f64 {
+        match *self {
+            Kernel::Gaussian { truncate } => truncate * sigma,
+            Kernel::Bubble => sigma,
+        }
+    }
+
     /// Weight of a node at grid distance `g` for radius `sigma`; 0 means it does not move.
     pub fn weight(&self, g: f64, sigma: f64) -> f64 {
         match *self {

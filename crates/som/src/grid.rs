@@ -69,9 +69,13 @@ impl Grid {
     }
     /// Lattice distance between nodes `a` and `b`.
     pub fn distance(&self, a: usize, b: usize) -> f64 {
-        let (pa, pb) = (self.positions[a], self.positions[b]);
         // Lattice coordinates are small: no overflow for `hypot` to guard against.
-        ((pa.0 - pb.0) * (pa.0 - pb.0) + (pa.1 - pb.1) * (pa.1 - pb.1)).sqrt()
+        self.squared_distance(a, b).sqrt()
+    }
+    /// The square of [`Grid::distance`], before its root.
+    pub(crate) fn squared_distance(&self, a: usize, b: usize) -> f64 {
+        let (pa, pb) = (self.positions[a], self.positions[b]);
+        (pa.0 - pb.0) * (pa.0 - pb.0) + (pa.1 - pb.1) * (pa.1 - pb.1)
     }
     /// Whether `a` and `b` are lattice neighbours (distance 1).
     pub fn adjacent(&self, a: usize, b: usize) -> bool {

@@ -214,8 +214,15 @@ impl Som {
         let sigma = p.radius.at(self.steps);
         let kernel = p.kernel;
         let (winner, _) = self.bmu(x);
+        // Nodes surely beyond the kernel's reach have weight 0: no root needed to know it.
+        let reach = kernel.reach(sigma);
+        let beyond = reach * reach * (1.0 + 1e-12);
         for j in 0..self.grid.len() {
-            let h = kernel.weight(self.grid.distance(winner, j), sigma);
+            let g2 = self.grid.squared_distance(winner, j);
+            if g2 > beyond {
+                continue;
+            }
+            let h = kernel.weight(g2.sqrt(), sigma);
             if h <= 0.0 {
                 continue;
             }
