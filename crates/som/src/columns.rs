@@ -12,7 +12,7 @@ const CHUNK: usize = 64;
 /// Whether the CPU has AVX2, for the distance loops (looked up once, then cached by `std`).
 #[cfg(target_arch = "x86_64")]
 #[inline]
-fn wide() -> bool {
+pub(crate) fn wide() -> bool {
     std::arch::is_x86_feature_detected!("avx2")
 }
 

@@ -236,7 +236,7 @@ impl MqeTracker {
     /// the new `rows`; returns the BMU of the last one.
     fn refresh(&mut self, rows: &[f64], s: &mut Scratch) -> usize {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if crate::columns::wide() {
             // SAFETY: the CPU has AVX2 (checked just above).
             return unsafe { self.refresh_avx2(rows, s) };
         }
@@ -253,6 +253,7 @@ impl MqeTracker {
         self.refresh_here(rows, s)
     }
 
+    /// The body of [`MqeTracker::refresh`], inlined into each instruction set's copy.
     #[inline(always)]
     fn refresh_here(&mut self, rows: &[f64], s: &mut Scratch) -> usize {
         self.changes.clear();
@@ -383,5 +384,33 @@ fn mark(s: &mut Scratch, node: u32) {
     if !s.dirty[node as usize] {
         s.dirty[node as usize] = true;
         s.dirty_list.push(node);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::MqeTracker;
+    use crate::bench::sensor_like_stream;
+    use crate::SomParams;
+
+    /// The copy of `refresh` the CPU runs (AVX2 where it has it) and the portable one give the
+    /// same BMUs, changes and MQE bits, step after step.
+    #[test]
+    fn every_instruction_set_refreshes_alike() {
+        let config = SomParams::with_grid(6, 5).validate().expect("valid");
+        let data = sensor_like_stream(3, 800, 4);
+        let mut fast = MqeTracker::new(config, 3).expect("valid");
+        let mut plain = fast.clone();
+        for row in data.chunks_exact(3) {
+            let step = fast.train_one(row).expect("finite");
+            let mut s = std::mem::take(&mut plain.scratch);
+            plain.som.train(row, &mut s.moved).expect("finite");
+            let bmu = plain.refresh_here(row, &mut s);
+            plain.scratch = s;
+            assert_eq!(bmu, step.bmu);
+            assert_eq!(plain.mqe.to_bits(), step.mqe.to_bits());
+            assert_eq!(plain.changes(), fast.changes());
+        }
+        assert_eq!(plain.bmus(), fast.bmus());
     }
 }
