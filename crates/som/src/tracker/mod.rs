@@ -235,6 +235,27 @@ impl MqeTracker {
     /// After the map moved (the nodes in `s.moved`), revisits what may have changed and adds
     /// the new `rows`; returns the BMU of the last one.
     fn refresh(&mut self, rows: &[f64], s: &mut Scratch) -> usize {
+        #[cfg(target_arch = "x86_64")]
+        if crate::columns::wide() {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            return unsafe { self.refresh_avx2(rows, s) };
+        }
+        self.refresh_here(rows, s)
+    }
+
+    /// [`MqeTracker::refresh`] compiled for AVX2 (no fused multiply-add, so the same bits).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn refresh_avx2(&mut self, rows: &[f64], s: &mut Scratch) -> usize {
+        self.refresh_here(rows, s)
+    }
+
+    /// The body of [`MqeTracker::refresh`], inlined into each instruction set's copy.
+    #[inline(always)]
+    fn refresh_here(&mut self, rows: &[f64], s: &mut Scratch) -> usize {
         self.changes.clear();
         self.drift.step(&s.moved);
         self.prepare(s);
@@ -252,6 +273,7 @@ impl MqeTracker {
         bmu
     }
 
+    #[inline(always)]
     fn prepare(&self, s: &mut Scratch) {
         let u = self.som.nodes();
         s.moved_to_node.clear();
@@ -263,17 +285,15 @@ impl MqeTracker {
             s.moved_to_node.resize(start + u, 0.0);
             let row = &mut s.moved_to_node[start..];
             let a = m.node as usize;
-            // Bit-identical to `distance(a, node(b))`, computed for all nodes side by side,
-            // the roots in a loop of their own so that they vectorise.
+            // Bit-identical to the squares of `distance(a, node(b))`, for all nodes side by
+            // side. Roots are taken only where needed: `sqrt` is monotonic and correctly
+            // rounded, so the root of the least square is the least root, bit for bit.
             self.som.squared_into(self.som.node(a), 0, row);
-            for d in row.iter_mut() {
-                *d = d.sqrt();
-            }
             // Minima do not depend on the order they are taken in; `a` itself is left out.
             let own = std::mem::replace(&mut row[a], f64::INFINITY);
             let gap = row.iter().copied().fold(f64::INFINITY, f64::min);
             row[a] = own;
-            s.nearest_gap.push(gap);
+            s.nearest_gap.push(gap.sqrt());
             for (near, &d) in s.nearest_moved.iter_mut().zip(row.iter()) {
                 *near = near.min(d);
             }
@@ -292,6 +312,7 @@ impl MqeTracker {
         }
     }
 
+    #[inline(always)]
     fn add_example(&mut self, x: &[f64], s: &mut Scratch) -> usize {
         let ((b, d), (_, d2)) = self.som.best_two(x);
         let k = self.bmu.len() as u32;
@@ -304,6 +325,7 @@ impl MqeTracker {
         b
     }
 
+    #[inline(always)]
     fn apply(&mut self, s: &mut Scratch) {
         let n = self.som.dim();
         for i in 0..s.pending.len() {
@@ -331,6 +353,7 @@ impl MqeTracker {
     }
 
     /// Re-adds the member distances of every node touched this step; their order is now stale.
+    #[inline(always)]
     fn refresh_sums(&mut self, s: &mut Scratch) {
         for &i in &s.dirty_list {
             let i = i as usize;
@@ -361,5 +384,33 @@ fn mark(s: &mut Scratch, node: u32) {
     if !s.dirty[node as usize] {
         s.dirty[node as usize] = true;
         s.dirty_list.push(node);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::MqeTracker;
+    use crate::bench::sensor_like_stream;
+    use crate::SomParams;
+
+    /// The copy of `refresh` the CPU runs (AVX2 where it has it) and the portable one give the
+    /// same BMUs, changes and MQE bits, step after step.
+    #[test]
+    fn every_instruction_set_refreshes_alike() {
+        let config = SomParams::with_grid(6, 5).validate().expect("valid");
+        let data = sensor_like_stream(3, 800, 4);
+        let mut fast = MqeTracker::new(config, 3).expect("valid");
+        let mut plain = fast.clone();
+        for row in data.chunks_exact(3) {
+            let step = fast.train_one(row).expect("finite");
+            let mut s = std::mem::take(&mut plain.scratch);
+            plain.som.train(row, &mut s.moved).expect("finite");
+            let bmu = plain.refresh_here(row, &mut s);
+            plain.scratch = s;
+            assert_eq!(bmu, step.bmu);
+            assert_eq!(plain.mqe.to_bits(), step.mqe.to_bits());
+            assert_eq!(plain.changes(), fast.changes());
+        }
+        assert_eq!(plain.bmus(), fast.bmus());
     }
 }
