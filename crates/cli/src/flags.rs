@@ -105,8 +105,8 @@ pub fn teacher_parser() -> impl clap::builder::TypedValueParser<Value = TeacherK
 #[derive(Debug, clap::Args)]
 pub struct LearnerFlags {
     /// The learner's association X̂→Ŷ: recent-mean (the mean action of the node's last 25
-    /// examples), recent-vote (votes halve every 200 examples), vote (the plurality of all)
-    /// or recent-medoid (the medoid of the last 25 commands).
+    /// examples), recent-vote (votes halve every 200), vote (the plurality of all), recent-medoid
+    /// (the medoid of the last 25 commands) or nearest-medoid (of the 25 examples nearest).
     #[arg(long, default_value = "recent-mean",
           value_parser = named(&Association::NAMES, Association::from_name))]
     pub association: Association,

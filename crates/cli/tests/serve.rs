@@ -36,9 +36,15 @@ impl Drop for Served {
 }
 
 pub(crate) fn serve(dir: &Path, record: &Path) -> Served {
+    serve_with(dir, record, &[])
+}
+
+/// [`serve`] with more flags (a learner's: `--memory odometry`, …).
+pub(crate) fn serve_with(dir: &Path, record: &Path, flags: &[&str]) -> Served {
     let mut child = Command::new(env!("CARGO_BIN_EXE_coherence"))
         .args(["serve", "--port", "0", "--record-dir"])
         .arg(record)
+        .args(flags)
         .current_dir(dir)
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
@@ -90,8 +96,13 @@ pub(crate) fn the_session(record: &Path) -> PathBuf {
 /// The server started in a scratch folder `name` (recording into its `recordings`), and a
 /// browser on its page once the page has its session.
 pub(crate) async fn page(name: &str) -> (PathBuf, Served, Browser) {
+    page_with(name, &[]).await
+}
+
+/// [`page`] of a server started with more `flags` ([`serve_with`]).
+pub(crate) async fn page_with(name: &str, flags: &[&str]) -> (PathBuf, Served, Browser) {
     let dir = scratch(name);
-    let served = serve(&dir, &dir.join("recordings"));
+    let served = serve_with(&dir, &dir.join("recordings"), flags);
     let mut b = Browser::open(&served.url, 1280, 900).await;
     assert!(
         b.wait_until("window.coherence && window.coherence.mode === 'ready'", 20)

@@ -1,5 +1,5 @@
 //! How a sensor node picks the action node it acts with ([`Association`]), and the medoid
-//! of a node's recent commands.
+//! of a node's recent commands (or of the examples nearest the percept, [`crate::nearest`]).
 //!
 //! Why a medoid (issue 19, item 2): where a teacher's commands in one sensor node contradict
 //! each other (a by-sight teacher, blind, turning a corner one time and driving straight the
@@ -40,6 +40,13 @@ pub enum Association {
         /// Examples considered (25, as for the recent mean).
         window: usize,
     },
+    /// The action node nearest the medoid of the actions of the `k` examples nearest the
+    /// percept in the sensor map's input space ([`crate::nearest`]): the recent medoid's
+    /// rule on the examples taught where the robot is, not the node's most recent.
+    NearestMedoid {
+        /// Examples considered (25, as for the recent medoid).
+        k: usize,
+    },
 }
 
 impl Default for Association {
@@ -50,7 +57,13 @@ impl Default for Association {
 
 impl Association {
     /// Every name the command line takes, the default first.
-    pub const NAMES: [&'static str; 4] = ["recent-mean", "recent-vote", "vote", "recent-medoid"];
+    pub const NAMES: [&'static str; 5] = [
+        "recent-mean",
+        "recent-vote",
+        "vote",
+        "recent-medoid",
+        "nearest-medoid",
+    ];
 
     /// The association called `name` on the command line (one of [`Association::NAMES`]),
     /// with the constants its measurements in [`crate::Learner`]'s docs were taken with.
@@ -60,6 +73,7 @@ impl Association {
             "recent-vote" => Some(Association::RecentVote { half_life: 200.0 }),
             "vote" => Some(Association::Vote),
             "recent-medoid" => Some(Association::RecentMedoid { window: 25 }),
+            "nearest-medoid" => Some(Association::NearestMedoid { k: 25 }),
             _ => None,
         }
     }

@@ -2,6 +2,9 @@
 
 use coherence_som::SomError;
 
+use crate::learner::Action;
+use crate::percept::Percept;
+
 /// What went wrong.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LearnError {
@@ -67,4 +70,29 @@ pub enum LearnError {
         /// Why.
         source: SomError,
     },
+}
+
+/// Refuses a percept or action that is not finite, naming the first bad number.
+pub(crate) fn check(percept: &Percept, action: Action) -> Result<(), LearnError> {
+    let bad = |v: &[f64]| v.iter().position(|v| !v.is_finite());
+    if let Some(i) = bad(&percept.readings) {
+        let value = percept.readings[i];
+        return Err(LearnError::Sensor {
+            sensor: i + 1,
+            value,
+        });
+    }
+    if let Some(i) = bad(&percept.odometry) {
+        let value = percept.odometry[i];
+        return Err(LearnError::Odometry {
+            index: i + 1,
+            value,
+        });
+    }
+    for (field, value) in [("left", action.left), ("right", action.right)] {
+        if !value.is_finite() {
+            return Err(LearnError::Action { field, value });
+        }
+    }
+    Ok(())
 }

@@ -13,6 +13,7 @@
 
 use coherence_som::Subset;
 
+use crate::association::Association;
 use crate::learner::{Action, Learner};
 use crate::memory::Memory;
 use crate::percept::{Percept, Policy};
@@ -50,6 +51,10 @@ impl Policy for Frozen<'_> {
         if self.taught.is_empty() || !percept.is_finite() {
             return Action::default();
         }
+        // Acting on the nearest examples, not on a node: nothing to work out per node.
+        if let Association::NearestMedoid { .. } = self.learner.association {
+            return self.learner.act_percept(percept);
+        }
         let x = self.learner.input(percept);
         self.commands[self.taught.bmu(self.learner.at(&x)).0]
     }
@@ -74,6 +79,7 @@ mod tests {
             Association::Vote,
             Association::RecentVote { half_life: 10.0 },
             Association::RecentMedoid { window: 25 },
+            Association::NearestMedoid { k: 25 },
         ];
         for (association, memory) in associations
             .into_iter()

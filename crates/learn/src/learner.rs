@@ -18,6 +18,8 @@
 //!   `half_life` examples.
 //! - [`Association::RecentMedoid`]: the action node nearest the medoid of the node's most
 //!   recent commands ([`crate::association`]), a command that was given.
+//! - [`Association::NearestMedoid`]: the same medoid of the examples nearest the percept
+//!   instead ([`crate::nearest`]); a node's command is then that of its prototype.
 //!
 //! Chosen by measurement: `coherence study --behavior wall-following --association A` (seed
 //! 1, 30 subjects, the same teachers; case 1, medians over subjects). "Next-lap error" is the
@@ -105,12 +107,12 @@ use coherence_som::{MqeTracker, SomParams};
 use serde::{Deserialize, Serialize};
 
 use crate::association::{medoid, Association};
-use crate::error::LearnError;
+use crate::error::{check, LearnError};
 use crate::memory::Memory;
-use crate::odometry;
 use crate::percept::{Percept, Policy};
 use crate::relevance::{Relevance, Smoothness};
 use crate::scale;
+use crate::{nearest, odometry};
 
 /// A wheel command in Khepera units (the action space Y: the joystick's two values).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -193,7 +195,7 @@ pub struct Learner {
     row_total: Vec<u32>,
     /// The examples each sensor node is the BMU of, by index (so the most recent are last).
     members: Vec<BTreeSet<usize>>,
-    association: Association,
+    pub(crate) association: Association,
     actions: Vec<Action>,
     /// Each sensor dimension's weight (all 1 unless [`LearnerConfig::relevance`] says).
     weights: [f64; 8],
@@ -202,30 +204,6 @@ pub struct Learner {
     observed: Option<Smoothness>,
     /// The memory its percepts come through.
     memory: Memory,
-}
-
-fn check(percept: &Percept, action: Action) -> Result<(), LearnError> {
-    let bad = |v: &[f64]| v.iter().position(|v| !v.is_finite());
-    if let Some(i) = bad(&percept.readings) {
-        let value = percept.readings[i];
-        return Err(LearnError::Sensor {
-            sensor: i + 1,
-            value,
-        });
-    }
-    if let Some(i) = bad(&percept.odometry) {
-        let value = percept.odometry[i];
-        return Err(LearnError::Odometry {
-            index: i + 1,
-            value,
-        });
-    }
-    for (field, value) in [("left", action.left), ("right", action.right)] {
-        if !value.is_finite() {
-            return Err(LearnError::Action { field, value });
-        }
-    }
-    Ok(())
 }
 
 /// Most cells of the sensor × action count table (16 MiB of counts): each map alone may be as
@@ -454,11 +432,18 @@ impl Learner {
             }
             Association::RecentMedoid { window } => {
                 let recent = self.members[s].iter().rev().take(window.max(1));
-                let m = medoid(recent.map(|&k| self.actions[k]).collect::<Vec<_>>());
-                let x = [scale::speed(m.left), scale::speed(m.right)];
-                self.action.som().bmu(&x).0
+                self.action_node_of(medoid(recent.map(|&k| self.actions[k]).collect()))
+            }
+            Association::NearestMedoid { k } => {
+                self.action_node_of(nearest::medoid_near(self, self.sensor.som().node(s), k))
             }
         }
+    }
+
+    /// The action node nearest command `a`.
+    fn action_node_of(&self, a: Action) -> usize {
+        let x = [scale::speed(a.left), scale::speed(a.right)];
+        self.action.som().bmu(&x).0
     }
 
     /// What the robot does when it senses `sensors` and its odometry reads zero (invalid
@@ -473,13 +458,23 @@ impl Learner {
         if !percept.is_finite() {
             return Action::default();
         }
+        if let (Association::NearestMedoid { k }, false) = (self.association, self.is_empty()) {
+            let xs = self.input(percept);
+            let a = nearest::medoid_near(self, self.at(&xs), k);
+            return self.command(self.action_node_of(a));
+        }
         self.acting_node(percept)
             .map_or_else(Action::default, |s| self.node_action(s))
     }
 
     /// The command sensor node `s` (which has examples) gives.
     pub(crate) fn node_action(&self, s: usize) -> Action {
-        let w = self.action.som().node(self.action_node(s));
+        self.command(self.action_node(s))
+    }
+
+    /// The command of action node `a`, in Khepera units.
+    fn command(&self, a: usize) -> Action {
+        let w = self.action.som().node(a);
         Action {
             left: scale::unscale_speed(w[0]),
             right: scale::unscale_speed(w[1]),

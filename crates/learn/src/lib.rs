@@ -14,7 +14,7 @@
 //! - [`relevance`]: per-dimension weights of the readings from their smoothness
 //!   ([`Relevance`], off by default), for views where some sensors carry only noise.
 //! - [`association`]: how a sensor node picks its action node, and the medoid of its recent
-//!   commands.
+//!   commands; [`nearest`]: or of the examples nearest the percept.
 //! - [`memory`]: a decaying memory of what each sensor last saw ([`Memory`], off by
 //!   default), kept per drive ([`Trace`]) for every controller ([`Policy`]), which acts on a
 //!   [`Percept`]; or [`odometry`] since a sensor last saw.
@@ -46,6 +46,7 @@ pub mod guard;
 mod learner;
 pub mod memory;
 mod monitor;
+pub mod nearest;
 mod noise;
 pub mod odometry;
 mod percept;
