@@ -4,17 +4,25 @@
 //! takes over only when the robot is off their line. After five interactive laps the robot
 //! drives a lap alone and the page shows its eq. 4.
 //!
-//! Issue 19's target is eq. 4 ≤ 2.8 here; the test checks that the teaching happened as a
-//! person's would (the robot drove part of the last lap itself, the person stepped in and
-//! out, the solo lap was scored) and prints what it measured, since the score depends on
-//! the learner, not on the page.
+//! The server runs the best by-sight learner measured ([`LEARNER`]; issue 19, protocol in
+//! `crates/learn/src/nearest.md`), not the paper's. Issue 19's target is eq. 4 ≤ 2.8 here;
+//! the test checks that the teaching happened as a person's would (the robot drove part of
+//! the last lap itself, the person stepped in and out, the solo lap was scored) and prints
+//! what it measured. Measured with [`LEARNER`] in two runs: eq. 4 11.46 and 11.49, the solo
+//! lap unfinished in 120 s, looping from the notch's east corner round the north-east room
+//! (where the study's by-sight robots loop too), so the target is not asserted.
 
 use std::time::Instant;
 
-use crate::serve::page;
+use crate::serve::page_with;
 
 /// Interactive laps taught before the solo lap.
 const LAPS: u64 = 5;
+
+/// The learner `serve` runs: odometry since the wall was lost, and the medoid of a node's
+/// recent commands (by-sight eq. 4 3.57–3.96 in `coherence study --teacher by-sight`, seeds
+/// 1–3; the nearest medoid does not differ from it, `crates/learn/src/nearest.rs`).
+const LEARNER: [&str; 4] = ["--memory", "odometry", "--association", "recent-medoid"];
 
 #[test]
 fn a_person_who_drives_by_sight_teaches_five_laps_and_the_robot_drives_alone() {
@@ -22,7 +30,7 @@ fn a_person_who_drives_by_sight_teaches_five_laps_and_the_robot_drives_alone() {
 }
 
 async fn teach_by_sight() {
-    let (_dir, served, mut b) = page("by-sight").await;
+    let (_dir, served, mut b) = page_with("by-sight", &LEARNER).await;
     assert_eq!(
         b.eval(include_str!("by_sight_person.js")).await,
         serde_json::json!(true)
@@ -80,9 +88,14 @@ async fn teach_by_sight() {
             lap["collisions"]
         );
     }
+    // The solo lap without its path (1 200 points when it loops until the time limit).
+    let mut summary = solo.clone();
+    if let Some(o) = summary.as_object_mut() {
+        o.remove("path");
+    }
     println!(
-        "taught in {taught_s:.0} s; {takeovers} take-overs after the teleoperation lap; alone: {}",
-        solo
+        "taught in {taught_s:.0} s; {takeovers} take-overs after the teleoperation lap; alone: \
+         {summary}"
     );
     let last = laps
         .iter()
