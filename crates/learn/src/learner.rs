@@ -96,7 +96,8 @@
 //! Odometry since a sensor last saw ([`Memory::Odometry`], [`crate::odometry`]) carries most
 //! of what the map tells a by-sight teacher, but alone it misses too (7.8 and 4.9 on seeds 2
 //! and 3); with the medoid it is the best by-sight learner measured (3.6–4.0), still no
-//! default. Its table is in [`crate::odometry`].
+//! default. Its table is in [`crate::odometry`]; acting on the examples nearest the percept
+//! instead of a node's most recent ones, in [`crate::nearest`], does not change that.
 //!
 //! The relevance weights ([`LearnerConfig::relevance`]) and what they measured are in
 //! [`crate::relevance`].

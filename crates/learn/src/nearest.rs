@@ -12,6 +12,47 @@
 //! map's input space. So the option keeps the recent medoid's rule (a command that was given,
 //! the one nearest the others, snapped to an action node) and its 25 examples, but takes the
 //! 25 nearest the percept instead of the 25 most recent in its node.
+//!
+//! Measured (nothing tuned): `coherence study --behavior wall-following [--teacher by-sight]
+//! --subjects 30 --seed S --heldout [--memory odometry] [--association A]`, case 1; eq. 4 of
+//! the learner after lap 10, median \[IQR\] over 30 subjects, with the paired median change
+//! per subject against the default learner and its sign-test p (`coherence compare`);
+//! stick: the teacher's share of lap 10's ticks (median); held-out: next-lap error over laps
+//! 1–9 (median). "odo" is `--memory odometry`.
+//!
+//! | seed | by-sight: odo + recent-medoid | odo + nearest-medoid | nearest-medoid alone |
+//! |---|---|---|---|
+//! | 1 (tuning) | 3.70 \[2.60, 5.58\] (−3.42, p = 0.043), 39 %, 3.56 | 4.06 \[2.76, 6.21\] (−2.19, p = 0.043), 37 %, 3.74 | 7.16 \[3.08, 10.21\] (−0.11, p = 0.59), 38 %, 4.60 |
+//! | 2 | 3.96 \[2.68, 7.67\] (−1.41, p = 0.043), 33 %, 3.59 | 2.82 \[2.41, 4.38\] (−3.08, p = 0.005), 31 %, 3.55 | 5.99 \[2.66, 9.64\] (−0.50, p = 0.36), 35 %, 3.47 |
+//! | 3 | 3.57 \[2.68, 8.15\] (−1.93, p = 0.20), 33 %, 3.69 | 4.74 \[2.79, 8.26\] (−0.17, p = 0.36), 34 %, 3.40 | 7.44 \[2.86, 10.12\] (+0.02, p = 0.86), 34 %, 3.12 |
+//!
+//! The default learner, by-sight: 9.01, 6.65 and 8.76 (stick 38 %, 29 %, 34 %). Against odo +
+//! recent-medoid, odo + nearest-medoid changes +0.00 (p = 1.0), −0.26 (p = 0.099) and −0.09
+//! (p = 0.59); pooled over the 90 subjects 52 better and 38 worse (sign test p = 0.17,
+//! median −0.11): no difference. Without odometry the nearest medoid is no better than the
+//! default on any seed (7.16, 5.99, 7.44).
+//!
+//! | seed | band: default | odo + recent-medoid | odo + nearest-medoid |
+//! |---|---|---|---|
+//! | 1 | 2.16 \[1.96, 2.65\], 40 %, 3.91 | 2.36 \[1.99, 2.92\] (−0.00, p = 1.0), 49 %, 4.12 | 2.18 \[1.87, 2.68\] (−0.09, p = 0.001), 56 % (+11, p < 0.001), 3.57 (−0.25, p = 0.001) |
+//! | 2 | 2.17 \[2.07, 2.27\], 40 %, 3.79 | 2.23 \[1.95, 2.72\] (+0.02, p = 0.86), 44 %, 4.02 | 2.04 \[1.85, 2.26\] (−0.09, p < 0.001), 45 % (+8, p = 0.099), 3.69 (−0.15, p = 0.005) |
+//! | 3 | 2.14 \[2.00, 2.48\], 39 %, 3.85 | 2.24 \[1.96, 2.82\] (−0.04, p = 0.59), 48 %, 3.95 | 2.02 \[1.85, 2.29\] (−0.13, p < 0.001), 48 % (+12, p = 0.043), 3.63 (−0.19, p = 0.016) |
+//!
+//! **The bar is not met**, so no default changes: by-sight eq. 4 is 2.82 and 4.74 on seeds 2
+//! and 3 (bar ≤ 2.6). The teacher's stick share stays within the bar's 50 % for by-sight
+//! teachers (31–37 %). Band teachers keep eq. 4 ≤ 2.3 (2.02–2.18, better than the default on
+//! every seed, p ≤ 0.001, and so is their held-out error), but their teacher holds the stick
+//! longer (45–56 % against 39–40 %). With odo + recent-medoid band teachers reach 2.36 on
+//! seed 1, over the bar's 2.3. The search of every example costs time: the seed-1 by-sight
+//! study ran 163 s against 47 s with the recent medoid (same machine, under load).
+//!
+//! Why it still fails, measured on seed 1 as in the diagnosis: 34 of the 150 evaluation laps
+//! fail (31 with the recent medoid), and 23 of them stop at the notch's east side, as before
+//! (16 of 31). Subject 22, the diagnosed one, improves (9.97 → 4.80). The reading (not
+//! tested): the by-sight teacher turns at that corner while it is still in view, by the map;
+//! the robot reaches it in states no example shows (at y = 520 the teacher has turned to
+//! −145°, the robot to −108°), since the teacher takes over before the robot's own mistake
+//! and then teaches along its own line. No association acts on examples never given there.
 
 use coherence_som::distance;
 
