@@ -10,7 +10,8 @@
 //! the last lap itself, the person stepped in and out, the solo lap was scored) and prints
 //! what it measured. Measured with [`LEARNER`] in two runs: eq. 4 11.46 and 11.49, the solo
 //! lap unfinished in 120 s, looping from the notch's east corner round the north-east room
-//! (where the study's by-sight robots loop too), so the target is not asserted.
+//! (where the study's by-sight robots loop too), so the target is not asserted. With
+//! `--association nearest-medoid` instead, one run: 11.26, the same loop.
 
 use std::time::Instant;
 
