@@ -12,6 +12,10 @@
 //! lap unfinished in 120 s, looping from the notch's east corner round the north-east room
 //! (where the study's by-sight robots loop too), so the target is not asserted. With
 //! `--association nearest-medoid` instead, one run: 11.26, the same loop.
+//! The paper's learner (no flags), one run on the same tree: 11.32, unfinished in 120 s
+//! (16 contacts): no sign that the switch costs anything here. A run is one draw (the person
+//! reacts in real time, so runs differ); issue 19's 3.45 for the paper's learner was one run
+//! of an earlier tree.
 
 use std::time::Instant;
 
