@@ -130,7 +130,11 @@ pub fn run(c: BenchCommand) -> Result<()> {
                 repeats as usize,
             );
             let table = markdown.then(|| bench_report::provenance() + &report.markdown());
-            bench_report::print("sim", table, json!({ "result": report.summary() }))
+            bench_report::print(
+                "sim",
+                table,
+                [("result", serde_json::to_value(report.summary())?)],
+            )
         }
         BenchCommand::Analyze {
             rows,
@@ -185,7 +189,7 @@ pub fn run(c: BenchCommand) -> Result<()> {
             let report = bench::run(&config, &mut |done| bar.set_position(done as u64))?;
             bar.finish_and_clear();
             let table = markdown.then(|| report.markdown());
-            bench_report::print("score", table, json!({ "result": report }))
+            bench_report::print("score", table, [("result", serde_json::to_value(&report)?)])
         }
         BenchCommand::Mqe {
             mut n,
@@ -212,12 +216,15 @@ pub fn run(c: BenchCommand) -> Result<()> {
             let rows = coherence_som::bench::run(config, 8, &n, seed, repeats as usize)?;
             let table = markdown
                 .then(|| bench_report::provenance() + &coherence_som::bench::markdown(&rows));
-            let fields = json!({
-                "map": map,
-                "dim": 8,
-                "data": "sensor-like 2-D manifold in 8-D, i.i.d. order",
-                "rows": coherence_som::bench::json(&rows),
-            });
+            let fields = [
+                ("map", json!(map)),
+                ("dim", json!(8)),
+                (
+                    "data",
+                    json!("sensor-like 2-D manifold in 8-D, i.i.d. order"),
+                ),
+                ("rows", coherence_som::bench::json(&rows)),
+            ];
             bench_report::print("mqe", table, fields)
         }
     }

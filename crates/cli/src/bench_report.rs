@@ -24,17 +24,23 @@ pub fn provenance() -> String {
     )
 }
 
-/// Prints `table` when there is one, else `fields` as JSON beside the bench's name and the
-/// machine.
-pub fn print(bench: &str, table: Option<String>, fields: serde_json::Value) -> Result<()> {
+/// Prints `table` when there is one, else the named `fields` as one JSON object beside the
+/// bench's name and the machine.
+pub fn print(
+    bench: &str,
+    table: Option<String>,
+    fields: impl IntoIterator<Item = (&'static str, serde_json::Value)>,
+) -> Result<()> {
     if let Some(table) = table {
         print!("{table}");
         return Ok(());
     }
-    let mut json = serde_json::json!({ "bench": bench, "machine": sysinfo::machine() });
-    if let (Some(all), serde_json::Value::Object(more)) = (json.as_object_mut(), fields) {
-        all.extend(more);
-    }
+    let mut json: serde_json::Map<String, serde_json::Value> = fields
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
+    json.insert("bench".into(), bench.into());
+    json.insert("machine".into(), sysinfo::machine());
     println!("{}", serde_json::to_string_pretty(&json)?);
     Ok(())
 }

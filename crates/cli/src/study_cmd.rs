@@ -260,8 +260,9 @@ pub fn merge(args: MergeArgs) -> Result<()> {
 /// Flags of `coherence evolve`.
 #[derive(Args)]
 pub struct EvolveArgs {
-    /// Behaviour (only wall-following has a performance metric).
-    #[arg(long, default_value = "wall-following", value_parser = ["wall-following"])]
+    /// Behaviour (only wall-following has a performance metric, so clap accepts nothing else;
+    /// the flag names what is evolved on the command line).
+    #[arg(long, default_value = "wall-following", value_parser = [Behavior::WallFollowing.name()])]
     pub behavior: String,
     /// Seed of the search.
     #[arg(long, default_value_t = 1)]

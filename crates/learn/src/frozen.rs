@@ -30,7 +30,9 @@ pub struct Frozen<'a> {
 
 impl Learner {
     /// This learner as a policy that cannot learn and acts faster: [`Learner::act_percept`]'s
-    /// commands, each sensor node's computed once here.
+    /// commands, each sensor node's computed once here (none under
+    /// [`Association::NearestMedoid`], which acts on the examples nearest the percept, not on
+    /// a node: it acts as the learner does, no faster).
     pub fn frozen(&self) -> Frozen<'_> {
         let som = self.sensor_map().som();
         let mut has = vec![false; som.nodes()];
@@ -40,7 +42,10 @@ impl Learner {
         let taught: Vec<usize> = (0..som.nodes()).filter(|&s| has[s]).collect();
         Frozen {
             learner: self,
-            commands: taught.iter().map(|&s| self.node_action(s)).collect(),
+            commands: match self.association {
+                Association::NearestMedoid { .. } => Vec::new(),
+                _ => taught.iter().map(|&s| self.node_action(s)).collect(),
+            },
             taught: som.subset(&taught),
         }
     }

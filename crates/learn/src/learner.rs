@@ -157,14 +157,8 @@ pub struct LearnerConfig {
 impl Default for LearnerConfig {
     fn default() -> Self {
         Self {
-            sensor_map: SomParams {
-                seed: 1,
-                ..SomParams::with_grid(10, 10)
-            },
-            action_map: SomParams {
-                seed: 2,
-                ..SomParams::with_grid(6, 6)
-            },
+            sensor_map: SomParams::with_grid(10, 10).with_seed(1),
+            action_map: SomParams::with_grid(6, 6).with_seed(2),
             association: Association::default(),
             relevance: Relevance::Off,
             memory: Memory::Off,

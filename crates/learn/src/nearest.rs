@@ -95,10 +95,7 @@ mod tests {
     #[test]
     fn the_nearest_examples_decide_not_the_most_recent_of_the_node() {
         let config = |association| LearnerConfig {
-            sensor_map: coherence_som::SomParams {
-                seed: 1,
-                ..coherence_som::SomParams::with_grid(1, 1)
-            },
+            sensor_map: coherence_som::SomParams::with_grid(1, 1).with_seed(1),
             association,
             ..LearnerConfig::default()
         };

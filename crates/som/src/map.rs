@@ -26,7 +26,8 @@ pub fn distance(a: &[f64], b: &[f64]) -> f64 {
 pub fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len());
     let (mut qa, mut qb) = (a[..n].chunks_exact(4), b[..n].chunks_exact(4));
-    let mut sum = 0.0;
+    // `-0.0`, as `iter().sum()` starts since Rust 1.83, so that even an empty sum agrees.
+    let mut sum = -0.0;
     for (x, y) in (&mut qa).zip(&mut qb) {
         sum += (x[0] - y[0]) * (x[0] - y[0]);
         sum += (x[1] - y[1]) * (x[1] - y[1]);
@@ -436,7 +437,7 @@ mod tests {
     #[test]
     fn squared_distance_adds_in_order_like_a_plain_sum() {
         let mut rng = SmallRng::seed_from_u64(9);
-        for n in 1..=13 {
+        for n in 0..=13 {
             for _ in 0..50 {
                 let a: Vec<f64> = (0..n).map(|_| rng.random::<f64>() * 3.0 - 1.0).collect();
                 let b: Vec<f64> = (0..n).map(|_| rng.random::<f64>()).collect();
