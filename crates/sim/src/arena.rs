@@ -331,7 +331,7 @@ impl Arena {
 
     /// Distance from `p` to the nearest wall's centre line, in mm.
     pub fn nearest_wall_distance(&self, p: Vec2) -> f64 {
-        self.walls
+        self.consts
             .iter()
             .map(|w| w.distance(p))
             .fold(f64::INFINITY, f64::min)

@@ -84,6 +84,24 @@ impl NearWalls {
     pub(crate) fn list(&self) -> &[u32] {
         &self.list
     }
+
+    /// The distance from `pose`'s position to the nearest wall, if the list was last gathered
+    /// at `pose` and holds a wall. The list is every wall within its radius, so the nearest
+    /// wall of the arena is in it, and the least of the same distances is the same bits
+    /// whichever walls beyond the radius are left out (`min` does not depend on order).
+    pub(crate) fn nearest_distance(&self, arena: &Arena, pose: Pose) -> Option<f64> {
+        if self.at.is_none_or(|(p, _)| p != pose) || self.list.is_empty() {
+            return None;
+        }
+        let walls = arena.wall_consts();
+        let p = pose.position();
+        Some(
+            self.list
+                .iter()
+                .map(|&k| walls[k as usize].distance(p))
+                .fold(f64::INFINITY, f64::min),
+        )
+    }
 }
 
 #[cfg(test)]
@@ -94,7 +112,8 @@ mod tests {
     proptest! {
         /// Along a random walk through a built-in arena, with radii that grow and shrink (so
         /// that the candidates are now reused, now gathered again), the list is exactly what a
-        /// scan of every wall gives: culling never misses a wall within the radius.
+        /// scan of every wall gives: culling never misses a wall within the radius; and the
+        /// nearest wall's distance it answers is the whole arena's, at that pose only.
         #[test]
         fn the_list_is_a_scan_of_every_wall(
             name in prop::sample::select(vec!["paper", "square", "maze"]),
@@ -113,6 +132,13 @@ mod tests {
                 let scan: Vec<u32> = (0..arena.walls().len() as u32)
                     .filter(|&k| arena.walls()[k as usize].distance(p) <= radius)
                     .collect();
+                // Where the list holds a wall, its nearest is the arena's nearest, to the bit.
+                let nearest = near.nearest_distance(&arena, pose);
+                prop_assert_eq!(nearest.is_some(), !scan.is_empty());
+                if let Some(d) = nearest {
+                    prop_assert_eq!(d.to_bits(), arena.nearest_wall_distance(p).to_bits());
+                }
+                prop_assert_eq!(near.nearest_distance(&arena, Pose::new(x + 1.0, y, 0.0)), None);
                 prop_assert_eq!(got, scan);
             }
         }

@@ -200,7 +200,14 @@ impl Robot {
     }
 
     /// Distance from the body's edge to the nearest wall, in mm.
+    ///
+    /// Right after [`Robot::sense`] the walls it gathered answer this without a scan of the
+    /// arena (the same value, bit for bit).
     pub fn wall_clearance(&self, arena: &Arena) -> f64 {
-        arena.nearest_wall_distance(self.pose.position()) - BODY_RADIUS_MM
+        let nearest = self
+            .near
+            .nearest_distance(arena, self.pose)
+            .unwrap_or_else(|| arena.nearest_wall_distance(self.pose.position()));
+        nearest - BODY_RADIUS_MM
     }
 }
