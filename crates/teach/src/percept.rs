@@ -125,19 +125,43 @@ fn ahead(walls: &[Segment], pose: Pose, sight: f64) -> (f64, Option<WallRef>) {
 }
 
 /// One glance at `view`, judging distances up to `sight` mm.
+///
+/// Only the walls within sight can be seen, met by a glance or be the nearest on the right,
+/// so the glance judges those alone: the same percept, to the bit, as judging every wall
+/// ([`glance`] of all of them), since a wall surely farther than `sight` fails every test that
+/// could let it count, and the walls kept stay in arena order (which decides ties).
 pub(crate) fn perceive(view: &View<'_>, sight: f64) -> Percept {
     let all = view.arena.walls();
-    let a = |deg: f64| clearance(all, view.pose, deg.to_radians(), sight);
-    let right = nearest(all, view.pose, sight, true);
-    let right_boundary = nearest(view.arena.boundary_walls(), view.pose, sight, true);
-    let (front, ahead) = ahead(all, view.pose, sight);
-    let (front_boundary, _) = self::ahead(view.arena.boundary_walls(), view.pose, sight);
+    let bounds = view.arena.boundary_walls().len();
+    let p = view.pose.position();
+    let mut near = Vec::with_capacity(all.len());
+    let mut near_bounds = 0;
+    for (i, w) in all.iter().enumerate() {
+        if !w.surely_farther(p, sight) {
+            near.push(*w);
+            // The boundary's walls come first, so those kept are the list's first ones.
+            near_bounds += usize::from(i < bounds);
+        }
+    }
+    glance(view, sight, &near, near_bounds)
+}
+
+/// [`perceive`] from `walls` (the arena's or those within sight), whose first `bounds` are
+/// the boundary's.
+fn glance(view: &View<'_>, sight: f64, walls: &[Segment], bounds: usize) -> Percept {
+    let boundary_walls = &walls[..bounds];
+    let a = |deg: f64| clearance(walls, view.pose, deg.to_radians(), sight);
+    let right = nearest(walls, view.pose, sight, true);
+    let right_boundary = nearest(boundary_walls, view.pose, sight, true);
+    let (front, ahead) = ahead(walls, view.pose, sight);
+    let (front_boundary, _) = self::ahead(boundary_walls, view.pose, sight);
     Percept {
         right,
         right_is_boundary: match (right, right_boundary) {
             (Some(r), Some(b)) => b.clearance <= r.clearance + 1e-9,
             _ => false,
         },
+        // The nearest boundary point at any distance: every boundary wall, not those in sight.
         boundary: nearest(view.arena.boundary_walls(), view.pose, f64::INFINITY, false),
         front,
         ahead,
@@ -192,6 +216,23 @@ mod tests {
     }
 
     proptest::proptest! {
+        /// A glance at the walls within sight is a glance at every wall, to the bit, in
+        /// each built-in arena, near walls and far from them.
+        #[test]
+        fn the_walls_in_sight_see_what_every_wall_sees(
+            name in proptest::sample::select(vec!["paper", "square", "maze"]),
+            x in -50.0f64..1100.0,
+            y in -50.0f64..800.0,
+            heading in -4.0f64..4.0,
+            sight in 30.0f64..400.0,
+        ) {
+            let arena = Arena::builtin(name).unwrap_or_else(|| unreachable!());
+            let v = view(&arena, Pose::new(x, y, heading));
+            let whole = glance(&v, sight, arena.walls(), arena.boundary_walls().len());
+            // Debug prints every f64 so that it reads back to the same bits.
+            proptest::prop_assert_eq!(format!("{:?}", perceive(&v, sight)), format!("{whole:?}"));
+        }
+
         /// The angles worked out only for a wall that can win choose what judging every
         /// wall whole chooses, to the bit.
         #[test]
