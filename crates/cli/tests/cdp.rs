@@ -26,7 +26,8 @@ pub struct Browser {
     session: String,
     target: String,
     next_id: u64,
-    _profile: std::path::PathBuf,
+    /// Removed once the browser has exited (fields drop after [`Drop::drop`]).
+    _profile: crate::common::Scratch,
 }
 
 impl Drop for Browser {
@@ -39,9 +40,11 @@ impl Drop for Browser {
 impl Browser {
     /// Starts Chromium and opens `url` at `width`×`height` CSS pixels.
     pub async fn open(url: &str, width: u32, height: u32) -> Browser {
-        let profile =
-            std::env::temp_dir().join(format!("coherence-chromium-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&profile);
+        // A profile of its own: two browsers of one test process at the same profile would
+        // clash (Chromium locks it), and the folder goes with the browser.
+        static OPENED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let n = OPENED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let profile = crate::common::scratch(&format!("chromium-{n}"));
         let path = chromium_path();
         let mut child = Command::new(&path)
             .args([

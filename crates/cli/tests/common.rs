@@ -1,6 +1,6 @@
 //! Running the binary and making scratch folders.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// Runs `coherence` with `args` in `dir`.
@@ -71,12 +71,49 @@ pub fn run_script(
     text
 }
 
-/// A fresh, empty scratch folder unique to `name`.
-pub fn scratch(name: &str) -> PathBuf {
+/// A fresh, empty scratch folder unique to `name`, removed when it goes out of scope (so that
+/// test runs do not pile studies and recordings up in the temporary folder), but kept, and
+/// its path printed, when the test is failing: what a failed run wrote is worth a look.
+pub struct Scratch(PathBuf);
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<std::ffi::OsStr> for Scratch {
+    fn as_ref(&self) -> &std::ffi::OsStr {
+        self.0.as_os_str()
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            eprintln!(
+                "the failing test's scratch folder is kept: {}",
+                self.0.display()
+            );
+        } else {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+/// A [`Scratch`] folder for `name`.
+pub fn scratch(name: &str) -> Scratch {
     let dir = std::env::temp_dir().join(format!("coherence-e2e-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("scratch folder");
-    dir
+    Scratch(dir)
 }
 
 /// Whether `path` is a PNG file of plausible size.

@@ -13,7 +13,7 @@ use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
 use crate::cdp::Browser;
-use crate::common::{other_side, run_ok, run_script, scratch};
+use crate::common::{other_side, run_ok, run_script, scratch, Scratch};
 
 pub(crate) struct Served {
     pub(crate) child: Child,
@@ -95,12 +95,12 @@ pub(crate) fn the_session(record: &Path) -> PathBuf {
 
 /// The server started in a scratch folder `name` (recording into its `recordings`), and a
 /// browser on its page once the page has its session.
-pub(crate) async fn page(name: &str) -> (PathBuf, Served, Browser) {
+pub(crate) async fn page(name: &str) -> (Scratch, Served, Browser) {
     page_with(name, &[]).await
 }
 
 /// [`page`] of a server started with more `flags` ([`serve_with`]).
-pub(crate) async fn page_with(name: &str, flags: &[&str]) -> (PathBuf, Served, Browser) {
+pub(crate) async fn page_with(name: &str, flags: &[&str]) -> (Scratch, Served, Browser) {
     let dir = scratch(name);
     let served = serve_with(&dir, &dir.join("recordings"), flags);
     let mut b = Browser::open(&served.url, 1280, 900).await;
