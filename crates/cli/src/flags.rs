@@ -8,7 +8,7 @@
 
 use std::fmt;
 
-use coherence_learn::{Association, LearnerConfig, Memory, Relevance};
+use coherence_learn::{Association, LearnerConfig, Memory, Relevance, Takeover};
 use coherence_teach::TeacherKind;
 
 /// A flag value that parses but that the library refuses: range, finiteness, products.
@@ -121,6 +121,11 @@ pub struct LearnerFlags {
     /// (the distance and turn its wheels made since a sensor last saw, and on which side).
     #[arg(long, default_value = "off", value_parser = named(&Memory::NAMES, Memory::from_name))]
     pub memory: Memory,
+    /// What a takeover teaches besides the ticks held: off (the paper's learner) or backfill
+    /// (the robot's own percepts of the 5 ticks it drove before it, each taught the first
+    /// corrective command).
+    #[arg(long, default_value = "off", value_parser = named(&Takeover::NAMES, Takeover::from_name))]
+    pub takeover: Takeover,
 }
 
 impl LearnerFlags {
@@ -129,6 +134,7 @@ impl LearnerFlags {
         learner.association = self.association;
         learner.relevance = self.relevance;
         learner.memory = self.memory;
+        learner.takeover = self.takeover;
     }
 }
 
@@ -165,6 +171,12 @@ mod tests {
         }
         let e = WithLearner::try_parse_from(["t", "--relevance", "x"]).unwrap_err();
         assert!(e.to_string().contains("off, smoothness"), "{e}");
+        let given = WithLearner::try_parse_from(["t", "--takeover", "backfill"]).unwrap();
+        given.learner.apply(&mut learner);
+        assert_eq!(Some(learner.takeover), Takeover::from_name("backfill"));
+        assert!(!learner.takeover.is_off());
+        let e = WithLearner::try_parse_from(["t", "--takeover", "x"]).unwrap_err();
+        assert!(e.to_string().contains("off, backfill"), "{e}");
     }
 
     #[test]

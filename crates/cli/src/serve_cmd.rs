@@ -74,7 +74,8 @@ impl ServeArgs {
             // The settings a flag sets are named like the flag.
             let flag = match e.field {
                 "arenas" => "--arena".to_string(),
-                "learner" => "the learner flags (--association, --relevance, --memory)".to_string(),
+                "learner" => "the learner flags (--association, --relevance, --memory, --takeover)"
+                    .to_string(),
                 f => format!("--{}", f.replace('_', "-")),
             };
             anyhow!("{flag} {}: expected {}", e.value, e.expected)

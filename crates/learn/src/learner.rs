@@ -113,6 +113,7 @@ use crate::memory::Memory;
 use crate::percept::{Percept, Policy};
 use crate::relevance::{Relevance, Smoothness};
 use crate::scale;
+use crate::takeover::Takeover;
 use crate::{nearest, odometry};
 
 /// A wheel command in Khepera units (the action space Y: the joystick's two values).
@@ -152,6 +153,11 @@ pub struct LearnerConfig {
     /// of settings files then).
     #[serde(skip_serializing_if = "Memory::is_off")]
     pub memory: Memory,
+    /// What a takeover teaches besides the ticks held ([`crate::takeover`]; default nothing,
+    /// left out of settings files then). The session applies it: it decides which percepts
+    /// are examples.
+    #[serde(skip_serializing_if = "Takeover::is_off")]
+    pub takeover: Takeover,
 }
 
 impl Default for LearnerConfig {
@@ -162,6 +168,7 @@ impl Default for LearnerConfig {
             association: Association::default(),
             relevance: Relevance::Off,
             memory: Memory::Off,
+            takeover: Takeover::Off,
         }
     }
 }

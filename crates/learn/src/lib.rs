@@ -18,6 +18,8 @@
 //! - [`memory`]: a decaying memory of what each sensor last saw ([`Memory`], off by
 //!   default), kept per drive ([`Trace`]) for every controller ([`Policy`]), which acts on a
 //!   [`Percept`]; or [`odometry`] since a sensor last saw.
+//! - [`takeover`]: what a takeover teaches besides the ticks held ([`Takeover`], nothing by
+//!   default): the robot's own last percepts before it ([`Backlog`]).
 //! - [`regions`]: per sensor node, the spread of the actions taught there.
 //! - [`Noise`]: the four cases of Table I ([`NoiseCase`], [`NoiseParams`]).
 //! - [`stats`]: rank statistics (Spearman) shared by the study and the analyzer.
@@ -54,6 +56,7 @@ mod regions;
 pub mod relevance;
 pub mod scale;
 pub mod stats;
+pub mod takeover;
 
 pub use association::Association;
 pub use error::LearnError;
@@ -65,3 +68,4 @@ pub use noise::{Noise, NoiseCase, NoiseParams};
 pub use percept::{Percept, Policy};
 pub use regions::{regions, Region, RegionStats};
 pub use relevance::Relevance;
+pub use takeover::{Backlog, Takeover, BACKFILL_TICKS};

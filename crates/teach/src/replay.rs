@@ -1,6 +1,6 @@
 //! Relearning a recorded session from its ticks alone.
 
-use coherence_learn::{Learner, Monitor, MqePoint};
+use coherence_learn::{Backlog, Learner, Monitor, MqePoint};
 
 use crate::config::SessionConfig;
 use crate::error::TeachError;
@@ -54,15 +54,21 @@ pub fn replay(
         .learner
         .memory
         .percepts(ticks.iter().map(|t| (&t.sensors, t.action)));
+    // And so does what a takeover teaches of the robot's own ticks before it.
+    let mut backlog = Backlog::new(config.learner.takeover);
     for (t, percept) in ticks.iter().zip(&percepts) {
-        if t.lap == 0 && !config.feed_teleop {
+        let taught = t.lap > 0 || config.feed_teleop;
+        if !taught {
             learner.observe(&percept.readings);
         }
-        if !(t.under_control && (t.lap > 0 || config.feed_teleop)) {
+        let before = backlog.tick(percept, t.under_control, taught);
+        if !(t.under_control && taught) {
             continue;
         }
-        let step = learner.learn_percept(percept, t.action)?;
-        monitor.record(t.lap, step.mqe_sensor, step.mqe_action);
+        for p in before.iter().chain([percept]) {
+            let step = learner.learn_percept(p, t.action)?;
+            monitor.record(t.lap, step.mqe_sensor, step.mqe_action);
+        }
     }
     let laps = period_summaries(config, &ticks, finished, &monitor);
     Ok(Session {

@@ -1,6 +1,6 @@
 //! The control loop of a session, one tick at a time, and the whole protocol run through it.
 
-use coherence_learn::{Action, Learner, Monitor, Noise, Trace};
+use coherence_learn::{Action, Backlog, Learner, Monitor, Noise, Trace};
 use coherence_sim::{Arena, LapCounter, Pose, Robot, SimConfig, WheelCommand};
 use rand::rngs::SmallRng;
 use rand::SeedableRng;
@@ -92,6 +92,9 @@ pub struct SessionRun {
     learner: Learner,
     /// What the learner remembers of the readings, kept over every tick whoever drives.
     trace: Trace,
+    /// The robot's own last percepts, taught at a takeover if the learner says
+    /// ([`coherence_learn::Takeover`]).
+    backlog: Backlog,
     monitor: Monitor,
     robot: Robot,
     periods: Periods,
@@ -141,6 +144,7 @@ impl SessionRun {
             switched,
             learner: Learner::new(&config.learner)?,
             trace: Trace::new(config.learner.memory),
+            backlog: Backlog::new(config.learner.takeover),
             monitor: Monitor::new(),
             robot: Robot::new(start, arena),
             periods: Periods {
@@ -261,17 +265,21 @@ impl SessionRun {
         };
         self.trace.moved(action);
         let mut mqe = None;
-        if self.lap == 0 && !self.config.feed_teleop {
+        let taught = self.lap > 0 || self.config.feed_teleop;
+        if !taught {
             // The teleoperation lap's readings, not its examples: what a relevance-weighted
             // learner sets its weights from (the paper's learner ignores them).
             self.learner.observe(&percept.readings);
         }
-        if under_control && (self.lap > 0 || self.config.feed_teleop) {
-            let step = self.learner.learn_percept(&percept, action)?;
-            self.monitor
-                .record(self.lap, step.mqe_sensor, step.mqe_action);
-            mqe = Some((step.mqe_sensor, step.mqe_action));
-            self.period_examples += 1;
+        let before = self.backlog.tick(&percept, under_control, taught);
+        if under_control && taught {
+            for p in before.iter().chain([&percept]) {
+                let step = self.learner.learn_percept(p, action)?;
+                self.monitor
+                    .record(self.lap, step.mqe_sensor, step.mqe_action);
+                mqe = Some((step.mqe_sensor, step.mqe_action));
+                self.period_examples += 1;
+            }
         }
         let pose = self.robot.pose();
         let clearance_mm = self.robot.wall_clearance(arena);

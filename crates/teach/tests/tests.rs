@@ -6,3 +6,4 @@ mod memory;
 mod records;
 mod relevance;
 mod switch;
+mod takeover;
