@@ -12,6 +12,47 @@
 //! about a reaction time before taking over: those ticks are the robot's own states that
 //! made the teacher unhappy, and the first corrective command is the answer to them. It
 //! asks for no command the teacher did not give, so it serves a person at the page too.
+//!
+//! Measured (the protocol's one variant, 10 ticks, tried on seed 1 only and worse there):
+//! `coherence study --behavior wall-following [--teacher by-sight] --subjects 30 --seed S
+//! --heldout --memory odometry --association nearest-medoid [--takeover backfill]`, release
+//! build, case 1; eq. 4 of the learner after lap 10, median \[IQR\] over 30 subjects, with the
+//! paired median change per subject against the same learner without the option and its
+//! sign-test p (`coherence compare BASE OTHER`); stick: the teacher's share of lap 10's ticks
+//! (median, paired change in points); held-out: next-lap error over laps 1–9 (median).
+//!
+//! | seed | by-sight: odo + nearest-medoid | + `--takeover backfill` (5 ticks) | 10 ticks |
+//! |---|---|---|---|
+//! | 1 (tuning) | 4.06 \[2.76, 6.21\], 37 %, 3.74 | 3.25 \[2.72, 5.00\] (−0.60, p = 0.20), 32 % (−6.7, p = 0.016), 3.25 (−0.08, p = 0.59) | 5.86 \[4.05, 10.32\] (+1.89, p = 0.86), 39 % (−0.5, p = 1.0), 3.96 (+0.43, p = 0.099) |
+//! | 2 | 2.82 \[2.41, 4.38\], 31 %, 3.55 | 2.89 \[2.58, 4.48\] (−0.02, p = 1.0), 23 % (−8.8, p = 0.005), 2.94 (−0.10, p = 0.86) | — |
+//! | 3 | 4.74 \[2.79, 8.26\], 34 %, 3.40 | 3.05 \[2.67, 4.28\] (−0.92, p = 0.043), 33 % (−3.8, p = 0.20), 2.88 (−0.08, p = 0.59) | — |
+//!
+//! | seed | band: odo + nearest-medoid | + `--takeover backfill` |
+//! |---|---|---|
+//! | 1 | 2.18 \[1.87, 2.68\], 56 %, 3.57 | 2.22 \[1.97, 2.41\] (+0.04, p = 0.36), 35 % (−17.9, p < 0.001), 3.62 (−0.08, p = 0.36) |
+//! | 2 | 2.04 \[1.85, 2.26\], 45 %, 3.69 | 2.13 \[2.00, 2.36\] (+0.13, p = 0.001), 33 % (−16.0, p = 0.005), 3.47 (−0.14, p = 0.20) |
+//! | 3 | 2.02 \[1.85, 2.29\], 48 %, 3.63 | 2.15 \[2.02, 2.37\] (+0.10, p = 0.001), 34 % (−16.0, p < 0.001), 3.50 (−0.11, p = 0.59) |
+//!
+//! **The bar is not met**, so no default changes: by-sight eq. 4 is 3.25, 2.89 and 3.05 on
+//! seeds 1–3 (bar ≤ 2.6 on every seed). The rest of it holds: the by-sight teacher's stick
+//! share of lap 10 is 23–33 % (≤ 50 %), band teachers' eq. 4 2.13–2.22 (≤ 2.3). Pooled over
+//! the 90 by-sight subjects of seeds 1–3 the option is better for 55 and worse for 35 (sign
+//! test p = 0.045, median change −0.19), and the share of evaluation laps finished rises from
+//! 76 % to 84 % (mean over subjects); it is the best by-sight learner measured on seeds 1 and
+//! 3, not on seed 2. For band teachers it costs a little eq. 4 (66 of 90 worse, p < 0.001,
+//! median +0.08) and saves the teacher a third of the stick time (56/45/48 % → 35/33/34 %).
+//! Ten ticks are worse than none on seed 1 (the reading, not tested: they reach back past
+//! what the teacher reacted to, to states the first corrective command does not answer).
+//!
+//! Why it still fails, measured on seed 1 as in the diagnosis (`takeover.md`; the same
+//! throw-away program, its own sensor-noise seeds): 26 of the 150 evaluation laps fail
+//! against 42 without the option, and the laps that finish now stay as near the taught
+//! examples as the teacher's own lap (p90 of the distance to the nearest example 0.065
+//! against 0.066; 0.131 without the option): the state shift is gone from them. The failed
+//! laps keep it where they stop progressing (p90 0.259, 18 % of ticks further than 0.1, against
+//! 0.187 and 20 %). The reading (not tested): those states lie beyond the five ticks before
+//! any takeover — the teacher took over earlier, on its own line, so the robot never drove
+//! into them while taught, and no label of a person's own takeovers reaches them.
 
 use std::collections::VecDeque;
 
