@@ -12,6 +12,8 @@
 //! about a reaction time before taking over: those ticks are the robot's own states that
 //! made the teacher unhappy, and the first corrective command is the answer to them. It
 //! asks for no command the teacher did not give, so it serves a person at the page too.
+//! The session's MQE is one point per tick held, taken after that tick's examples, so a
+//! recording (one point per tick) replays to it exactly.
 //!
 //! Measured (the protocol's one variant, 10 ticks, tried on seed 1 only and worse there):
 //! `coherence study --behavior wall-following [--teacher by-sight] --subjects 30 --seed S

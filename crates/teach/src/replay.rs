@@ -4,7 +4,7 @@ use coherence_learn::{Backlog, Learner, Monitor, MqePoint};
 
 use crate::config::SessionConfig;
 use crate::error::TeachError;
-use crate::run::summarize;
+use crate::run::{learn_tick, summarize};
 use crate::session::{LapRecord, Session, TickRecord};
 
 /// How a relearned MQE series compares with the recorded one.
@@ -65,10 +65,8 @@ pub fn replay(
         if !(t.under_control && taught) {
             continue;
         }
-        for p in before.iter().chain([percept]) {
-            let step = learner.learn_percept(p, t.action)?;
-            monitor.record(t.lap, step.mqe_sensor, step.mqe_action);
-        }
+        let step = learn_tick(&mut learner, &before, percept, t.action)?;
+        monitor.record(t.lap, step.mqe_sensor, step.mqe_action);
     }
     let laps = period_summaries(config, &ticks, finished, &monitor);
     Ok(Session {

@@ -1,6 +1,6 @@
 //! The control loop of a session, one tick at a time, and the whole protocol run through it.
 
-use coherence_learn::{Action, Backlog, Learner, Monitor, Noise, Trace};
+use coherence_learn::{Action, Backlog, LearnStep, Learner, Monitor, Noise, Percept, Trace};
 use coherence_sim::{Arena, LapCounter, Pose, Robot, SimConfig, WheelCommand};
 use rand::rngs::SmallRng;
 use rand::SeedableRng;
@@ -117,7 +117,8 @@ pub struct SessionRun {
 pub struct Step {
     /// The tick.
     pub tick: TickRecord,
-    /// MQE of both maps after the tick's example `(sensor, action)`, when it was learned.
+    /// MQE of both maps after the tick's example `(sensor, action)`, when it was learned
+    /// (after the examples a takeover teaches before it too, [`coherence_learn::Takeover`]).
     pub mqe: Option<(f64, f64)>,
     /// The period that ended with this tick (its eq. 3 predictions are those of the
     /// examples so far; the final ones are in [`Session::laps`]).
@@ -273,13 +274,12 @@ impl SessionRun {
         }
         let before = self.backlog.tick(&percept, under_control, taught);
         if under_control && taught {
-            for p in before.iter().chain([&percept]) {
-                let step = self.learner.learn_percept(p, action)?;
-                self.monitor
-                    .record(self.lap, step.mqe_sensor, step.mqe_action);
-                mqe = Some((step.mqe_sensor, step.mqe_action));
-                self.period_examples += 1;
-            }
+            let step = learn_tick(&mut self.learner, &before, &percept, action)?;
+            // One point per tick taught, after all its examples: what a recording holds.
+            self.monitor
+                .record(self.lap, step.mqe_sensor, step.mqe_action);
+            mqe = Some((step.mqe_sensor, step.mqe_action));
+            self.period_examples += 1;
         }
         let pose = self.robot.pose();
         let clearance_mm = self.robot.wall_clearance(arena);
@@ -365,6 +365,21 @@ impl SessionRun {
             learner: self.learner,
         }
     }
+}
+
+/// Teaches `learner` a held tick's command `action`: first at the robot's own percepts
+/// `before` it (a takeover's, [`coherence_learn::Takeover`]), then at the tick's `percept`;
+/// the last step's MQE is the tick's.
+pub(crate) fn learn_tick(
+    learner: &mut Learner,
+    before: &[Percept],
+    percept: &Percept,
+    action: Action,
+) -> Result<LearnStep, TeachError> {
+    for p in before {
+        learner.learn_percept(p, action)?;
+    }
+    Ok(learner.learn_percept(percept, action)?)
 }
 
 /// Runs a whole session with `teacher`; `progress(period, tick)` is called every tick.

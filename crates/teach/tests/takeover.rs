@@ -1,25 +1,35 @@
 //! A learner that teaches the robot's own ticks before a takeover: the session learns more
 //! examples than the teacher held ticks, every extra one at a takeover with its command, and
-//! a replay of the recorded ticks relearns it exactly.
+//! a replay of the recorded ticks, or of the session's MCAP recording, relearns it exactly.
+
+use std::io::Cursor;
 
 use coherence_learn::{Memory, NoiseCase, Takeover};
+use coherence_teach::mcap_record::{config_from_info, read_recording, session_info, McapRecorder};
 use coherence_teach::{
-    preset, replay, run_session, Behavior, Session, SessionConfig, SyntheticTeacher, TeacherKind,
-    TeacherParams,
+    preset, replay, run_session, Behavior, Session, SessionConfig, SessionRun, SyntheticTeacher,
+    Teacher, TeacherKind, TeacherParams,
 };
 
-fn session(takeover: Takeover) -> Session {
+fn config(takeover: Takeover) -> SessionConfig {
     let mut config = SessionConfig::new(Behavior::WallFollowing, NoiseCase::Case1, 7);
     config.laps = 2;
     config.learner.memory = Memory::Odometry;
     config.learner.takeover = takeover;
-    let mut teacher = SyntheticTeacher::of_kind(
+    config
+}
+
+fn teacher() -> SyntheticTeacher {
+    SyntheticTeacher::of_kind(
         TeacherKind::BySight,
         Behavior::WallFollowing,
         preset::INTERMEDIATE,
         TeacherParams::default(),
-    );
-    run_session(&config, &mut teacher, &mut |_, _| {}).unwrap()
+    )
+}
+
+fn session(takeover: Takeover) -> Session {
+    run_session(&config(takeover), &mut teacher(), &mut |_, _| {}).unwrap()
 }
 
 #[test]
@@ -50,7 +60,8 @@ fn a_takeover_teaches_the_ticks_before_it_and_a_replay_relearns_them() {
         .sum();
     assert!(extra > 0);
     assert_eq!(s.learner.len(), held + extra);
-    assert_eq!(s.monitor.points().len(), held + extra);
+    // One MQE point per tick held, after its examples, as a recording holds them.
+    assert_eq!(s.monitor.points().len(), held);
     // The stick's share is the ticks held: the laps count those, not the extra examples.
     let counted: u32 = s
         .laps
@@ -77,4 +88,30 @@ fn off_teaches_the_ticks_held_only() {
         .filter(|t| t.lap > 0 && t.under_control)
         .count();
     assert_eq!(s.learner.len(), held);
+}
+
+#[test]
+fn a_recording_of_it_replays_to_the_same_mqe() {
+    let config = config(Takeover::Backfill { ticks: 3 });
+    let mut teacher = teacher();
+    let mut run = SessionRun::new(&config).unwrap();
+    let mut rec = McapRecorder::new(
+        Cursor::new(Vec::new()),
+        &session_info(&config, "synthetic"),
+        0,
+    )
+    .unwrap();
+    while !run.done() {
+        let stick = run.decide(&mut teacher);
+        let step = run.step_marked(stick, teacher.correcting()).unwrap();
+        rec.tick(&step, stick).unwrap();
+    }
+    let session = run.finish();
+    let read = read_recording(&rec.finish().unwrap().into_inner()).unwrap();
+    assert_eq!(read.mqe, session.monitor.points());
+    let recorded = config_from_info(&read.info).unwrap();
+    assert_eq!(recorded.learner.takeover, config.learner.takeover);
+    let replayed = replay(&recorded, read.ticks, &read.laps).unwrap();
+    assert_eq!(replayed.monitor.points(), session.monitor.points());
+    assert_eq!(replayed.learner.len(), session.learner.len());
 }
