@@ -55,6 +55,19 @@
 //! 0.187 and 20 %). The reading (not tested): those states lie beyond the five ticks before
 //! any takeover — the teacher took over earlier, on its own line, so the robot never drove
 //! into them while taught, and no label of a person's own takeovers reaches them.
+//!
+//! The studies above ran with one MQE point per example; a point per tick held (as now)
+//! changes eq. 3's predictions only: the band seed-1 study re-run after the change gives the
+//! same eq. 4, stick and held-out columns, value for value.
+//!
+//! An upper bound, exploratory (seed 1 only; protocol in `takeover.md`, the patch not
+//! committed because it needs a command a person does not give): DAgger-style labels, the
+//! synthetic teacher's wanted command learned at *every* tick of an interactive lap the robot
+//! drives, on the same odo + nearest-medoid learner, give by-sight eq. 4 2.77 \[2.48, 3.46\]
+//! (−0.70 against the base, p = 0.099; stick 30 %, −9.1, p = 0.001; held-out 3.47) and band
+//! 2.32 \[1.98, 2.57\] (+0.09, p = 0.20; stick 33 %, −25.0, p < 0.001; held-out 3.82). So
+//! even labels of every state the robot reaches alone leave seed 1's by-sight median over
+//! 2.6, and cost band teachers their ≤ 2.3: the state shift is part of the gap, not all of it.
 
 use std::collections::VecDeque;
 
