@@ -1,10 +1,10 @@
 //! Relearning a recorded session from its ticks alone.
 
-use coherence_learn::{Learner, Monitor, MqePoint};
+use coherence_learn::{Backlog, Learner, Monitor, MqePoint};
 
 use crate::config::SessionConfig;
 use crate::error::TeachError;
-use crate::run::summarize;
+use crate::run::{learn_tick, summarize};
 use crate::session::{LapRecord, Session, TickRecord};
 
 /// How a relearned MQE series compares with the recorded one.
@@ -54,14 +54,18 @@ pub fn replay(
         .learner
         .memory
         .percepts(ticks.iter().map(|t| (&t.sensors, t.action)));
+    // And so does what a takeover teaches of the robot's own ticks before it.
+    let mut backlog = Backlog::new(config.learner.takeover);
     for (t, percept) in ticks.iter().zip(&percepts) {
-        if t.lap == 0 && !config.feed_teleop {
+        let taught = t.lap > 0 || config.feed_teleop;
+        if !taught {
             learner.observe(&percept.readings);
         }
-        if !(t.under_control && (t.lap > 0 || config.feed_teleop)) {
+        let before = backlog.tick(percept, t.under_control, taught);
+        if !(t.under_control && taught) {
             continue;
         }
-        let step = learner.learn_percept(percept, t.action)?;
+        let step = learn_tick(&mut learner, &before, percept, t.action)?;
         monitor.record(t.lap, step.mqe_sensor, step.mqe_action);
     }
     let laps = period_summaries(config, &ticks, finished, &monitor);

@@ -1,6 +1,6 @@
 //! The control loop of a session, one tick at a time, and the whole protocol run through it.
 
-use coherence_learn::{Action, Learner, Monitor, Noise, Trace};
+use coherence_learn::{Action, Backlog, LearnStep, Learner, Monitor, Noise, Percept, Trace};
 use coherence_sim::{Arena, LapCounter, Pose, Robot, SimConfig, WheelCommand};
 use rand::rngs::SmallRng;
 use rand::SeedableRng;
@@ -92,6 +92,9 @@ pub struct SessionRun {
     learner: Learner,
     /// What the learner remembers of the readings, kept over every tick whoever drives.
     trace: Trace,
+    /// The robot's own last percepts, taught at a takeover if the learner says
+    /// ([`coherence_learn::Takeover`]).
+    backlog: Backlog,
     monitor: Monitor,
     robot: Robot,
     periods: Periods,
@@ -114,7 +117,8 @@ pub struct SessionRun {
 pub struct Step {
     /// The tick.
     pub tick: TickRecord,
-    /// MQE of both maps after the tick's example `(sensor, action)`, when it was learned.
+    /// MQE of both maps after the tick's example `(sensor, action)`, when it was learned
+    /// (after the examples a takeover teaches before it too, [`coherence_learn::Takeover`]).
     pub mqe: Option<(f64, f64)>,
     /// The period that ended with this tick (its eq. 3 predictions are those of the
     /// examples so far; the final ones are in [`Session::laps`]).
@@ -141,6 +145,7 @@ impl SessionRun {
             switched,
             learner: Learner::new(&config.learner)?,
             trace: Trace::new(config.learner.memory),
+            backlog: Backlog::new(config.learner.takeover),
             monitor: Monitor::new(),
             robot: Robot::new(start, arena),
             periods: Periods {
@@ -261,13 +266,16 @@ impl SessionRun {
         };
         self.trace.moved(action);
         let mut mqe = None;
-        if self.lap == 0 && !self.config.feed_teleop {
+        let taught = self.lap > 0 || self.config.feed_teleop;
+        if !taught {
             // The teleoperation lap's readings, not its examples: what a relevance-weighted
             // learner sets its weights from (the paper's learner ignores them).
             self.learner.observe(&percept.readings);
         }
-        if under_control && (self.lap > 0 || self.config.feed_teleop) {
-            let step = self.learner.learn_percept(&percept, action)?;
+        let before = self.backlog.tick(&percept, under_control, taught);
+        if under_control && taught {
+            let step = learn_tick(&mut self.learner, &before, &percept, action)?;
+            // One point per tick taught, after all its examples: what a recording holds.
             self.monitor
                 .record(self.lap, step.mqe_sensor, step.mqe_action);
             mqe = Some((step.mqe_sensor, step.mqe_action));
@@ -357,6 +365,21 @@ impl SessionRun {
             learner: self.learner,
         }
     }
+}
+
+/// Teaches `learner` a held tick's command `action`: first at the robot's own percepts
+/// `before` it (a takeover's, [`coherence_learn::Takeover`]), then at the tick's `percept`;
+/// the last step's MQE is the tick's.
+pub(crate) fn learn_tick(
+    learner: &mut Learner,
+    before: &[Percept],
+    percept: &Percept,
+    action: Action,
+) -> Result<LearnStep, TeachError> {
+    for p in before {
+        learner.learn_percept(p, action)?;
+    }
+    Ok(learner.learn_percept(percept, action)?)
 }
 
 /// Runs a whole session with `teacher`; `progress(period, tick)` is called every tick.
