@@ -13,7 +13,11 @@
 //! (where the study's by-sight robots loop too), so the target is not asserted. With
 //! `--association nearest-medoid` instead, one run: 11.26, the same loop.
 //! The paper's learner (no flags), one run on the same tree: 11.32, unfinished in 120 s
-//! (16 contacts): no sign that the switch costs anything here. A run is one draw (the person
+//! (16 contacts): no sign that the switch costs anything here. With `--memory odometry
+//! --association nearest-medoid --takeover backfill` (`crates/learn/src/takeover.rs`), one run
+//! on 2026-12-25: 11.44, unfinished in 120 s, 49 contacts, the person holding 49–61 % of
+//! laps 1–5: the study's gain from the backfill (by-sight 3.25 / 2.89 / 3.05 after ten laps)
+//! does not show after five. A run is one draw (the person
 //! reacts in real time, so runs differ); issue 19's 3.45 for the paper's learner was one run
 //! of an earlier tree.
 
