@@ -36,6 +36,7 @@ mod live;
 pub mod loadtest;
 mod malloc_tuning;
 mod outbox;
+mod places;
 mod protocol;
 mod recording;
 mod settings;

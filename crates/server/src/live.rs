@@ -121,7 +121,7 @@ pub(crate) struct Live {
     folder: String,
     last_solo: Option<Instant>,
     /// Where each example was given, mm (for the regions overlay).
-    places: Vec<[f64; 2]>,
+    places: crate::places::Places,
     regions_at: usize,
     out: Outbox,
 }
@@ -144,7 +144,7 @@ impl Live {
             stick: None,
             recording: Record::NotYet,
             last_solo: None,
-            places: Vec::new(),
+            places: crate::places::Places::default(),
             regions_at: 0,
             out,
         };
@@ -325,9 +325,8 @@ impl Live {
             }
         };
         self.record(&step, stick);
-        if step.mqe.is_some() {
-            self.places.push([step.tick.pose.x, step.tick.pose.y]);
-        }
+        let at = [step.tick.pose.x, step.tick.pose.y];
+        self.places.tick(at, self.run.learner().len());
         let pose = self.run.pose();
         self.send(ServerMsg::Tick(Box::new(TickMsg {
             tick: step.tick.tick,
@@ -414,7 +413,7 @@ impl Live {
                         .members
                         .iter()
                         .step_by(step)
-                        .filter_map(|&k| self.places.get(k).copied())
+                        .filter_map(|&k| self.places.get(k))
                         .collect(),
                 }
             })

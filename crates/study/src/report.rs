@@ -148,6 +148,12 @@ pub fn report(
             info.association.name().unwrap_or("from a settings file")
         );
     }
+    if let coherence_learn::Takeover::Backfill { ticks } = info.takeover {
+        let _ = writeln!(
+            out,
+            "- learner: takeover `backfill` — at each takeover the robot's own percepts of the {ticks} ticks it drove before it are also taught the teacher's first corrective command (not the paper's learner); `examples`, the stick share and the learning curve's periods count the ticks held, not the extra examples"
+        );
+    }
     if !info.teacher.is_band() {
         let _ = writeln!(
             out,

@@ -63,6 +63,9 @@ pub struct StudyInfo {
     /// The kind of synthetic teacher (left out for the study's band teachers).
     #[serde(default, skip_serializing_if = "coherence_teach::TeacherKind::is_band")]
     pub teacher: coherence_teach::TeacherKind,
+    /// What a takeover teaches besides the ticks held (left out when off, the paper's learner).
+    #[serde(default, skip_serializing_if = "coherence_learn::Takeover::is_off")]
+    pub takeover: coherence_learn::Takeover,
 }
 
 /// The best eq. 4 the search found for a controller driving through a noise case's sensors
@@ -153,6 +156,7 @@ impl StudyInfo {
             heldout: config.heldout,
             association: config.learner.association,
             teacher: config.teacher_kind,
+            takeover: config.learner.takeover,
         }
     }
 
@@ -173,8 +177,8 @@ impl StudyInfo {
             (
                 "learner",
                 format!(
-                    "{:?}, relevance {:?}, memory {:?}",
-                    self.association, self.relevance, self.memory
+                    "{:?}, relevance {:?}, memory {:?}, takeover {:?}",
+                    self.association, self.relevance, self.memory, self.takeover
                 ),
             ),
             ("teacher", self.teacher.name().to_string()),

@@ -112,13 +112,14 @@ fn info(shard: Option<(usize, usize)>) -> StudyInfo {
         heldout: false,
         association: coherence_learn::Association::default(),
         teacher: coherence_teach::TeacherKind::Band,
+        takeover: coherence_learn::Takeover::Off,
     }
 }
 
 #[test]
 fn shards_of_different_learners_or_teachers_do_not_merge_and_the_error_names_what_differs() {
     type Change = fn(&mut StudyInfo);
-    let differing: [(Change, &str); 4] = [
+    let differing: [(Change, &str); 5] = [
         (
             |i| i.relevance = coherence_learn::Relevance::Smoothness,
             "learner",
@@ -131,6 +132,10 @@ fn shards_of_different_learners_or_teachers_do_not_merge_and_the_error_names_wha
         (
             |i| i.teacher = coherence_teach::TeacherKind::BySight,
             "teacher by-sight",
+        ),
+        (
+            |i| i.takeover = coherence_learn::Takeover::Backfill { ticks: 5 },
+            "takeover Backfill",
         ),
     ];
     for (change, named) in differing {
