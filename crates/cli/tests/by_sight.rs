@@ -4,7 +4,7 @@
 //! takes over only when the robot is off their line. After five interactive laps the robot
 //! drives a lap alone and the page shows its eq. 4.
 //!
-//! The server runs the best by-sight learner measured ([`LEARNER`]; issue 19, protocol in
+//! The server runs a by-sight learner measured better than the paper's ([`LEARNER`]; issue 19, protocol in
 //! `crates/learn/src/nearest.md`), not the paper's. Issue 19's target is eq. 4 ≤ 2.8 here;
 //! the test checks that the teaching happened as a person's would (the robot drove part of
 //! the last lap itself, the person stepped in and out, the solo lap was scored) and prints

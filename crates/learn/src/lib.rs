@@ -9,7 +9,7 @@
 //!   [`Learner::frozen`] is the same policy for a solo drive, each node's command computed once.
 //!   Readings are scaled by 1/1023 and speeds from ±20 units to [0, 1] ([`scale`]) before the
 //!   maps see them, so MQEs are in those units.
-//! - [`Monitor`]: MQE after every example, eq. 3 per period ([`Prediction`]), and the
+//! - [`Monitor`]: MQE after every example (every tick taught), eq. 3 per period ([`Prediction`]), and the
 //!   stopping rule ([`stop_lap`]).
 //! - [`relevance`]: per-dimension weights of the readings from their smoothness
 //!   ([`Relevance`], off by default), for views where some sensors carry only noise.

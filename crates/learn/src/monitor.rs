@@ -1,5 +1,6 @@
-//! The coherence monitor: MQE after every example, the per-lap prediction of eq. 3, and the
-//! stopping rule.
+//! The coherence monitor: MQE after every example taught (after every tick taught when a
+//! takeover teaches several examples at once, [`crate::Takeover`]), the per-lap prediction of
+//! eq. 3, and the stopping rule.
 //!
 //! `prediction_j = Σ_{p = Beg_j}^{End_j − 1} max(MQE_{p+1} − MQE_p, 0)`: the positive MQE
 //! increments between consecutive examples of period j (its first to its penultimate

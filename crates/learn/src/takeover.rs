@@ -207,7 +207,8 @@ mod tests {
         b.tick(&at(1.0), false, true);
         assert!(b.tick(&at(2.0), false, false).is_empty());
         assert!(b.tick(&at(3.0), true, true).is_empty());
-        // Held while untaught, then held while taught: no takeover, nothing handed back.
+        // Held while untaught, then held while taught: the untaught tick emptied the backlog,
+        // so the takeover hands nothing back.
         b.tick(&at(4.0), false, true);
         b.tick(&at(5.0), true, false);
         assert!(b.tick(&at(6.0), true, true).is_empty());

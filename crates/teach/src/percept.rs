@@ -179,6 +179,14 @@ mod tests {
     use super::*;
     use coherence_sim::Arena;
 
+    /// An arena whose boundary and obstacle have walls at many angles.
+    fn slanted() -> Arena {
+        let text = "outer = [[0, 0], [800, 40], [1100, 500], [450, 900], [20, 620], [0, 0]]\n\
+                    [[obstacle]]\npoints = [[380, 300], [610, 360], [430, 520], [380, 300]]\n\
+                    [[start]]\nx = 400.0\ny = 120.0\nheading_deg = 3.0\n";
+        Arena::from_toml_str(text, "slanted.toml").unwrap_or_else(|e| panic!("{e}"))
+    }
+
     fn view(arena: &Arena, pose: Pose) -> View<'_> {
         View {
             arena,
@@ -217,16 +225,18 @@ mod tests {
 
     proptest::proptest! {
         /// A glance at the walls within sight is a glance at every wall, to the bit, in
-        /// each built-in arena, near walls and far from them.
+        /// each built-in arena and in one of slanted walls (where the box test of a wall
+        /// beyond sight is not its line's), near walls and far from them, over each arena's
+        /// whole extent and past it.
         #[test]
         fn the_walls_in_sight_see_what_every_wall_sees(
-            name in proptest::sample::select(vec!["paper", "square", "maze"]),
-            x in -50.0f64..1100.0,
-            y in -50.0f64..800.0,
+            name in proptest::sample::select(vec!["paper", "square", "maze", "slanted"]),
+            x in -100.0f64..1300.0,
+            y in -100.0f64..1000.0,
             heading in -4.0f64..4.0,
             sight in 30.0f64..400.0,
         ) {
-            let arena = Arena::builtin(name).unwrap_or_else(|| unreachable!());
+            let arena = Arena::builtin(name).unwrap_or_else(slanted);
             let v = view(&arena, Pose::new(x, y, heading));
             let whole = glance(&v, sight, arena.walls(), arena.boundary_walls().len());
             // Debug prints every f64 so that it reads back to the same bits.

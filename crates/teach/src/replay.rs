@@ -4,7 +4,7 @@ use coherence_learn::{Backlog, Learner, Monitor, MqePoint};
 
 use crate::config::SessionConfig;
 use crate::error::TeachError;
-use crate::run::{learn_tick, summarize};
+use crate::run::{summarize, teach_tick};
 use crate::session::{LapRecord, Session, TickRecord};
 
 /// How a relearned MQE series compares with the recorded one.
@@ -57,16 +57,11 @@ pub fn replay(
     // And so does what a takeover teaches of the robot's own ticks before it.
     let mut backlog = Backlog::new(config.learner.takeover);
     for (t, percept) in ticks.iter().zip(&percepts) {
-        let taught = t.lap > 0 || config.feed_teleop;
-        if !taught {
-            learner.observe(&percept.readings);
+        let held = t.under_control.then_some(t.action);
+        let ticked = (&mut learner, &mut backlog);
+        if let Some(step) = teach_tick(ticked, config, t.lap, percept, held)? {
+            monitor.record(t.lap, step.mqe_sensor, step.mqe_action);
         }
-        let before = backlog.tick(percept, t.under_control, taught);
-        if !(t.under_control && taught) {
-            continue;
-        }
-        let step = learn_tick(&mut learner, &before, percept, t.action)?;
-        monitor.record(t.lap, step.mqe_sensor, step.mqe_action);
     }
     let laps = period_summaries(config, &ticks, finished, &monitor);
     Ok(Session {

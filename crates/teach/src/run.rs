@@ -200,7 +200,7 @@ impl SessionRun {
         &self.noise
     }
 
-    /// MQE after every example so far.
+    /// MQE after every tick taught so far (after all the tick's examples).
     pub fn monitor(&self) -> &Monitor {
         &self.monitor
     }
@@ -266,15 +266,14 @@ impl SessionRun {
         };
         self.trace.moved(action);
         let mut mqe = None;
-        let taught = self.lap > 0 || self.config.feed_teleop;
-        if !taught {
-            // The teleoperation lap's readings, not its examples: what a relevance-weighted
-            // learner sets its weights from (the paper's learner ignores them).
-            self.learner.observe(&percept.readings);
-        }
-        let before = self.backlog.tick(&percept, under_control, taught);
-        if under_control && taught {
-            let step = learn_tick(&mut self.learner, &before, &percept, action)?;
+        let ticked = (&mut self.learner, &mut self.backlog);
+        if let Some(step) = teach_tick(
+            ticked,
+            &self.config,
+            self.lap,
+            &percept,
+            stick.map(|_| action),
+        )? {
             // One point per tick taught, after all its examples: what a recording holds.
             self.monitor
                 .record(self.lap, step.mqe_sensor, step.mqe_action);
@@ -367,19 +366,32 @@ impl SessionRun {
     }
 }
 
-/// Teaches `learner` a held tick's command `action`: first at the robot's own percepts
-/// `before` it (a takeover's, [`coherence_learn::Takeover`]), then at the tick's `percept`;
-/// the last step's MQE is the tick's.
-pub(crate) fn learn_tick(
-    learner: &mut Learner,
-    before: &[Percept],
+/// What one tick at `percept` in `lap` teaches, the session and its replay alike: `held` is
+/// the command when the teacher held the stick. The teleoperation lap (unless
+/// `feed_teleop`) teaches only its readings, which a relevance-weighted learner sets its
+/// weights from; a held tick teaches its command, after the robot's own last percepts when it
+/// is a takeover ([`coherence_learn::Takeover`]). Only interactive laps have such percepts:
+/// in the teleoperation lap a tick without a stick is the robot standing still, not driving.
+/// The step of the tick's last example, when it taught one.
+pub(crate) fn teach_tick(
+    (learner, backlog): (&mut Learner, &mut Backlog),
+    config: &SessionConfig,
+    lap: u32,
     percept: &Percept,
-    action: Action,
-) -> Result<LearnStep, TeachError> {
-    for p in before {
+    held: Option<Action>,
+) -> Result<Option<LearnStep>, TeachError> {
+    let taught = lap > 0 || config.feed_teleop;
+    if !taught {
+        learner.observe(&percept.readings);
+    }
+    let before = backlog.tick(percept, held.is_some(), taught && lap > 0);
+    let Some(action) = held.filter(|_| taught) else {
+        return Ok(None);
+    };
+    for p in &before {
         learner.learn_percept(p, action)?;
     }
-    Ok(learner.learn_percept(percept, action)?)
+    Ok(Some(learner.learn_percept(percept, action)?))
 }
 
 /// Runs a whole session with `teacher`; `progress(period, tick)` is called every tick.

@@ -96,7 +96,8 @@ pub struct Session {
     pub config: SessionConfig,
     /// Every tick.
     pub ticks: Vec<TickRecord>,
-    /// MQE after every example.
+    /// MQE after every tick taught (after all its examples: one with `--takeover backfill`
+    /// may teach several).
     pub monitor: Monitor,
     /// Per-period summaries, period 0 first.
     pub laps: Vec<LapRecord>,

@@ -9,7 +9,8 @@
 //! train on, and what the robot did between interventions is the context that explains
 //! why the teacher took over. The paper's eq. 3 is also per lap. Whether the teleoperation
 //! lap is exported follows the session's learner (`feed_teleop` in `session.json`) unless
-//! asked otherwise, so `teach`, `export` and `analyze` count the same examples.
+//! asked otherwise, so `teach`, `export` and `analyze` count the same examples (the ticks held;
+//! see [`crate::input::session`] for `--takeover backfill`).
 
 pub mod lerobot;
 pub mod stats;

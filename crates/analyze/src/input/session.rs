@@ -5,7 +5,9 @@
 //! The examples are the ticks under teacher control (`under_control = 1`), one episode per
 //! lap. The teleoperation lap (lap 0) counts only when the session's learner learned from it
 //! (`feed_teleop` in `session.json`), unless the request says otherwise, so `teach`,
-//! `export` and `analyze` count the same examples.
+//! `export` and `analyze` count the same examples (the ticks held; a learner with
+//! `--takeover backfill` also learned the robot's own ticks before each takeover, which
+//! `teach`'s first line counts and the files leave to the ticks they are).
 
 use std::path::Path;
 
