@@ -140,12 +140,8 @@ pub fn run(args: TeachArgs) -> Result<()> {
         },
     )?;
     out.commit("teach")?;
-    println!(
-        "wrote {}: {} examples, {}",
-        args.out.display(),
-        session.learner.len(),
-        record::interventions_summary(&session)
-    );
+    let summary = record::summary(&session);
+    println!("wrote {}: {summary}", args.out.display());
     print!("{}", record::lap_table(&session.laps));
     Ok(())
 }

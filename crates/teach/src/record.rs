@@ -60,8 +60,20 @@ pub fn lap_table(laps: &[LapRecord]) -> String {
     out
 }
 
-/// "N interventions in lap 1, M in lap L", naming lap 1 once when it is also the last.
-pub fn interventions_summary(session: &Session) -> String {
+/// "K examples, N interventions in lap 1, M in lap L", naming lap 1 once when it is also
+/// the last. The examples are the ticks taught, as the files count them; a takeover's
+/// backfill ([`coherence_learn::Takeover`]) teaches more, which are named apart.
+pub fn summary(session: &Session) -> String {
+    let ticks = session.monitor.points().len();
+    let examples = match session.learner.len().saturating_sub(ticks) {
+        0 => format!("{ticks} examples"),
+        n => format!("{ticks} examples (and {n} of the robot's own ticks before its takeovers)"),
+    };
+    format!("{examples}, {}", interventions(session))
+}
+
+/// "N interventions in lap 1, M in lap L".
+fn interventions(session: &Session) -> String {
     let of = |lap: u32| {
         session
             .laps

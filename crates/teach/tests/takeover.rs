@@ -77,6 +77,12 @@ fn a_takeover_teaches_the_ticks_before_it_and_a_replay_relearns_them() {
     plain.learner.takeover = Takeover::Off;
     let without = replay(&plain, s.ticks.clone(), &s.laps).unwrap();
     assert_eq!(without.learner.len(), held);
+    // What `teach` prints counts the ticks held as the files do, and names the extra apart.
+    let said = coherence_teach::record::summary(&s);
+    let expected = format!("{held} examples (and {extra} of the robot's own ticks before");
+    assert!(said.starts_with(&expected), "{said}");
+    let plain = coherence_teach::record::summary(&without);
+    assert!(plain.starts_with(&format!("{held} examples, ")), "{plain}");
 }
 
 #[test]
