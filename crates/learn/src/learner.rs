@@ -95,8 +95,8 @@
 //!
 //! Odometry since a sensor last saw ([`Memory::Odometry`], [`crate::odometry`]) carries most
 //! of what the map tells a by-sight teacher, but alone it misses too (7.8 and 4.9 on seeds 2
-//! and 3); with the medoid it was the best by-sight learner measured (3.6–4.0) until
-//! `--takeover backfill` ([`crate::takeover`]: 3.25 / 2.89 / 3.05), still no default. Its table is in [`crate::odometry`]; acting on the examples nearest the percept
+//! and 3); with the medoid it was the best by-sight learner measured (3.6–4.0), still no
+//! default. Its table is in [`crate::odometry`]; acting on the examples nearest the percept
 //! instead of a node's most recent ones, in [`crate::nearest`], does not change that.
 //! Teaching, at each takeover, the robot's own percepts of the 5 ticks before it the first
 //! corrective command ([`LearnerConfig::takeover`], [`crate::takeover`]) on top of odometry and

@@ -325,8 +325,7 @@ impl Live {
             }
         };
         self.record(&step, stick);
-        let at = [step.tick.pose.x, step.tick.pose.y];
-        self.places.tick(at, self.run.learner().len());
+        self.places.tick(self.run.ticks(), self.run.learner().len());
         let pose = self.run.pose();
         self.send(ServerMsg::Tick(Box::new(TickMsg {
             tick: step.tick.tick,

@@ -58,8 +58,7 @@ pub fn replay(
     let mut backlog = Backlog::new(config.learner.takeover);
     for (t, percept) in ticks.iter().zip(&percepts) {
         let held = t.under_control.then_some(t.action);
-        let ticked = (&mut learner, &mut backlog);
-        if let Some(step) = teach_tick(ticked, config, t.lap, percept, held)? {
+        if let Some(step) = teach_tick(&mut learner, &mut backlog, config, t.lap, percept, held)? {
             monitor.record(t.lap, step.mqe_sensor, step.mqe_action);
         }
     }

@@ -266,9 +266,9 @@ impl SessionRun {
         };
         self.trace.moved(action);
         let mut mqe = None;
-        let ticked = (&mut self.learner, &mut self.backlog);
         if let Some(step) = teach_tick(
-            ticked,
+            &mut self.learner,
+            &mut self.backlog,
             &self.config,
             self.lap,
             &percept,
@@ -374,7 +374,8 @@ impl SessionRun {
 /// in the teleoperation lap a tick without a stick is the robot standing still, not driving.
 /// The step of the tick's last example, when it taught one.
 pub(crate) fn teach_tick(
-    (learner, backlog): (&mut Learner, &mut Backlog),
+    learner: &mut Learner,
+    backlog: &mut Backlog,
     config: &SessionConfig,
     lap: u32,
     percept: &Percept,

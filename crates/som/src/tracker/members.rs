@@ -110,7 +110,10 @@ impl Members {
             return;
         }
         order.clear();
-        order.extend((0..self.len()).map(|i| (!self.dist[i].to_bits(), self.id[i], i as u32)));
+        order.extend((0..self.len()).map(|i| {
+            let (far, id) = key(i);
+            (far, id, i as u32)
+        }));
         order.sort_unstable();
         spare.id.clear();
         spare.dist.clear();
