@@ -61,7 +61,8 @@ pub struct StudyArgs {
     #[command(flatten)]
     pub learner: crate::flags::LearnerFlags,
     /// Also write heldout.csv: the learner's next-lap action error beside predicting the
-    /// mean action taught so far, with its test in report.md.
+    /// mean action taught so far; and teacher.csv: each wall-following teacher driving the
+    /// evaluation laps alone, eq. 4 beside its learner's; both tested in report.md.
     #[arg(long)]
     pub heldout: bool,
     /// Kind of synthetic teacher: band (keeps the wall inside the sensor range) or by-sight

@@ -202,3 +202,81 @@ fn compare_pairs_studies_per_subject_and_refuses_other_subjects() {
     let said = String::from_utf8_lossy(&refused.stderr);
     assert!(said.contains("would not pair"), "{said}");
 }
+
+#[test]
+fn a_heldout_study_scores_each_teacher_alone_and_its_shards_merge_to_the_same() {
+    let dir = scratch("study-teacher");
+    let base = [
+        "study",
+        "--quick",
+        "--behavior",
+        "wall-following",
+        "--laps",
+        "2",
+        "--subjects",
+        "4",
+        "--heldout",
+    ];
+    let run = |extra: &[&str]| run_ok(&dir, &[&base[..], extra].concat());
+    run(&["--out", "whole"]);
+    run(&["--shard", "0/2", "--out", "s0"]);
+    run(&["--shard", "1/2", "--out", "s1"]);
+    run_ok(&dir, &["merge", "s0", "s1", "--out", "merged"]);
+    let (header, rows) = csv_rows(&dir.join("whole/teacher.csv"));
+    assert_eq!(
+        header,
+        [
+            "behavior",
+            "subject",
+            "case",
+            "performance",
+            "performance_sd",
+            "solo_finish_share"
+        ]
+    );
+    assert_eq!(rows.len(), 4 * 4, "one row per subject and case");
+    for r in &rows {
+        let eq4: f64 = r[3].parse().unwrap_or(f64::NAN);
+        // The reference controller scores 2; no teacher drives a lap at half its score or
+        // its distance, and eq. 4's cap (twice the limit) bounds it above.
+        assert!(eq4 > 1.0 && eq4 < 30.0, "{r:?}");
+    }
+    assert_eq!(
+        std::fs::read(dir.join("whole/teacher.csv")).unwrap_or_default(),
+        std::fs::read(dir.join("merged/teacher.csv")).unwrap_or_default(),
+        "teacher.csv differs between the whole study and the merge of its shards"
+    );
+    // The report's section (the report also holds the wall-clock time, which differs).
+    let section = |study: &str| {
+        let report = std::fs::read_to_string(dir.join(study).join("report.md")).unwrap_or_default();
+        report
+            .split("## The learner against its teacher")
+            .nth(1)
+            .and_then(|s| s.split("\n## ").next())
+            .unwrap_or_default()
+            .to_string()
+    };
+    let whole = section("whole");
+    for case in 1..=4 {
+        assert!(whole.contains(&format!("\n| {case} | ")), "{whole}");
+    }
+    assert_eq!(whole, section("merged"));
+    let plain = run_in(
+        &dir,
+        &[
+            "study",
+            "--quick",
+            "--behavior",
+            "wall-following",
+            "--laps",
+            "2",
+            "--out",
+            "plain",
+        ],
+    );
+    assert!(plain.status.success());
+    assert!(
+        !dir.join("plain/teacher.csv").exists(),
+        "without --heldout no teacher is scored"
+    );
+}

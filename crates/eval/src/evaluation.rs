@@ -20,8 +20,8 @@
 //! case 2 the spread of its laps within a session equals one lap's standard error).
 
 use coherence_learn::{Noise, Policy};
-use coherence_sim::{Arena, SimConfig};
-use coherence_teach::{solo_run, Behavior, SoloRun};
+use coherence_sim::{Arena, Pose, SimConfig};
+use coherence_teach::{solo_run, teacher_run, Behavior, SoloRun, SyntheticTeacher};
 use serde::{Deserialize, Serialize};
 
 use crate::error::EvalError;
@@ -175,23 +175,58 @@ pub fn evaluate(
     noise: &Noise,
     settings: &EvalSettings,
 ) -> Evaluation {
+    from_each_start(arena, settings, |start, seed| {
+        solo_run(
+            policy,
+            behavior,
+            arena,
+            sim,
+            start,
+            noise,
+            settings.limit_s,
+            seed,
+        )
+    })
+}
+
+/// Runs `teacher` alone ([`teacher_run`]: at the stick, no learner) from the same start poses
+/// as [`evaluate`], each start from the teacher as it is now, so that its score sits beside
+/// its learner's on equal terms.
+pub fn evaluate_teacher(
+    teacher: &SyntheticTeacher,
+    behavior: Behavior,
+    arena: &Arena,
+    sim: &SimConfig,
+    noise: &Noise,
+    settings: &EvalSettings,
+) -> Evaluation {
+    from_each_start(arena, settings, |start, seed| {
+        teacher_run(
+            &mut teacher.clone(),
+            behavior,
+            arena,
+            sim,
+            start,
+            noise,
+            settings.limit_s,
+            seed,
+        )
+    })
+}
+
+/// One run from each of the arena's first `settings.starts` start poses, the `i`-th seeded
+/// `settings.seed + i`.
+fn from_each_start(
+    arena: &Arena,
+    settings: &EvalSettings,
+    run: impl Fn(Pose, u64) -> SoloRun,
+) -> Evaluation {
     let runs = arena
         .starts()
         .iter()
         .take(settings.starts.max(1))
         .enumerate()
-        .map(|(i, &start)| {
-            solo_run(
-                policy,
-                behavior,
-                arena,
-                sim,
-                start,
-                noise,
-                settings.limit_s,
-                settings.seed.wrapping_add(i as u64),
-            )
-        })
+        .map(|(i, &start)| run(start, settings.seed.wrapping_add(i as u64)))
         .collect();
     Evaluation { runs }
 }

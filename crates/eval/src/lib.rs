@@ -2,7 +2,8 @@
 //! study and the server.
 //!
 //! - [`evaluation`]: a controller run alone for one lap from each of several fixed starts
-//!   ([`evaluate`], [`EvalSettings`], [`Evaluation`]).
+//!   ([`evaluate`], [`EvalSettings`], [`Evaluation`]); a synthetic teacher driving the same laps
+//!   itself ([`evaluate_teacher`]).
 //! - [`reference`](mod@reference): the reference controller whose distance and lap time give eq. 4's
 //!   weights ([`Reference`], [`Eq4Weights`]); the project's committed reference is built in,
 //!   and so is the bound of what case 2's view allows ([`CASE2_BOUND`]).
@@ -32,5 +33,5 @@ pub mod evaluation;
 pub mod reference;
 
 pub use error::EvalError;
-pub use evaluation::{evaluate, EvalSettings, Evaluation};
+pub use evaluation::{evaluate, evaluate_teacher, EvalSettings, Evaluation};
 pub use reference::{Eq4Weights, LinearController, Reference, CASE2_BOUND, DEFAULT_REFERENCE};

@@ -1,6 +1,6 @@
 //! What cases 2 and 4 allow, in `report.md`: the learner against the bound of what their
 //! view allows, and (with `study --heldout`) the learner's held-out prediction of its teacher
-//! against predicting the mean action.
+//! against predicting the mean action, and its eq. 4 against its teacher's own driving.
 //!
 //! The bound is a linear reactive controller evolved through case 2's sensors
 //! ([`crate::tables::Bound`]). It bounds case 4 too: an evaluation lap runs the learned
@@ -30,6 +30,7 @@ pub(crate) fn markdown(info: &StudyInfo, results: &StudyResults) -> String {
     }
     if info.heldout {
         heldout_section(&mut out, results);
+        teacher_section(&mut out, results);
     }
     out
 }
@@ -127,6 +128,55 @@ fn heldout_section(out: &mut String, results: &StudyResults) {
             out,
             "| {} | {l:.2} | {m:.2} | {} |",
             case.number(),
+            d.text(2)
+        );
+    }
+}
+
+/// The learner after the last lap against its teacher driving the same evaluation laps alone:
+/// what imitation can be expected to reach. A learner can beat its teacher (it drives without
+/// the teacher's reaction delay and tremor) or fall short of it (it cannot see what the
+/// teacher sees), so the difference is reported, not assumed.
+fn teacher_section(out: &mut String, results: &StudyResults) {
+    let wf = Behavior::WallFollowing;
+    let last = results.last_lap(wf);
+    let _ = writeln!(out, "\n## The learner against its teacher\n");
+    let _ = writeln!(
+        out,
+        "Each subject's teacher drove the evaluation laps itself, with no learner: the same starts, its commands through the case's action noise (`teacher.csv`). Beside it, the learner after lap {last}; eq. 4 per subject, median over subjects, and the paired difference (learner − teacher, sign test).\n"
+    );
+    let _ = writeln!(
+        out,
+        "| case | teacher alone | teacher's laps finished | learner after lap {last} | learner − teacher |\n|---|---|---|---|---|"
+    );
+    for case in NoiseCase::ALL {
+        let pairs: Vec<(f64, f64, f64)> = results
+            .teacher
+            .iter()
+            .filter(|t| t.behavior == wf && t.case == case)
+            .filter_map(|t| {
+                let learner = results
+                    .session(wf, t.subject, case, last..)
+                    .first()
+                    .and_then(|r| r.performance)?;
+                Some((t.performance, t.solo_finish_share, learner))
+            })
+            .collect();
+        let column = |f: fn(&(f64, f64, f64)) -> f64| -> Vec<f64> { pairs.iter().map(f).collect() };
+        let diffs = column(|p| p.2 - p.0);
+        let (Some(t), Some(f), Some(l), Some(d)) = (
+            stats::quantile(&column(|p| p.0), 0.5),
+            stats::quantile(&column(|p| p.1), 0.5),
+            stats::quantile(&column(|p| p.2), 0.5),
+            Paired::of(&diffs),
+        ) else {
+            continue;
+        };
+        let _ = writeln!(
+            out,
+            "| {} | {t:.2} | {:.0} % | {l:.2} | {} |",
+            case.number(),
+            100.0 * f,
             d.text(2)
         );
     }

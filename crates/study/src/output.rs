@@ -40,6 +40,9 @@ pub fn write_dir(
         write_atomic(&dir.join("heldout.csv"), |w| {
             tables::write_heldout(results, w)
         })?;
+        write_atomic(&dir.join("teacher.csv"), |w| {
+            tables::write_teacher(results, w)
+        })?;
     }
     write_atomic(&dir.join("mqe.csv"), |w| tables::write_mqe(results, w))?;
     write_atomic(&dir.join("paths.csv"), |w| tables::write_paths(results, w))?;
@@ -104,14 +107,14 @@ pub fn read_dir(dir: &Path) -> Result<(StudyInfo, StudyResults), StudyError> {
         Some(_) => Some(open("control.csv")?),
         None => None,
     };
-    let heldout = if info.heldout {
-        Some(open("heldout.csv")?)
+    let (heldout, teacher) = if info.heldout {
+        (Some(open("heldout.csv")?), Some(open("teacher.csv")?))
     } else {
-        None
+        (None, None)
     };
     let results = tables::read_results(
         open("sessions.csv")?,
-        [control, heldout],
+        [control, heldout, teacher],
         open("mqe.csv")?,
         open("paths.csv")?,
         &name,

@@ -233,34 +233,41 @@ pub fn write_mqe<W: Write>(r: &StudyResults, out: W) -> Result<(), StudyError> {
 pub fn write_heldout<W: Write>(r: &StudyResults, out: W) -> Result<(), StudyError> {
     write_rows(out, &r.heldout, "heldout.csv")
 }
+/// Writes `teacher.csv`.
+pub fn write_teacher<W: Write>(r: &StudyResults, out: W) -> Result<(), StudyError> {
+    write_rows(out, &r.teacher, "teacher.csv")
+}
 /// Writes `paths.csv`.
 pub fn write_paths<W: Write>(r: &StudyResults, out: W) -> Result<(), StudyError> {
     write_rows(out, &r.paths, "paths.csv")
 }
 
 /// Reads the tables back (`control` absent: a study without the positive control;
-/// `heldout` absent: one without `--heldout`); `name(file)` labels errors (e.g. with the
-/// folder).
+/// `heldout` and `teacher` absent: one without `--heldout`); `name(file)` labels errors (e.g.
+/// with the folder).
 pub fn read_results<R: Read>(
     sessions: R,
-    [control, heldout]: [Option<R>; 2],
+    [control, heldout, teacher]: [Option<R>; 3],
     mqe: R,
     paths: R,
     name: &dyn Fn(&str) -> String,
 ) -> Result<StudyResults, StudyError> {
     Ok(StudyResults {
         laps: read_rows(sessions, &name("sessions.csv"))?,
-        control: match control {
-            Some(c) => read_rows(c, &name("control.csv"))?,
-            None => Vec::new(),
-        },
+        control: read_optional(control, &name("control.csv"))?,
         mqe: read_rows(mqe, &name("mqe.csv"))?,
         paths: read_rows(paths, &name("paths.csv"))?,
-        heldout: match heldout {
-            Some(h) => read_rows(h, &name("heldout.csv"))?,
-            None => Vec::new(),
-        },
+        heldout: read_optional(heldout, &name("heldout.csv"))?,
+        teacher: read_optional(teacher, &name("teacher.csv"))?,
     })
+}
+
+/// The rows of a table a study may leave out: none when it did.
+fn read_optional<R: Read, T: DeserializeOwned>(
+    file: Option<R>,
+    name: &str,
+) -> Result<Vec<T>, StudyError> {
+    file.map_or(Ok(Vec::new()), |f| read_rows(f, name))
 }
 
 /// Joins shards: they must share seed, subjects and laps, cover every shard `0..n` once.

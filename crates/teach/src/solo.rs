@@ -1,11 +1,15 @@
-//! A learned behaviour driving alone, for evaluation.
+//! A behaviour driving alone for one lap, for evaluation: a learned behaviour
+//! ([`solo_run`]), or a synthetic teacher at the stick with no learner at all
+//! ([`teacher_run`]), the yardstick of what its own driving scores.
 
-use coherence_learn::{Noise, Policy, Trace};
-use coherence_sim::{Arena, Pose, Robot, SimConfig};
+use coherence_learn::{Action, Noise, Policy, Trace};
+use coherence_sim::{Arena, Pose, Readings, Robot, SimConfig};
+use rand::rngs::SmallRng;
 use serde::Serialize;
 
 use crate::behavior::Behavior;
 use crate::run::{executable, rngs, to_wheels, Periods};
+use crate::teacher::{Teacher, View};
 
 /// The learned behaviour running alone for one period.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -43,53 +47,198 @@ pub fn solo_run(
     limit_s: f64,
     seed: u64,
 ) -> SoloRun {
-    let [mut sim_rng, _, mut noise_rng] = rngs(seed);
-    let mut robot = Robot::new(start, arena);
-    let mut periods = Periods {
-        behavior,
-        laps: arena.lap_counter(start.position()),
-        lap_ticks: 0,
-        limit_ticks: (limit_s / sim.dt_s).ceil() as u64,
-        ended_progress: 0.0,
-    };
-    let mut readings = [0.0; 8];
     let mut trace = Trace::new(policy.memory());
-    let (mut clearance, mut collisions, mut touching, mut travelled) = (0.0, 0u32, false, 0.0);
-    let mut path = vec![(start.x, start.y)];
-    let mut clearances = Vec::new();
-    loop {
-        robot.sense(arena, sim, &mut sim_rng, &mut readings);
-        noise.corrupt_sensors(&mut readings, &mut noise_rng);
-        let c = robot.wall_clearance(arena);
-        clearance += c;
-        clearances.push(c);
-        let action = executable(policy.act(&trace.sense(&readings)), sim);
+    let alone = Alone {
+        behavior,
+        arena,
+        sim,
+        start,
+        limit_s,
+        seed,
+    };
+    alone.run(&mut |readings, _, [_, noise_rng]| {
+        noise.corrupt_sensors(readings, noise_rng);
+        let action = executable(policy.act(&trace.sense(readings)), sim);
         trace.moved(action);
-        let report = robot.step(arena, sim, to_wheels(action));
-        if report.collided && !touching {
-            collisions += 1;
-        }
-        touching = report.collided;
-        travelled += report.travelled_mm;
-        let p = robot.pose();
-        path.push((p.x, p.y));
-        if let Some(finished) = periods.tick(p.position(), arena) {
-            let n = periods.lap_ticks as f64;
-            let progress = if finished {
-                1.0
-            } else {
-                periods.ended_progress
+        action
+    })
+}
+
+/// Runs a synthetic `teacher` at the stick from `start` for one lap or period, as it drives
+/// the teleoperation lap: it sees the overhead view, not the sensors, holds the stick
+/// throughout, and its commands go through `noise`'s action noise; a released stick stands
+/// the robot still. Nothing is learned. Scored like [`solo_run`], it says what the teacher's
+/// own driving is worth, the yardstick for a learner imitating it.
+#[allow(clippy::too_many_arguments)]
+pub fn teacher_run(
+    teacher: &mut dyn Teacher,
+    behavior: Behavior,
+    arena: &Arena,
+    sim: &SimConfig,
+    start: Pose,
+    noise: &Noise,
+    limit_s: f64,
+    seed: u64,
+) -> SoloRun {
+    let alone = Alone {
+        behavior,
+        arena,
+        sim,
+        start,
+        limit_s,
+        seed,
+    };
+    alone.run(&mut |_, view, [teacher_rng, noise_rng]| match teacher
+        .decide(view, teacher_rng)
+        .filter(|s| s.engaged())
+    {
+        Some(s) => executable(noise.corrupt_action(s.to_action(), noise_rng), sim),
+        None => Action::default(),
+    })
+}
+
+/// What a run alone is set up with, whoever drives it.
+struct Alone<'a> {
+    behavior: Behavior,
+    arena: &'a Arena,
+    sim: &'a SimConfig,
+    start: Pose,
+    limit_s: f64,
+    seed: u64,
+}
+
+/// Each tick's command from the readings (which the driver may corrupt), the overhead view
+/// and the driver's generators `[teacher, noise]`.
+type Driver<'d> = dyn FnMut(&mut Readings, &View<'_>, [&mut SmallRng; 2]) -> Action + 'd;
+
+impl Alone<'_> {
+    /// The one loop of every run alone: sense, ask the driver, move, until the period ends.
+    fn run(&self, drive: &mut Driver<'_>) -> SoloRun {
+        let (arena, sim, start) = (self.arena, self.sim, self.start);
+        let [mut sim_rng, mut teacher_rng, mut noise_rng] = rngs(self.seed);
+        let mut robot = Robot::new(start, arena);
+        let mut periods = Periods {
+            behavior: self.behavior,
+            laps: arena.lap_counter(start.position()),
+            lap_ticks: 0,
+            limit_ticks: (self.limit_s / sim.dt_s).ceil() as u64,
+            ended_progress: 0.0,
+        };
+        let mut readings = [0.0; 8];
+        let (mut clearance, mut collisions, mut touching, mut travelled) = (0.0, 0u32, false, 0.0);
+        let mut last_travelled = 0.0;
+        let mut path = vec![(start.x, start.y)];
+        let mut clearances = Vec::new();
+        loop {
+            robot.sense(arena, sim, &mut sim_rng, &mut readings);
+            let c = robot.wall_clearance(arena);
+            clearance += c;
+            clearances.push(c);
+            let view = View {
+                arena,
+                pose: robot.pose(),
+                collided: touching,
+                travelled_mm: last_travelled,
+                teleop: true,
             };
-            return SoloRun {
-                finished,
-                progress,
-                time_s: n * sim.dt_s,
-                mean_wall_distance_mm: clearance / n,
-                collisions,
-                travelled_mm: travelled,
-                path,
-                clearances,
-            };
+            let action = drive(&mut readings, &view, [&mut teacher_rng, &mut noise_rng]);
+            let report = robot.step(arena, sim, to_wheels(action));
+            if report.collided && !touching {
+                collisions += 1;
+            }
+            touching = report.collided;
+            last_travelled = report.travelled_mm;
+            travelled += report.travelled_mm;
+            let p = robot.pose();
+            path.push((p.x, p.y));
+            if let Some(finished) = periods.tick(p.position(), arena) {
+                let n = periods.lap_ticks as f64;
+                let progress = if finished {
+                    1.0
+                } else {
+                    periods.ended_progress
+                };
+                return SoloRun {
+                    finished,
+                    progress,
+                    time_s: n * sim.dt_s,
+                    mean_wall_distance_mm: clearance / n,
+                    collisions,
+                    travelled_mm: travelled,
+                    path,
+                    clearances,
+                };
+            }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::joystick::Joystick;
+    use crate::teacher::{preset, SyntheticTeacher};
+
+    fn paper() -> Arena {
+        Arena::builtin("paper").unwrap_or_else(|| unreachable!("built in"))
+    }
+
+    #[test]
+    fn an_expert_teacher_alone_drives_a_lap_near_the_wall_the_same_way_each_time() {
+        let arena = paper();
+        let sim = SimConfig::default();
+        let start = arena.starts()[0];
+        let run = || {
+            teacher_run(
+                &mut SyntheticTeacher::new(Behavior::WallFollowing, preset::EXPERT),
+                Behavior::WallFollowing,
+                &arena,
+                &sim,
+                start,
+                &Noise::none(),
+                120.0,
+                5,
+            )
+        };
+        let r = run();
+        assert!(
+            r.finished && r.progress == 1.0,
+            "{:?}",
+            (r.finished, r.time_s)
+        );
+        // An expert keeps the wall inside the sensors' 50 mm and never stops for long.
+        assert!(
+            r.mean_wall_distance_mm > 5.0 && r.mean_wall_distance_mm < 50.0,
+            "{}",
+            r.mean_wall_distance_mm
+        );
+        assert!(r.time_s < 60.0, "{}", r.time_s);
+        assert_eq!(r, run(), "the same seed drives the same lap");
+    }
+
+    /// A teacher who never holds the stick.
+    struct Absent;
+    impl Teacher for Absent {
+        fn decide(&mut self, _: &View<'_>, _: &mut SmallRng) -> Option<Joystick> {
+            None
+        }
+    }
+
+    #[test]
+    fn a_released_stick_leaves_the_robot_standing_until_the_limit() {
+        let arena = paper();
+        let r = teacher_run(
+            &mut Absent,
+            Behavior::WallFollowing,
+            &arena,
+            &SimConfig::default(),
+            arena.starts()[0],
+            &Noise::none(),
+            3.0,
+            1,
+        );
+        assert!(!r.finished);
+        assert_eq!(r.travelled_mm, 0.0);
+        assert_eq!(r.clearances.len(), 30, "3 s of 0.1 s ticks");
     }
 }

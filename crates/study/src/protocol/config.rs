@@ -63,7 +63,9 @@ pub struct StudyConfig {
     /// on the map, as people at the teaching page do).
     pub teacher_kind: TeacherKind,
     /// Also keep the held-out test's baseline ([`crate::protocol::HeldoutRow`],
-    /// `heldout.csv`): predicting the mean action taught so far (default false).
+    /// `heldout.csv`): predicting the mean action taught so far; and for wall following each
+    /// subject's teacher driving alone, scored by eq. 4 ([`crate::protocol::TeacherRow`],
+    /// `teacher.csv`) (default false).
     pub heldout: bool,
 }
 

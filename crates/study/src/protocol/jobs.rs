@@ -1,6 +1,6 @@
 //! Running the study's sessions in parallel, each evaluated lap by lap with eq. 4.
 
-use coherence_eval::{evaluate, Evaluation};
+use coherence_eval::{evaluate, evaluate_teacher, Evaluation};
 use coherence_learn::{Learner, Noise, NoiseCase, Policy};
 use coherence_sim::SimConfig;
 use coherence_teach::{
@@ -9,7 +9,7 @@ use coherence_teach::{
 use rayon::prelude::*;
 
 use super::capture;
-use super::{HeldoutRow, LapRow, StudyConfig, StudyResults};
+use super::{HeldoutRow, LapRow, StudyConfig, StudyResults, TeacherRow};
 use crate::error::StudyError;
 
 struct Job {
@@ -122,6 +122,20 @@ fn run_job(
     if let Some(law) = config.practice.filter(|_| practising) {
         teacher = teacher.practising(law);
     }
+    // The teacher alone, as it is before the session (a practising teacher's first trial),
+    // through the same starts and noise as its learner's evaluations.
+    let alone = (config.heldout && job.switch.is_none() && job.behavior == Behavior::WallFollowing)
+        .then(|| {
+            let e = evaluate_teacher(
+                &teacher,
+                job.behavior,
+                &config.arena,
+                &sim,
+                &noise,
+                &config.eval,
+            );
+            LapEval::of(&e, config)
+        });
     let mut perf: Vec<Option<LapEval>> = vec![None; config.laps as usize + 1];
     let mut last_learner: Option<Learner> = None;
     let mut learners: Vec<Option<Learner>> = vec![None; config.laps as usize + 1];
@@ -148,6 +162,16 @@ fn run_job(
         }
     })?;
     let mut out = StudyResults::default();
+    if let Some(a) = alone {
+        out.teacher.push(TeacherRow {
+            behavior: job.behavior,
+            subject: job.subject,
+            case: job.case,
+            performance: a.mean,
+            performance_sd: a.sd,
+            solo_finish_share: a.finish_share,
+        });
+    }
     // What the learner saw at every tick (its memory runs over the whole session).
     let percepts = sc
         .learner

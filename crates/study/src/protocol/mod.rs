@@ -13,7 +13,7 @@
 //! shards' raw tables concatenate into the full study ([`crate::tables::merge`]).
 //!
 //! The module's parts: [`StudyConfig`] (configuration and seeds), the result rows
-//! ([`LapRow`], [`MqeRow`], [`PathRow`], [`HeldoutRow`], [`StudyResults`]), job running ([`run`]) and the
+//! ([`LapRow`], [`MqeRow`], [`PathRow`], [`HeldoutRow`], [`TeacherRow`], [`StudyResults`]), job running ([`run`]) and the
 //! capture of the figure subject's series and paths.
 
 mod capture;
@@ -24,4 +24,4 @@ mod rows;
 pub use config::{StudyConfig, MAX_LAPS, MAX_SUBJECTS, MIN_LAPS};
 pub use jobs::run;
 pub(crate) use rows::case_number;
-pub use rows::{per_lap, HeldoutRow, LapRow, MqeRow, PathRow, StudyResults};
+pub use rows::{per_lap, HeldoutRow, LapRow, MqeRow, PathRow, StudyResults, TeacherRow};

@@ -121,6 +121,26 @@ pub struct HeldoutRow {
     pub mean_action_error: f64,
 }
 
+/// A subject's teacher driving alone from the evaluation starts, with no learner
+/// (`coherence_eval::evaluate_teacher`), scored by eq. 4 as its learner is: a row of
+/// `teacher.csv` (`study --heldout`, wall following).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TeacherRow {
+    /// Behaviour.
+    pub behavior: Behavior,
+    /// Subject index.
+    pub subject: usize,
+    /// Case (action noise corrupts the teacher's commands in cases 3 and 4).
+    #[serde(with = "case_number")]
+    pub case: NoiseCase,
+    /// eq. 4, mean over the evaluation starts.
+    pub performance: f64,
+    /// Standard deviation of eq. 4 over the evaluation starts.
+    pub performance_sd: f64,
+    /// Share of the evaluation laps finished, in [0, 1].
+    pub solo_finish_share: f64,
+}
+
 /// The MQE of both maps after example `p` (from 1) of the figure subject's session, in
 /// lap `lap`: a row of `mqe.csv`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -165,6 +185,8 @@ pub struct StudyResults {
     pub paths: Vec<PathRow>,
     /// The held-out test beside its baseline, per lap (`study --heldout` only).
     pub heldout: Vec<HeldoutRow>,
+    /// Each wall-following subject's teacher driving alone (`study --heldout` only).
+    pub teacher: Vec<TeacherRow>,
 }
 
 impl StudyResults {
@@ -178,6 +200,7 @@ impl StudyResults {
             all.mqe.extend(p.mqe);
             all.paths.extend(p.paths);
             all.heldout.extend(p.heldout);
+            all.teacher.extend(p.teacher);
         }
         all.sort();
         all
@@ -204,6 +227,9 @@ impl StudyResults {
                 b.case,
                 b.lap,
             ))
+        });
+        self.teacher.sort_by(|a, b| {
+            (a.behavior.name(), a.subject, a.case).cmp(&(b.behavior.name(), b.subject, b.case))
         });
         self.mqe.sort_by(|a, b| {
             (a.behavior.name(), a.case, a.p).cmp(&(b.behavior.name(), b.case, b.p))
