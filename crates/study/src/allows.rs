@@ -139,6 +139,10 @@ fn heldout_section(out: &mut String, results: &StudyResults) {
 /// teacher sees), so the difference is reported, not assumed.
 fn teacher_section(out: &mut String, results: &StudyResults) {
     let wf = Behavior::WallFollowing;
+    if results.teacher.is_empty() {
+        // A study of wandering alone: no lap to drive, no eq. 4 to score.
+        return;
+    }
     let last = results.last_lap(wf);
     let _ = writeln!(out, "\n## The learner against its teacher\n");
     let _ = writeln!(
