@@ -38,7 +38,8 @@ pub struct EvalSettings {
     /// 2: a robot that does not make half a lap in the limit is not following the wall at
     /// all, and how badly it fails says nothing more about its driving).
     pub cap_factor: f64,
-    /// Seed of the evaluation runs' sensor noise.
+    /// Seed of the evaluation runs' sensor noise (and, for a teacher driving them alone, of its
+    /// decisions and action noise).
     pub seed: u64,
 }
 

@@ -147,41 +147,55 @@ fn teacher_section(out: &mut String, results: &StudyResults) {
     let _ = writeln!(out, "\n## The learner against its teacher\n");
     let _ = writeln!(
         out,
-        "Each subject's teacher drove the evaluation laps itself, with no learner: the same starts, its commands through the case's action noise (`teacher.csv`). Beside it, the learner after lap {last}; eq. 4 per subject, median over subjects, and the paired difference (learner − teacher, sign test).\n"
+        "Each subject's teacher drove the evaluation laps itself, with no learner: the same starts, as it drove its teleoperation lap (a practising teacher as it was then), its commands through the case's action noise (`teacher.csv`). It sees the arena, not the sensors, so it drives cases 2 and 4 as 1 and 3; and in cases 3 and 4 its commands are noisy while the learner's evaluation laps are not. Beside it, the learner after lap {last}; eq. 4 per subject, median over subjects, how many drove every lap to its end, and the paired difference (learner − teacher, sign test).\n"
     );
     let _ = writeln!(
         out,
-        "| case | teacher alone | teacher's laps finished | learner after lap {last} | learner − teacher |\n|---|---|---|---|---|"
+        "| case | teacher alone | teachers who finished every lap | learner after lap {last} | learners who finished every lap | learner − teacher |\n|---|---|---|---|---|---|"
     );
     for case in NoiseCase::ALL {
-        let pairs: Vec<(f64, f64, f64)> = results
+        // Per subject: the teacher alone, then its learner.
+        let pairs: Vec<[Drive; 2]> = results
             .teacher
             .iter()
             .filter(|t| t.behavior == wf && t.case == case)
             .filter_map(|t| {
-                let learner = results
-                    .session(wf, t.subject, case, last..)
-                    .first()
-                    .and_then(|r| r.performance)?;
-                Some((t.performance, t.solo_finish_share, learner))
+                let learner = *results.session(wf, t.subject, case, last..).first()?;
+                Some([
+                    Drive {
+                        eq4: t.performance,
+                        every_lap: t.solo_finish_share == 1.0,
+                    },
+                    Drive {
+                        eq4: learner.performance?,
+                        every_lap: learner.solo_finish_share == Some(1.0),
+                    },
+                ])
             })
             .collect();
-        let column = |f: fn(&(f64, f64, f64)) -> f64| -> Vec<f64> { pairs.iter().map(f).collect() };
-        let diffs = column(|p| p.2 - p.0);
-        let (Some(t), Some(f), Some(l), Some(d)) = (
-            stats::quantile(&column(|p| p.0), 0.5),
-            stats::quantile(&column(|p| p.1), 0.5),
-            stats::quantile(&column(|p| p.2), 0.5),
-            Paired::of(&diffs),
-        ) else {
+        let median = |side: usize| {
+            let eq4: Vec<f64> = pairs.iter().map(|p| p[side].eq4).collect();
+            stats::quantile(&eq4, 0.5)
+        };
+        let every_lap = |side: usize| pairs.iter().filter(|p| p[side].every_lap).count();
+        let diffs: Vec<f64> = pairs.iter().map(|[t, l]| l.eq4 - t.eq4).collect();
+        let (Some(t), Some(l), Some(d)) = (median(0), median(1), Paired::of(&diffs)) else {
             continue;
         };
+        let n = pairs.len();
         let _ = writeln!(
             out,
-            "| {} | {t:.2} | {:.0} % | {l:.2} | {} |",
+            "| {} | {t:.2} | {} of {n} | {l:.2} | {} of {n} | {} |",
             case.number(),
-            100.0 * f,
+            every_lap(0),
+            every_lap(1),
             d.text(2)
         );
     }
+}
+
+/// One subject's evaluation laps, by the teacher alone or by its learner.
+struct Drive {
+    eq4: f64,
+    every_lap: bool,
 }

@@ -11,7 +11,7 @@ use crate::behavior::Behavior;
 use crate::run::{executable, rngs, to_wheels, Periods};
 use crate::teacher::{Teacher, View};
 
-/// The learned behaviour running alone for one period.
+/// One period driven alone, by a learned behaviour or by a teacher with no learner.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SoloRun {
     /// Whether the lap was completed in the time limit (wandering: always true).
@@ -214,6 +214,70 @@ mod tests {
         );
         assert!(r.time_s < 60.0, "{}", r.time_s);
         assert_eq!(r, run(), "the same seed drives the same lap");
+    }
+
+    #[test]
+    fn a_teacher_alone_drives_its_teleoperation_lap_tick_for_tick() {
+        use coherence_learn::NoiseCase;
+        let config = {
+            let mut c = crate::SessionConfig::new(Behavior::WallFollowing, NoiseCase::Case1, 7);
+            c.laps = 1;
+            c
+        };
+        let teacher = || SyntheticTeacher::new(Behavior::WallFollowing, preset::INTERMEDIATE);
+        let session = crate::run_session(&config, &mut teacher(), &mut |_, _| {})
+            .unwrap_or_else(|e| panic!("{e}"));
+        let teleop: Vec<Pose> = session
+            .ticks
+            .iter()
+            .filter(|t| t.lap == 0)
+            .map(|t| t.pose)
+            .collect();
+        let alone = teacher_run(
+            &mut teacher(),
+            Behavior::WallFollowing,
+            &config.arena,
+            &config.sim_config().unwrap_or_else(|e| panic!("{e}")),
+            config.arena.starts()[config.start],
+            &Noise::none(),
+            config.lap_time_limit_s,
+            config.seed,
+        );
+        // The session's teleoperation lap: the same generators, view and stick, nothing learned.
+        assert!(session.laps[0].finished && alone.finished);
+        assert_eq!(
+            alone.path.len(),
+            teleop.len() + 1,
+            "the start, then a pose a tick"
+        );
+        for (tick, (p, q)) in teleop.iter().zip(&alone.path).enumerate() {
+            assert_eq!((p.x, p.y), *q, "tick {tick}");
+        }
+        assert_eq!(
+            alone.mean_wall_distance_mm,
+            session.laps[0].mean_wall_distance_mm
+        );
+    }
+
+    #[test]
+    fn action_noise_moves_the_teacher_alone() {
+        use coherence_learn::{NoiseCase, NoiseParams};
+        let arena = paper();
+        let noisy =
+            Noise::new(NoiseCase::Case3, NoiseParams::default()).unwrap_or_else(|e| panic!("{e}"));
+        let run = |noise: &Noise| {
+            teacher_run(
+                &mut SyntheticTeacher::new(Behavior::WallFollowing, preset::EXPERT),
+                Behavior::WallFollowing,
+                &arena,
+                &SimConfig::default(),
+                arena.starts()[0],
+                noise,
+                120.0,
+                5,
+            )
+        };
+        assert_ne!(run(&Noise::none()).path, run(&noisy).path);
     }
 
     /// A teacher who never holds the stick.

@@ -26,8 +26,8 @@
 //! | by-sight | 2.76 / 2.68 / 2.53 | 3.25 / 2.89 / 3.05 | +0.14 / +0.10 / +0.10 (p = 0.86 each) | 22 / 22 / 23 of 30 |
 //! | band | 2.43 / 2.40 / 2.34 | 2.22 / 2.13 / 2.15 | −0.30 / −0.29 / −0.23 (p < 0.001, < 0.001, 0.016) | 29 / 29 / 29 |
 //!
-//! Their lines lie further out than a band teacher's band (22–40 mm), so their own eq. 4 is
-//! higher, and on seeds 1 and 2 above issue 19's 2.6 for the learner. A band learner beats
+//! Their lines (22–40 mm from the wall) lie further out than a band teacher's target (16–22
+//! mm), so their own eq. 4 is higher, and on seeds 1 and 2 above issue 19's 2.6 for the learner. A band learner beats
 //! its teacher (it acts without the reaction delay and the tremor); a by-sight learner whose
 //! laps all finish does too, a little (median −0.17 / −0.10 / −0.05, better for 14 / 14 / 13
 //! of them), but 7–8 of the 30 leave evaluation laps unfinished (1 with band teachers), which
