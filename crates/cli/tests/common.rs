@@ -3,6 +3,16 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+/// A quick wall-following study of two laps: what the sharding tests vary.
+pub const QUICK_TWO_LAPS: [&str; 6] = [
+    "study",
+    "--quick",
+    "--behavior",
+    "wall-following",
+    "--laps",
+    "2",
+];
+
 /// Runs `coherence` with `args` in `dir`.
 pub fn run_in(dir: &std::path::Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_coherence"))

@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::common::{run_in, run_ok, scratch};
+use crate::common::{run_in, run_ok, scratch, QUICK_TWO_LAPS};
 
 fn repo_file(rel: &str) -> String {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
@@ -56,18 +56,7 @@ fn shard_counts() -> (usize, usize) {
 fn every_array_index_runs_and_the_merge_equals_an_unsharded_run() {
     let dir = scratch("deploy");
     let (slurm, k8s) = shard_counts();
-    let base = [
-        "study",
-        "--quick",
-        "--behavior",
-        "wall-following",
-        "--laps",
-        "2",
-        "--subjects",
-        "5",
-        "--seed",
-        "3",
-    ];
+    let base = [&QUICK_TWO_LAPS[..], &["--subjects", "5", "--seed", "3"]].concat();
     let run = |extra: &[&str]| {
         let mut a: Vec<&str> = base.to_vec();
         a.extend_from_slice(extra);

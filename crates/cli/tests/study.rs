@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use crate::common::{is_png, run_in, run_ok, scratch, words};
+use crate::common::{is_png, run_in, run_ok, scratch, words, QUICK_TWO_LAPS};
 
 fn csv_rows(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     let mut r = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -206,17 +206,7 @@ fn compare_pairs_studies_per_subject_and_refuses_other_subjects() {
 #[test]
 fn a_heldout_study_scores_each_teacher_alone_and_its_shards_merge_to_the_same() {
     let dir = scratch("study-teacher");
-    let base = [
-        "study",
-        "--quick",
-        "--behavior",
-        "wall-following",
-        "--laps",
-        "2",
-        "--subjects",
-        "4",
-        "--heldout",
-    ];
+    let base = [&QUICK_TWO_LAPS[..], &["--subjects", "4", "--heldout"]].concat();
     let run = |extra: &[&str]| run_ok(&dir, &[&base[..], extra].concat());
     run(&["--out", "whole"]);
     run(&["--shard", "0/2", "--out", "s0"]);
@@ -261,18 +251,10 @@ fn a_heldout_study_scores_each_teacher_alone_and_its_shards_merge_to_the_same() 
         assert!(whole.contains(&format!("\n| {case} | ")), "{whole}");
     }
     assert_eq!(whole, section("merged"));
+    // The same study without --heldout, its last flag.
     let plain = run_in(
         &dir,
-        &[
-            "study",
-            "--quick",
-            "--behavior",
-            "wall-following",
-            "--laps",
-            "2",
-            "--out",
-            "plain",
-        ],
+        &[&base[..base.len() - 1], &["--out", "plain"]].concat(),
     );
     assert!(plain.status.success());
     assert!(

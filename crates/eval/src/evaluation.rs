@@ -21,7 +21,7 @@
 
 use coherence_learn::{Noise, Policy};
 use coherence_sim::{Arena, Pose, SimConfig};
-use coherence_teach::{solo_run, teacher_run, Behavior, SoloRun, SyntheticTeacher};
+use coherence_teach::{Behavior, Driver, Solo, SoloRun, SyntheticTeacher};
 use serde::{Deserialize, Serialize};
 
 use crate::error::EvalError;
@@ -79,6 +79,23 @@ impl EvalSettings {
             ));
         }
         Ok(())
+    }
+
+    /// An evaluation lap's setup: `behavior` in `arena` through `noise`, within the limit.
+    pub fn solo<'a>(
+        &self,
+        behavior: Behavior,
+        arena: &'a Arena,
+        sim: &'a SimConfig,
+        noise: &'a Noise,
+    ) -> Solo<'a> {
+        Solo {
+            behavior,
+            arena,
+            sim,
+            noise,
+            limit_s: self.limit_s,
+        }
     }
 
     /// Lap time of a run as scored: its time, or if unfinished its time extrapolated from
@@ -167,51 +184,30 @@ impl Evaluation {
     }
 }
 
-/// Runs `policy` alone from the arena's first `settings.starts` start poses.
-pub fn evaluate(
-    policy: &dyn Policy,
-    behavior: Behavior,
-    arena: &Arena,
-    sim: &SimConfig,
-    noise: &Noise,
-    settings: &EvalSettings,
-) -> Evaluation {
-    from_each_start(arena, settings, |start, seed| {
-        solo_run(
-            policy,
-            behavior,
-            arena,
-            sim,
-            start,
-            noise,
-            settings.limit_s,
-            seed,
-        )
-    })
+/// What drives the evaluation laps.
+#[derive(Clone, Copy)]
+pub enum Driven<'a> {
+    /// A learned behaviour, or a controller of the readings ([`Driver::Learned`]).
+    Learned(&'a dyn Policy),
+    /// A synthetic teacher at the stick with no learner ([`Driver::Teacher`]), each start
+    /// from the teacher as it is now, so that its score sits beside its learner's on equal
+    /// terms.
+    Teacher(&'a SyntheticTeacher),
 }
 
-/// Runs `teacher` alone ([`teacher_run`]: at the stick, no learner) from the same start poses
-/// as [`evaluate`], each start from the teacher as it is now, so that its score sits beside
-/// its learner's on equal terms.
-pub fn evaluate_teacher(
-    teacher: &SyntheticTeacher,
+/// Runs `driven` alone from the arena's first `settings.starts` start poses.
+pub fn evaluate(
+    driven: Driven<'_>,
     behavior: Behavior,
     arena: &Arena,
     sim: &SimConfig,
     noise: &Noise,
     settings: &EvalSettings,
 ) -> Evaluation {
-    from_each_start(arena, settings, |start, seed| {
-        teacher_run(
-            &mut teacher.clone(),
-            behavior,
-            arena,
-            sim,
-            start,
-            noise,
-            settings.limit_s,
-            seed,
-        )
+    let solo = settings.solo(behavior, arena, sim, noise);
+    from_each_start(arena, settings, |start, seed| match driven {
+        Driven::Learned(policy) => solo.run(Driver::Learned(policy), start, seed),
+        Driven::Teacher(teacher) => solo.run(Driver::Teacher(&mut teacher.clone()), start, seed),
     })
 }
 

@@ -17,7 +17,7 @@ use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
-use coherence_eval::{evaluate, EvalSettings, Reference};
+use coherence_eval::{evaluate, Driven, EvalSettings, Reference};
 use coherence_learn::{regions, NoiseCase};
 use coherence_sim::khepera::MAX_READING;
 use coherence_sim::{BODY_RADIUS_MM, MOUNTS};
@@ -444,7 +444,7 @@ impl Live {
             ..EvalSettings::default()
         };
         let eval = evaluate(
-            &learner.frozen(),
+            Driven::Learned(&learner.frozen()),
             config.behavior,
             &config.arena,
             self.run.sim(),

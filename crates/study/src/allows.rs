@@ -5,7 +5,7 @@
 //! The bound is a linear reactive controller evolved through case 2's sensors
 //! ([`crate::tables::Bound`]). It bounds case 4 too: an evaluation lap runs the learned
 //! behaviour alone through the case's sensors, and actuator noise corrupts only the
-//! teacher's commands while teaching (`coherence_teach::solo_run` applies sensor noise only),
+//! teacher's commands while teaching (`coherence_teach::Solo` applies sensor noise only to a learner),
 //! so case 4's evaluation sees exactly case 2's view. What case 4 adds is noise in the
 //! examples: it lowers what a learner can take from its teacher, not what the view allows.
 //! A learner copies teachers who keep 10–40 mm from the wall, while the bound scrapes along it,

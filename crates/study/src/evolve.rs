@@ -15,7 +15,9 @@
 //! reaches from the view the case-2 learner has (the project's reference is evolved without
 //! noise).
 
-use coherence_eval::{evaluate, Eq4Weights, EvalSettings, Evaluation, LinearController, Reference};
+use coherence_eval::{
+    evaluate, Driven, Eq4Weights, EvalSettings, Evaluation, LinearController, Reference,
+};
 use coherence_learn::Noise;
 use coherence_sim::{Arena, SimConfig};
 use coherence_teach::Behavior;
@@ -97,7 +99,7 @@ fn cost(e: &Evaluation, settings: &EvalSettings) -> f64 {
 fn score(c: &LinearController, config: &EvolveConfig) -> Evaluation {
     let policy = |r: &[f64; 8]| c.act(r);
     evaluate(
-        &policy,
+        Driven::Learned(&policy),
         Behavior::WallFollowing,
         &config.arena,
         &config.sim,

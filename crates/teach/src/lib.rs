@@ -13,8 +13,8 @@
 //!   A band teacher keeps the wall inside the sensor range; a by-sight
 //!   one ([`TeacherKind::BySight`], [`SightParams`]) drives a line seen on the map, as a
 //!   person at the teaching page does.
-//! - [`solo_run`] lets a learned behaviour drive alone, for evaluation; [`teacher_run`] lets a
-//!   synthetic teacher drive the same lap with no learner, for its own score.
+//! - [`Solo`] lets a learned behaviour drive alone, for evaluation, or a synthetic teacher with
+//!   no learner, for its own score ([`Driver`]).
 //! - [`record`] writes a session's folder and [`mcap_record`] records a session as MCAP while
 //!   it runs and reads it back, both through the session record's one owner,
 //!   `coherence-record`; [`replay`] relearns a recording.
@@ -57,5 +57,5 @@ pub use practice::PracticeLaw;
 pub use replay::{replay, MqeAgreement};
 pub use run::{run_session, run_session_with, SessionRun, Step};
 pub use session::{LapRecord, Session, TickRecord};
-pub use solo::{solo_run, teacher_run, SoloRun};
+pub use solo::{Driver, Solo, SoloRun};
 pub use teacher::{preset, SightParams, SightStyle, SyntheticTeacher, Teacher, TeacherKind, View};

@@ -12,7 +12,7 @@
 //! ([`crate::WANDER_PERIOD_TICKS`]).
 //!
 //! This module holds the records of a session; [`crate::SessionRun`] runs one,
-//! [`crate::replay`] relearns a recorded one and [`crate::solo_run`] lets a learned
+//! [`crate::replay`] relearns a recorded one and [`crate::Solo`] lets a learned
 //! behaviour drive alone.
 
 use coherence_learn::{Action, Learner, Monitor};

@@ -1,10 +1,9 @@
-//! A behaviour driving alone for one lap, for evaluation: a learned behaviour
-//! ([`solo_run`]), or a synthetic teacher at the stick with no learner at all
-//! ([`teacher_run`]), the yardstick of what its own driving scores.
+//! A lap driven alone, for evaluation: by a learned behaviour, or by a synthetic teacher at
+//! the stick with no learner at all, the yardstick of what its own driving scores. One setup
+//! ([`Solo`]) and one loop serve both drivers ([`Driver`]).
 
 use coherence_learn::{Action, Noise, Policy, Trace};
-use coherence_sim::{Arena, Pose, Readings, Robot, SimConfig};
-use rand::rngs::SmallRng;
+use coherence_sim::{Arena, Pose, Robot, SimConfig};
 use serde::Serialize;
 
 use crate::behavior::Behavior;
@@ -32,90 +31,47 @@ pub struct SoloRun {
     pub clearances: Vec<f64>,
 }
 
-/// Runs `policy` (a learned behaviour, or a closure of the readings) alone from `start` for
-/// one lap (wall following, within `limit_s`) or one period (wandering). The policy sees the
-/// sensors through `noise`'s sensor noise, as a learner did while learning, and through its
-/// memory ([`Policy::memory`]), empty at the start.
-#[allow(clippy::too_many_arguments)]
-pub fn solo_run(
-    policy: &dyn Policy,
-    behavior: Behavior,
-    arena: &Arena,
-    sim: &SimConfig,
-    start: Pose,
-    noise: &Noise,
-    limit_s: f64,
-    seed: u64,
-) -> SoloRun {
-    let mut trace = Trace::new(policy.memory());
-    let alone = Alone {
-        behavior,
-        arena,
-        sim,
-        start,
-        limit_s,
-        seed,
-    };
-    alone.run(&mut |readings, _, [_, noise_rng]| {
-        noise.corrupt_sensors(readings, noise_rng);
-        let action = executable(policy.act(&trace.sense(readings)), sim);
-        trace.moved(action);
-        action
-    })
+/// Who drives a run alone.
+pub enum Driver<'a> {
+    /// A learned behaviour (or a closure of the readings). It sees the sensors through the
+    /// noise's sensor noise, as a learner did while learning, and through its memory
+    /// ([`Policy::memory`]), empty at the start.
+    Learned(&'a dyn Policy),
+    /// A synthetic teacher at the stick, as it drives the teleoperation lap: it sees the
+    /// overhead view, not the sensors, holds the stick throughout, and its commands go
+    /// through the noise's action noise; a released stick stands the robot still. Nothing is
+    /// learned: scored like a learner, it says what the teacher's own driving is worth.
+    Teacher(&'a mut dyn Teacher),
 }
 
-/// Runs a synthetic `teacher` at the stick from `start` for one lap or period, as it drives
-/// the teleoperation lap: it sees the overhead view, not the sensors, holds the stick
-/// throughout, and its commands go through `noise`'s action noise; a released stick stands
-/// the robot still. Nothing is learned. Scored like [`solo_run`], it says what the teacher's
-/// own driving is worth, the yardstick for a learner imitating it.
-#[allow(clippy::too_many_arguments)]
-pub fn teacher_run(
-    teacher: &mut dyn Teacher,
-    behavior: Behavior,
-    arena: &Arena,
-    sim: &SimConfig,
-    start: Pose,
-    noise: &Noise,
-    limit_s: f64,
-    seed: u64,
-) -> SoloRun {
-    let alone = Alone {
-        behavior,
-        arena,
-        sim,
-        start,
-        limit_s,
-        seed,
-    };
-    alone.run(&mut |_, view, [teacher_rng, noise_rng]| match teacher
-        .decide(view, teacher_rng)
-        .filter(|s| s.engaged())
-    {
-        Some(s) => executable(noise.corrupt_action(s.to_action(), noise_rng), sim),
-        None => Action::default(),
-    })
+/// What a run alone is set up with, whoever drives it: one lap (wall following, within
+/// `limit_s`) or one period (wandering) in `arena`, through `noise`.
+#[derive(Debug, Clone, Copy)]
+pub struct Solo<'a> {
+    /// What is driven.
+    pub behavior: Behavior,
+    /// The arena.
+    pub arena: &'a Arena,
+    /// The simulator.
+    pub sim: &'a SimConfig,
+    /// The noise case the driver sees (sensors) or acts through (a teacher's commands).
+    pub noise: &'a Noise,
+    /// Wall following: an unfinished lap ends at this many seconds.
+    pub limit_s: f64,
 }
 
-/// What a run alone is set up with, whoever drives it.
-struct Alone<'a> {
-    behavior: Behavior,
-    arena: &'a Arena,
-    sim: &'a SimConfig,
-    start: Pose,
-    limit_s: f64,
-    seed: u64,
+/// A driver with what it keeps from tick to tick.
+enum Driving<'a> {
+    Learned(&'a dyn Policy, Trace),
+    Teacher(&'a mut dyn Teacher),
 }
 
-/// Each tick's command from the readings (which the driver may corrupt), the overhead view
-/// and the driver's generators `[teacher, noise]`.
-type Driver<'d> = dyn FnMut(&mut Readings, &View<'_>, [&mut SmallRng; 2]) -> Action + 'd;
-
-impl Alone<'_> {
-    /// The one loop of every run alone: sense, ask the driver, move, until the period ends.
-    fn run(&self, drive: &mut Driver<'_>) -> SoloRun {
-        let (arena, sim, start) = (self.arena, self.sim, self.start);
-        let [mut sim_rng, mut teacher_rng, mut noise_rng] = rngs(self.seed);
+impl Solo<'_> {
+    /// Drives from `start`, every random draw from `seed`: sense, ask the driver, move, until
+    /// the period ends.
+    pub fn run(&self, driver: Driver<'_>, start: Pose, seed: u64) -> SoloRun {
+        let (arena, sim, noise) = (self.arena, self.sim, self.noise);
+        let [mut sim_rng, mut teacher_rng, mut noise_rng] = rngs(seed);
         let mut robot = Robot::new(start, arena);
         let mut periods = Periods {
             behavior: self.behavior,
@@ -123,6 +79,11 @@ impl Alone<'_> {
             lap_ticks: 0,
             limit_ticks: (self.limit_s / sim.dt_s).ceil() as u64,
             ended_progress: 0.0,
+        };
+        // A learned driver's memory of its readings, empty at the start.
+        let mut driving = match driver {
+            Driver::Learned(policy) => Driving::Learned(policy, Trace::new(policy.memory())),
+            Driver::Teacher(teacher) => Driving::Teacher(teacher),
         };
         let mut readings = [0.0; 8];
         let (mut clearance, mut collisions, mut touching, mut travelled) = (0.0, 0u32, false, 0.0);
@@ -134,14 +95,32 @@ impl Alone<'_> {
             let c = robot.wall_clearance(arena);
             clearance += c;
             clearances.push(c);
-            let view = View {
-                arena,
-                pose: robot.pose(),
-                collided: touching,
-                travelled_mm: last_travelled,
-                teleop: true,
+            let action = match &mut driving {
+                Driving::Learned(policy, trace) => {
+                    noise.corrupt_sensors(&mut readings, &mut noise_rng);
+                    let action = executable(policy.act(&trace.sense(&readings)), sim);
+                    trace.moved(action);
+                    action
+                }
+                Driving::Teacher(teacher) => {
+                    let view = View {
+                        arena,
+                        pose: robot.pose(),
+                        collided: touching,
+                        travelled_mm: last_travelled,
+                        teleop: true,
+                    };
+                    match teacher
+                        .decide(&view, &mut teacher_rng)
+                        .filter(|s| s.engaged())
+                    {
+                        Some(s) => {
+                            executable(noise.corrupt_action(s.to_action(), &mut noise_rng), sim)
+                        }
+                        None => Action::default(),
+                    }
+                }
             };
-            let action = drive(&mut readings, &view, [&mut teacher_rng, &mut noise_rng]);
             let report = robot.step(arena, sim, to_wheels(action));
             if report.collided && !touching {
                 collisions += 1;
@@ -178,9 +157,20 @@ mod tests {
     use super::*;
     use crate::joystick::Joystick;
     use crate::teacher::{preset, SyntheticTeacher};
+    use rand::rngs::SmallRng;
 
     fn paper() -> Arena {
         Arena::builtin("paper").unwrap_or_else(|| unreachable!("built in"))
+    }
+
+    fn alone<'a>(arena: &'a Arena, sim: &'a SimConfig, noise: &'a Noise, limit_s: f64) -> Solo<'a> {
+        Solo {
+            behavior: Behavior::WallFollowing,
+            arena,
+            sim,
+            noise,
+            limit_s,
+        }
     }
 
     #[test]
@@ -188,17 +178,11 @@ mod tests {
         let arena = paper();
         let sim = SimConfig::default();
         let start = arena.starts()[0];
+        let noise = Noise::none();
+        let solo = alone(&arena, &sim, &noise, 120.0);
         let run = || {
-            teacher_run(
-                &mut SyntheticTeacher::new(Behavior::WallFollowing, preset::EXPERT),
-                Behavior::WallFollowing,
-                &arena,
-                &sim,
-                start,
-                &Noise::none(),
-                120.0,
-                5,
-            )
+            let mut t = SyntheticTeacher::new(Behavior::WallFollowing, preset::EXPERT);
+            solo.run(Driver::Teacher(&mut t), start, 5)
         };
         let r = run();
         assert!(
@@ -233,14 +217,13 @@ mod tests {
             .filter(|t| t.lap == 0)
             .map(|t| t.pose)
             .collect();
-        let alone = teacher_run(
-            &mut teacher(),
-            Behavior::WallFollowing,
-            &config.arena,
-            &config.sim_config().unwrap_or_else(|e| panic!("{e}")),
+        let (sim, noise) = (
+            config.sim_config().unwrap_or_else(|e| panic!("{e}")),
+            Noise::none(),
+        );
+        let alone = alone(&config.arena, &sim, &noise, config.lap_time_limit_s).run(
+            Driver::Teacher(&mut teacher()),
             config.arena.starts()[config.start],
-            &Noise::none(),
-            config.lap_time_limit_s,
             config.seed,
         );
         // The session's teleoperation lap: the same generators, view and stick, nothing learned.
@@ -265,17 +248,10 @@ mod tests {
         let arena = paper();
         let noisy =
             Noise::new(NoiseCase::Case3, NoiseParams::default()).unwrap_or_else(|e| panic!("{e}"));
+        let sim = SimConfig::default();
         let run = |noise: &Noise| {
-            teacher_run(
-                &mut SyntheticTeacher::new(Behavior::WallFollowing, preset::EXPERT),
-                Behavior::WallFollowing,
-                &arena,
-                &SimConfig::default(),
-                arena.starts()[0],
-                noise,
-                120.0,
-                5,
-            )
+            let mut t = SyntheticTeacher::new(Behavior::WallFollowing, preset::EXPERT);
+            alone(&arena, &sim, noise, 120.0).run(Driver::Teacher(&mut t), arena.starts()[0], 5)
         };
         assert_ne!(run(&Noise::none()).path, run(&noisy).path);
     }
@@ -291,14 +267,10 @@ mod tests {
     #[test]
     fn a_released_stick_leaves_the_robot_standing_until_the_limit() {
         let arena = paper();
-        let r = teacher_run(
-            &mut Absent,
-            Behavior::WallFollowing,
-            &arena,
-            &SimConfig::default(),
+        let (sim, noise) = (SimConfig::default(), Noise::none());
+        let r = alone(&arena, &sim, &noise, 3.0).run(
+            Driver::Teacher(&mut Absent),
             arena.starts()[0],
-            &Noise::none(),
-            3.0,
             1,
         );
         assert!(!r.finished);

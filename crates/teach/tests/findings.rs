@@ -2,7 +2,7 @@
 
 use coherence_learn::NoiseCase;
 use coherence_teach::{
-    preset, run_session, solo_run, Behavior, Session, SessionConfig, SyntheticTeacher,
+    preset, run_session, Behavior, Driver, Session, SessionConfig, Solo, SyntheticTeacher,
 };
 
 const SEEDS: [u64; 4] = [1, 2, 3, 4];
@@ -40,16 +40,14 @@ fn expert_case_1_teaches_less_over_time_and_the_robot_then_laps_alone() {
         ex_early += pair(&|l| l.examples, 1, 2) / n;
         ex_late += pair(&|l| l.examples, 9, 10) / n;
         let c = &s.config;
-        let run = solo_run(
-            &s.learner,
-            c.behavior,
-            &c.arena,
-            &c.sim.validate().expect("the session ran with it"),
-            c.arena.starts()[0],
-            &coherence_learn::Noise::new(c.case, c.noise.clone()).unwrap(),
-            120.0,
-            seed,
-        );
+        let solo = Solo {
+            behavior: c.behavior,
+            arena: &c.arena,
+            sim: &c.sim.validate().expect("the session ran with it"),
+            noise: &coherence_learn::Noise::new(c.case, c.noise.clone()).unwrap(),
+            limit_s: 120.0,
+        };
+        let run = solo.run(Driver::Learned(&s.learner), c.arena.starts()[0], seed);
         eprintln!(
             "seed {seed}: solo lap finished {} in {:.1} s, clearance {:.1} mm",
             run.finished, run.time_s, run.mean_wall_distance_mm

@@ -3,7 +3,7 @@
 
 use coherence_learn::{Learner, Noise};
 use coherence_sim::SimConfig;
-use coherence_teach::{Behavior, Session};
+use coherence_teach::{Behavior, Driver, Session};
 
 use super::{MqeRow, PathRow, StudyConfig, StudyResults};
 
@@ -45,14 +45,9 @@ pub(super) fn figure_rows(
     );
     if let Some(l) = last_learner {
         let start = config.arena.starts()[0];
-        let run = coherence_teach::solo_run(
-            l,
-            behavior,
-            &config.arena,
-            &sim,
+        let run = config.eval.solo(behavior, &config.arena, &sim, noise).run(
+            Driver::Learned(l),
             start,
-            noise,
-            config.eval.limit_s,
             config.eval.seed,
         );
         out.paths

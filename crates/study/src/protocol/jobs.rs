@@ -1,6 +1,6 @@
 //! Running the study's sessions in parallel, each evaluated lap by lap with eq. 4.
 
-use coherence_eval::{evaluate, evaluate_teacher, Evaluation};
+use coherence_eval::{evaluate, Driven, Evaluation};
 use coherence_learn::{Learner, Noise, NoiseCase, Policy};
 use coherence_sim::SimConfig;
 use coherence_teach::{
@@ -126,8 +126,8 @@ fn run_job(
     // through the same starts and noise as its learner's evaluations.
     let alone = (config.heldout && job.switch.is_none() && job.behavior == Behavior::WallFollowing)
         .then(|| {
-            let e = evaluate_teacher(
-                &teacher,
+            let e = evaluate(
+                Driven::Teacher(&teacher),
                 job.behavior,
                 &config.arena,
                 &sim,
@@ -148,7 +148,7 @@ fn run_job(
         }
         if job.behavior == Behavior::WallFollowing {
             let e = evaluate(
-                &learner.frozen(),
+                Driven::Learned(&learner.frozen()),
                 job.behavior,
                 &config.arena,
                 &sim,

@@ -122,7 +122,7 @@ pub struct HeldoutRow {
 }
 
 /// A subject's teacher driving alone from the evaluation starts, with no learner
-/// (`coherence_eval::evaluate_teacher`), scored by eq. 4 as its learner is: a row of
+/// (`coherence_eval::Driven::Teacher`), scored by eq. 4 as its learner is: a row of
 /// `teacher.csv` (`study --heldout`, wall following).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TeacherRow {

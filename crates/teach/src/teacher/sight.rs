@@ -18,7 +18,7 @@
 //! **What their own driving scores.** `coherence study --behavior wall-following --teacher
 //! by-sight --subjects 30 --seed S --heldout --memory odometry --association nearest-medoid
 //! --takeover backfill` (the best by-sight learner measured) also lets each teacher drive the
-//! five evaluation laps alone (`teacher.csv`, [`crate::teacher_run`]). Case 1, medians over
+//! five evaluation laps alone (`teacher.csv`, [`crate::Driver::Teacher`]). Case 1, medians over
 //! the 30 subjects, seeds 1 / 2 / 3 (2026-12-25):
 //!
 //! | teachers | teacher alone | learner after lap 10 | learner − teacher (sign test) | learners with every lap finished |
