@@ -17,7 +17,12 @@
 //! --association nearest-medoid --takeover backfill` (`crates/learn/src/takeover.rs`), one run
 //! on 2026-12-25: 11.44, unfinished in 120 s, 49 contacts, the person holding 49–61 % of
 //! laps 1–5: the study's gain from the backfill (by-sight 3.25 / 2.89 / 3.05 after ten laps)
-//! does not show after five. A run is one draw (the person
+//! does not show after five. The same learner again on 2026-12-25 after the teacher-alone
+//! yardstick came in (`crates/teach/src/teacher/sight.rs`): the person's own teleoperation
+//! lap scores 2.17 by eq. 4's weights (25.6 s, 20.1 mm from the wall), the laps they shared
+//! with the robot 2.00–2.31, and the robot alone 11.43 (unfinished in 120 s, 44 contacts): here
+//! the target is well above the person's own driving, and what misses it is the robot's
+//! failed lap, not the person's line. A run is one draw (the person
 //! reacts in real time, so runs differ); issue 19's 3.45 for the paper's learner was one run
 //! of an earlier tree.
 
@@ -86,11 +91,21 @@ async fn teach_by_sight() {
         lap["examples"].as_f64().unwrap_or(f64::NAN) * tick_s.unwrap_or(f64::NAN)
             / lap["lap_time_s"].as_f64().unwrap_or(f64::NAN)
     };
+    // Each lap as driven, scored by eq. 4's weights: the teleoperation lap is the person
+    // alone, the yardstick of what imitating them can reach (one lap from one start, where
+    // the solo score is a lap from the same start).
+    let weights = coherence_eval::Reference::builtin()
+        .expect("the built-in reference loads")
+        .weights;
     for lap in &laps {
-        println!(
-            "lap {}: {:.1} s, {} examples ({:.0} % held), {} interventions, {} contacts",
-            lap["lap"],
+        let (t, d) = (
             lap["lap_time_s"].as_f64().unwrap_or(f64::NAN),
+            lap["mean_wall_distance_mm"].as_f64().unwrap_or(f64::NAN),
+        );
+        println!(
+            "lap {}: {t:.1} s, {d:.1} mm from the wall (eq. 4 as driven {:.2}), {} examples ({:.0} % held), {} interventions, {} contacts",
+            lap["lap"],
+            weights.score(d, t),
             lap["examples"],
             100.0 * share(lap),
             lap["interventions"],
