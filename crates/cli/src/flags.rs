@@ -106,7 +106,7 @@ pub fn teacher_parser() -> impl clap::builder::TypedValueParser<Value = TeacherK
 pub struct LearnerFlags {
     /// The learner's association X̂→Ŷ: recent-mean (the mean action of the node's last 25
     /// examples), recent-vote (votes halve every 200), vote (the plurality of all), recent-medoid
-    /// (the medoid of the last 25 commands) or nearest-medoid (of the 25 examples nearest).
+    /// (the medoid of the last 25 commands) or nearest-medoid (of the 5 examples nearest).
     #[arg(long, default_value = "recent-mean",
           value_parser = named(&Association::NAMES, Association::from_name))]
     pub association: Association,

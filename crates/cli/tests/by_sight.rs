@@ -4,27 +4,27 @@
 //! takes over only when the robot is off their line. After five interactive laps the robot
 //! drives a lap alone and the page shows its eq. 4.
 //!
-//! The server runs a by-sight learner measured better than the paper's ([`LEARNER`]; issue 19, protocol in
-//! `crates/learn/src/nearest.md`), not the paper's. Issue 19's target is eq. 4 ≤ 2.8 here;
-//! the test checks that the teaching happened as a person's would (the robot drove part of
-//! the last lap itself, the person stepped in and out, the solo lap was scored) and prints
-//! what it measured. Measured with [`LEARNER`] in two runs: eq. 4 11.46 and 11.49, the solo
-//! lap unfinished in 120 s, looping from the notch's east corner round the north-east room
-//! (where the study's by-sight robots loop too), so the target is not asserted. With
-//! `--association nearest-medoid` instead, one run: 11.26, the same loop.
-//! The paper's learner (no flags), one run on the same tree: 11.32, unfinished in 120 s
-//! (16 contacts): no sign that the switch costs anything here. With `--memory odometry
-//! --association nearest-medoid --takeover backfill` (`crates/learn/src/takeover.rs`), one run
-//! on 2026-12-25: 11.44, unfinished in 120 s, 49 contacts, the person holding 49–61 % of
-//! laps 1–5: the study's gain from the backfill (by-sight 3.25 / 2.89 / 3.05 after ten laps)
-//! does not show after five. The same learner again on 2026-12-25 after the teacher-alone
-//! yardstick came in (`crates/teach/src/teacher/sight.rs`): the person's own teleoperation
-//! lap scores 2.17 by eq. 4's weights (25.6 s, 20.1 mm from the wall), the laps they shared
-//! with the robot 2.00–2.31, and the robot alone 11.43 (unfinished in 120 s, 44 contacts): here
-//! the target is well above the person's own driving, and what misses it is the robot's
-//! failed lap, not the person's line. A run is one draw (the person
-//! reacts in real time, so runs differ); issue 19's 3.45 for the paper's learner was one run
-//! of an earlier tree.
+//! The server runs the by-sight learner of [`LEARNER`] (issue 19; protocols in
+//! `crates/learn/src/nearest.md` and `takeover.md`), not the paper's. Issue 19's target is
+//! eq. 4 ≤ 2.8 here. The test checks that the teaching happened as a person's would (the robot
+//! drove part of the last lap itself, the person stepped in and out), that the robot finishes
+//! its lap alone, and prints each lap's eq. 4 as driven (the teleoperation lap is the person
+//! alone: 2.17, 25.6 s at 20.1 mm from the wall) and the solo lap's.
+//!
+//! Measured with [`LEARNER`] on 2026-12-25: on a quiet machine twice, the same run both times
+//! (the same laps, example for example): the robot finishes alone at eq. 4 **2.51** (22.7 s,
+//! 29.1 mm, 3 contacts), the person holding 55–64 % of laps 1–5. In three more runs, beside
+//! two processes that kept both cores busy (and in one, just after them), the teaching laps
+//! were the same but the robot finished alone at 3.46 (47.0 s, 10 contacts) each time: the
+//! solo lap starts when the test's once-a-second poll sees lap 5 end, so the learner may have
+//! taken a few more ticks of lap 6 first, and the load moves that moment. Issue 19's ≤ 2.8 is
+//! met in two of the five runs; finishing, in all five, is what the test asserts.
+//!
+//! Earlier learners, one or two runs each, all unfinished in 120 s, looping from the notch's
+//! east corner round the north-east room: the paper's 11.32; `--memory odometry` with
+//! `--association recent-medoid` 11.46 and 11.49; with the nearest medoid of 25 (its value
+//! then) 11.26, and with the backfill added 11.44 and 11.43. What the 5 nearest change is in
+//! `crates/learn/src/nearest.rs`.
 
 use std::time::Instant;
 
@@ -33,10 +33,17 @@ use crate::serve::page_with;
 /// Interactive laps taught before the solo lap.
 const LAPS: u64 = 5;
 
-/// The learner `serve` runs: odometry since the wall was lost, and the medoid of a node's
-/// recent commands (by-sight eq. 4 3.57–3.96 in `coherence study --teacher by-sight`, seeds
-/// 1–3; the nearest medoid does not differ from it, `crates/learn/src/nearest.rs`).
-const LEARNER: [&str; 4] = ["--memory", "odometry", "--association", "recent-medoid"];
+/// The learner `serve` runs: odometry since the wall was lost, the medoid of the 5 examples
+/// nearest the percept, and at each takeover the robot's own last 5 percepts taught the first
+/// corrective command.
+const LEARNER: [&str; 6] = [
+    "--memory",
+    "odometry",
+    "--association",
+    "nearest-medoid",
+    "--takeover",
+    "backfill",
+];
 
 #[test]
 fn a_person_who_drives_by_sight_teaches_five_laps_and_the_robot_drives_alone() {
@@ -136,6 +143,11 @@ async fn teach_by_sight() {
     assert!(
         solo["performance"].as_f64().is_some_and(|p| p > 0.0),
         "the solo lap is scored: {solo}"
+    );
+    assert_eq!(
+        solo["finished"],
+        serde_json::json!(true),
+        "taught five laps by a person who drives by sight, the robot finishes its lap alone: {summary}"
     );
     assert_eq!(b.eval("window.coherence.errors.length").await, 0);
     drop(b);

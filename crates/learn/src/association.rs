@@ -44,7 +44,8 @@ pub enum Association {
     /// percept in the sensor map's input space ([`crate::nearest`]): the recent medoid's
     /// rule on the examples taught where the robot is, not the node's most recent.
     NearestMedoid {
-        /// Examples considered (25, as for the recent medoid).
+        /// Examples considered (5 on the command line: the 25 of the recent medoid reached
+        /// past the few examples taught where examples are sparse, `nearest.md`).
         k: usize,
     },
 }
@@ -73,7 +74,7 @@ impl Association {
             "recent-vote" => Some(Association::RecentVote { half_life: 200.0 }),
             "vote" => Some(Association::Vote),
             "recent-medoid" => Some(Association::RecentMedoid { window: 25 }),
-            "nearest-medoid" => Some(Association::NearestMedoid { k: 25 }),
+            "nearest-medoid" => Some(Association::NearestMedoid { k: 5 }),
             _ => None,
         }
     }

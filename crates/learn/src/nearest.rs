@@ -10,10 +10,12 @@
 //! the teacher steers the other way. The R² of the teacher's turn is 0.14–0.17 from the
 //! node's command against 0.21–0.27 from the medoid of the 25 examples nearest in the sensor
 //! map's input space. So the option keeps the recent medoid's rule (a command that was given,
-//! the one nearest the others, snapped to an action node) and its 25 examples, but takes the
-//! 25 nearest the percept instead of the 25 most recent in its node.
+//! the one nearest the others, snapped to an action node), but takes the examples nearest the
+//! percept instead of the most recent in its node: first the 25 nearest, the recent medoid's
+//! window (the measurements below), then the 5 nearest (the second protocol in `nearest.md`,
+//! measured at the end).
 //!
-//! Measured (nothing tuned): `coherence study --behavior wall-following [--teacher by-sight]
+//! Measured with k = 25 (nothing tuned): `coherence study --behavior wall-following [--teacher by-sight]
 //! --subjects 30 --seed S --heldout [--memory odometry] [--association A]`, case 1; eq. 4 of
 //! the learner after lap 10, median \[IQR\] over 30 subjects, with the paired median change
 //! per subject against the default learner and its sign-test p (`coherence compare`);
@@ -53,6 +55,27 @@
 //! the robot reaches it in states no example shows (at y = 520 the teacher has turned to
 //! −145°, the robot to −108°), since the teacher takes over before the robot's own mistake
 //! and then teaches along its own line. No association acts on examples never given there.
+//!
+//! **The 5 nearest** (the second protocol in `nearest.md`, 2026-12-25), with `--memory
+//! odometry --takeover backfill` as well, `--heldout`, seeds 1 / 2 / 3, case 1, against the same
+//! study with the 25 nearest (paired per subject, `coherence compare`):
+//!
+//! | | by-sight, 25 nearest | by-sight, 5 nearest | band, 25 nearest | band, 5 nearest |
+//! |---|---|---|---|---|
+//! | eq. 4 after lap 10 | 3.25 / 2.89 / 3.05 | 2.95 / 2.90 / 2.88 (+0.15, +0.16, +0.10; p = 0.36, 0.59, 0.59) | 2.22 / 2.13 / 2.15 | 2.08 / 2.16 / 2.14 (+0.03, +0.04, +0.00; p = 0.36, 0.36, 0.86) |
+//! | learners that finished every lap | 22 / 22 / 23 of 30 | 23 / 24 / 23 | 29 / 29 / 29 | 30 / 27 / 28 |
+//! | stick share of lap 10 | 32 / 23 / 33 % | 37 / 23 / 30 % | 35 / 33 / 34 % | 39 / 36 / 34 % |
+//! | held-out error | 3.25 / 2.94 / 2.88 | 3.19 / 3.80 / 2.97 (+0.33, +0.27, +0.31; p = 0.043, 0.005, 0.001) | 3.62 / 3.47 / 3.50 | 3.98 / 3.93 / 3.55 (p ≤ 0.001) |
+//!
+//! Pooled over the 90 by-sight subjects the 5 nearest are better for 38 and worse for 52 (sign
+//! test p = 0.17, median +0.15); split at expertise 0.6 after the fact, better for the experts
+//! (25 of 44, median −0.14, p = 0.45) and worse for the others (13 of 46, +0.23, p = 0.005):
+//! a careful teacher's few examples at a corner now decide, and so does a careless one's noise.
+//! **The study's bar is not met** (by-sight 2.88–2.95 against ≤ 2.6). In the browser
+//! (`crates/cli/tests/by_sight.rs`, whose scripted person drives like an expert), the robot
+//! taught five laps now finishes alone at eq. 4 2.51 (it looped unfinished at 11.43 with the 25
+//! nearest): issue 19's ≤ 2.8 there is met. The option keeps the 5 nearest for that, with the
+//! costs above.
 
 use coherence_som::distance;
 

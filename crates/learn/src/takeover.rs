@@ -15,7 +15,8 @@
 //! The session's MQE is one point per tick held, taken after that tick's examples, so a
 //! recording (one point per tick) replays to it exactly.
 //!
-//! Measured (the protocol's one variant, 10 ticks, tried on seed 1 only and worse there):
+//! Measured with the nearest medoid of 25 (its value then; now 5, `nearest.md`), the protocol's
+//! one variant, 10 ticks, tried on seed 1 only and worse there:
 //! `coherence study --behavior wall-following [--teacher by-sight] --subjects 30 --seed S
 //! --heldout --memory odometry --association nearest-medoid [--takeover backfill]`, release
 //! build, case 1; eq. 4 of the learner after lap 10, median \[IQR\] over 30 subjects, with the

@@ -19,20 +19,23 @@
 //! by-sight --subjects 30 --seed S --heldout --memory odometry --association nearest-medoid
 //! --takeover backfill` (the best by-sight learner measured) also lets each teacher drive the
 //! five evaluation laps alone (`teacher.csv`, [`crate::Driver::Teacher`]). Case 1, medians over
-//! the 30 subjects, seeds 1 / 2 / 3 (2026-12-25):
+//! the 30 subjects, seeds 1 / 2 / 3 (2026-12-25; the learner's nearest medoid of 5, and in
+//! brackets of 25, its value before):
 //!
 //! | teachers | teacher alone | learner after lap 10 | learner − teacher (sign test) | learners with every lap finished |
 //! |---|---|---|---|---|
-//! | by-sight | 2.76 / 2.68 / 2.53 | 3.25 / 2.89 / 3.05 | +0.14 / +0.10 / +0.10 (p = 0.86 each) | 22 / 22 / 23 of 30 |
-//! | band | 2.43 / 2.40 / 2.34 | 2.22 / 2.13 / 2.15 | −0.30 / −0.29 / −0.23 (p < 0.001, < 0.001, 0.016) | 29 / 29 / 29 |
+//! | by-sight | 2.76 / 2.68 / 2.53 | 2.95 / 2.90 / 2.88 (3.25 / 2.89 / 3.05) | +0.25 / +0.29 / +0.28 (p = 0.20, < 0.001, 0.016); (+0.14 / +0.10 / +0.10, p = 0.86 each) | 23 / 24 / 23 of 30 (22 / 22 / 23) |
+//! | band | 2.43 / 2.40 / 2.34 | 2.08 / 2.16 / 2.14 (2.22 / 2.13 / 2.15) | −0.30 / −0.28 / −0.22 (p < 0.001, 0.005, 0.099); (−0.30 / −0.29 / −0.23, p < 0.001, < 0.001, 0.016) | 30 / 27 / 28 (29 / 29 / 29) |
 //!
 //! Their lines (22–40 mm from the wall) lie further out than a band teacher's target (16–22
-//! mm), so their own eq. 4 is higher, and on seeds 1 and 2 above issue 19's 2.6 for the learner. A band learner beats
-//! its teacher (it acts without the reaction delay and the tremor); a by-sight learner whose
-//! laps all finish does too, a little (median −0.17 / −0.10 / −0.05, better for 14 / 14 / 13
-//! of them), but 7–8 of the 30 leave evaluation laps unfinished (1 with band teachers), which
-//! takes the by-sight median above the teachers'. So 2.6 asks a learner both to stop failing
-//! where the teacher's line is out of sight and to beat teachers whose own median is 2.5–2.8.
+//! mm), so their own eq. 4 is higher, and on seeds 1 and 2 above issue 19's 2.6 for the learner.
+//! A band learner beats its teacher (it acts without the reaction delay and the tremor); a
+//! by-sight learner whose laps all finish beats its teacher a little with the 25 nearest
+//! (median −0.17 / −0.10 / −0.05) and not with the 5 nearest (+0.00 / +0.21 / +0.23), and 6–8
+//! of the 30 leave evaluation laps unfinished (0–3 with band teachers), which takes the
+//! by-sight median above the teachers'. So 2.6 asks a learner both
+//! to stop failing where the teacher's line is out of sight and to beat teachers whose own
+//! median is 2.5–2.8.
 
 use coherence_sim::geometry::{wrap_angle, Vec2};
 use coherence_sim::{khepera, Arena, Pose, BODY_RADIUS_MM};
