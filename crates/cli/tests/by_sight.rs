@@ -8,7 +8,7 @@
 //! `crates/learn/src/nearest.md` and `takeover.md`), not the paper's. Issue 19's target is
 //! eq. 4 ≤ 2.8 here. The test checks that the teaching happened as a person's would (the robot
 //! drove part of the last lap itself, the person stepped in and out), that the robot finishes
-//! its lap alone, and prints each lap's eq. 4 as driven (the teleoperation lap is the person
+//! its lap alone and the page scores it, and prints each lap's eq. 4 as driven (the teleoperation lap is the person
 //! alone: 2.17, 25.6 s at 20.1 mm from the wall) and the solo lap's.
 //!
 //! Measured with [`LEARNER`] on 2026-12-25: on a quiet machine twice, the same run both times

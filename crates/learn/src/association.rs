@@ -67,7 +67,8 @@ impl Association {
     ];
 
     /// The association called `name` on the command line (one of [`Association::NAMES`]),
-    /// with the constants its measurements in [`crate::Learner`]'s docs were taken with.
+    /// with the constants its latest measurements were taken with ([`crate::Learner`]'s docs;
+    /// for the nearest medoid, [`crate::nearest`]).
     pub fn from_name(name: &str) -> Option<Self> {
         match name {
             "recent-mean" => Some(Association::default()),

@@ -99,9 +99,9 @@
 //! default. Its table is in [`crate::odometry`]; acting on the examples nearest the percept
 //! instead of a node's most recent ones, in [`crate::nearest`], does not change that.
 //! Teaching, at each takeover, the robot's own percepts of the 5 ticks before it the first
-//! corrective command ([`LearnerConfig::takeover`], [`crate::takeover`]) on top of odometry and
-//! the nearest medoid gives by-sight eq. 4 of 3.25, 2.89 and 3.05 on seeds 1–3 (55 of 90
-//! subjects better, p = 0.045), still over 2.6, so no default.
+//! corrective command ([`LearnerConfig::takeover`], [`crate::takeover`]), with odometry and the
+//! nearest medoid gives by-sight eq. 4 of 3.25, 2.89, 3.05 on seeds 1–3 with the 25 nearest, 2.95,
+//! 2.90, 2.88 with the 5 nearest as now ([`crate::nearest`]): still over 2.6, so no default.
 //!
 //! The relevance weights ([`LearnerConfig::relevance`]) and what they measured are in
 //! [`crate::relevance`].

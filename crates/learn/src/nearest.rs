@@ -73,9 +73,11 @@
 //! a careful teacher's few examples at a corner now decide, and so does a careless one's noise.
 //! **The study's bar is not met** (by-sight 2.88–2.95 against ≤ 2.6). In the browser
 //! (`crates/cli/tests/by_sight.rs`, whose scripted person drives like an expert), the robot
-//! taught five laps now finishes alone at eq. 4 2.51 (it looped unfinished at 11.43 with the 25
-//! nearest): issue 19's ≤ 2.8 there is met. The option keeps the 5 nearest for that, with the
-//! costs above.
+//! taught five laps now finishes alone in each of five runs (it looped unfinished at 11.43 with
+//! the 25 nearest): at eq. 4 2.51 in the two on a quiet machine, 3.46 in the three under load,
+//! so issue 19's ≤ 2.8 there is met in two of five. The option keeps the 5 nearest for that,
+//! with the costs above; the decision to keep them was taken after these measurements
+//! (`nearest.md`).
 
 use coherence_som::distance;
 

@@ -28,24 +28,16 @@ pub fn write_dir(
     write_atomic(&dir.join("study.json"), |w| {
         serde_json::to_writer_pretty(w, info)
     })?;
-    write_atomic(&dir.join("sessions.csv"), |w| {
-        tables::write_sessions(results, w)
-    })?;
+    tables::write_table(dir, "sessions.csv", &results.laps)?;
     if info.control_switch_lap.is_some() {
-        write_atomic(&dir.join("control.csv"), |w| {
-            tables::write_control(results, w)
-        })?;
+        tables::write_table(dir, "control.csv", &results.control)?;
     }
     if info.heldout {
-        write_atomic(&dir.join("heldout.csv"), |w| {
-            tables::write_heldout(results, w)
-        })?;
-        write_atomic(&dir.join("teacher.csv"), |w| {
-            tables::write_teacher(results, w)
-        })?;
+        tables::write_table(dir, "heldout.csv", &results.heldout)?;
+        tables::write_table(dir, "teacher.csv", &results.teacher)?;
     }
-    write_atomic(&dir.join("mqe.csv"), |w| tables::write_mqe(results, w))?;
-    write_atomic(&dir.join("paths.csv"), |w| tables::write_paths(results, w))?;
+    tables::write_table(dir, "mqe.csv", &results.mqe)?;
+    tables::write_table(dir, "paths.csv", &results.paths)?;
     if info.shard.is_some() {
         return Ok(());
     }

@@ -1,9 +1,11 @@
-//! The raw results as CSV (`sessions.csv`, `mqe.csv`, `paths.csv`) and the study's own
-//! description (`study.json`), written to and read from any writer/reader so that shards can
-//! be merged.
+//! The raw results as CSV (`sessions.csv`, `mqe.csv`, `paths.csv`, …) and the study's own
+//! description (`study.json`), written into a study folder and read back from any reader, so
+//! that shards can be merged.
 
 use std::io::{Read, Write};
+use std::path::Path;
 
+use coherence_files::write_atomic;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
@@ -217,29 +219,15 @@ fn read_rows<R: Read, T: DeserializeOwned>(input: R, file: &str) -> Result<Vec<T
         .collect()
 }
 
-/// Writes `sessions.csv`.
-pub fn write_sessions<W: Write>(r: &StudyResults, out: W) -> Result<(), StudyError> {
-    write_rows(out, &r.laps, "sessions.csv")
-}
-/// Writes `control.csv`.
-pub fn write_control<W: Write>(r: &StudyResults, out: W) -> Result<(), StudyError> {
-    write_rows(out, &r.control, "control.csv")
-}
-/// Writes `mqe.csv`.
-pub fn write_mqe<W: Write>(r: &StudyResults, out: W) -> Result<(), StudyError> {
-    write_rows(out, &r.mqe, "mqe.csv")
-}
-/// Writes `heldout.csv`.
-pub fn write_heldout<W: Write>(r: &StudyResults, out: W) -> Result<(), StudyError> {
-    write_rows(out, &r.heldout, "heldout.csv")
-}
-/// Writes `teacher.csv`.
-pub fn write_teacher<W: Write>(r: &StudyResults, out: W) -> Result<(), StudyError> {
-    write_rows(out, &r.teacher, "teacher.csv")
-}
-/// Writes `paths.csv`.
-pub fn write_paths<W: Write>(r: &StudyResults, out: W) -> Result<(), StudyError> {
-    write_rows(out, &r.paths, "paths.csv")
+/// Writes `rows` as the table `file` of `dir` (`sessions.csv`, `mqe.csv`, …), whole or not at
+/// all.
+pub(crate) fn write_table<T: Serialize>(
+    dir: &Path,
+    file: &str,
+    rows: &[T],
+) -> Result<(), StudyError> {
+    write_atomic(&dir.join(file), |w| write_rows(w, rows, file))?;
+    Ok(())
 }
 
 /// Reads the tables back (`control` absent: a study without the positive control;

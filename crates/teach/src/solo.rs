@@ -80,7 +80,8 @@ impl Solo<'_> {
             limit_ticks: (self.limit_s / sim.dt_s).ceil() as u64,
             ended_progress: 0.0,
         };
-        // A learned driver's memory of its readings, empty at the start.
+        // A learned driver acts on its memory of the readings too, and a run alone starts it
+        // empty, as an evaluation lap must not inherit the teaching session's.
         let mut driving = match driver {
             Driver::Learned(policy) => Driving::Learned(policy, Trace::new(policy.memory())),
             Driver::Teacher(teacher) => Driving::Teacher(teacher),
