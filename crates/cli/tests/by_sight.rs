@@ -11,14 +11,14 @@
 //! its lap alone and the page scores it, and prints each lap's eq. 4 as driven (the teleoperation lap is the person
 //! alone: 2.17, 25.6 s at 20.1 mm from the wall) and the solo lap's.
 //!
-//! Measured with [`LEARNER`] on 2026-12-25: on a quiet machine twice, the same run both times
-//! (the same laps, example for example): the robot finishes alone at eq. 4 **2.51** (22.7 s,
-//! 29.1 mm, 3 contacts), the person holding 55–64 % of laps 1–5. In three more runs, beside
-//! two processes that kept both cores busy (and in one, just after them), the teaching laps
-//! were the same but the robot finished alone at 3.46 (47.0 s, 10 contacts) each time: the
-//! solo lap starts when the test's once-a-second poll sees lap 5 end, so the learner may have
-//! taken a few more ticks of lap 6 first, and the load moves that moment. Issue 19's ≤ 2.8 is
-//! met in two of the five runs; finishing, in all five, is what the test asserts.
+//! Measured with [`LEARNER`] on 2026-12-25, eight runs, the teaching laps the same in all (the
+//! person holding 55–64 % of laps 1–5), the robot finishing alone in all. While the test
+//! polled for the end of lap 5 once a second, the robot learned up to a second of lap 6 before
+//! it was let go, and the load moved that moment: eq. 4 **2.51** (22.7 s, 29.1 mm, 3 contacts)
+//! twice on a quiet machine, 3.46 (47.0 s, 10 contacts) three times beside two processes that
+//! kept both cores busy. Polled every tick, as now: 3.09 (31.5 s, 5 contacts) twice quiet and
+//! 2.97 once under load. Issue 19's ≤ 2.8 is met in two of the eight, and not in the three of
+//! the repeatable protocol; finishing, in all eight, is what the test asserts.
 //!
 //! Earlier learners, one or two runs each, all unfinished in 120 s, looping from the notch's
 //! east corner round the north-east room: the paper's 11.32; `--memory odometry` with
@@ -61,14 +61,15 @@ async fn teach_by_sight() {
     // A lap takes about half a minute at 10 Hz; one that is not done in three minutes has
     // hit the session's time limit per lap (120 s) anyway.
     let done = format!("(window.coherence.lastLap?.lap ?? -1) >= {LAPS}");
-    // Polled each second, what the person sees printed every fifth.
+    // Polled every tick (0.1 s), so that the robot is let drive alone at most a tick or two
+    // after lap 5 ends, before it learns more of lap 6; what the person sees printed every 5 s.
     let mut taught = false;
-    for second in 0..180 * (LAPS + 1) {
+    for poll in 0..1800 * (LAPS + 1) {
         if b.eval(&done).await == serde_json::json!(true) {
             taught = true;
             break;
         }
-        if second % 5 == 0 {
+        if poll % 50 == 0 {
             let seen = b
                 .eval(
                     "JSON.stringify({lap: window.coherence.lastTick?.lap, pose: \
@@ -79,7 +80,7 @@ async fn teach_by_sight() {
                 .await;
             println!("{}", seen.as_str().unwrap_or_default());
         }
-        tokio::time::sleep(std::time::Duration::from_secs(1)).await;
+        tokio::time::sleep(std::time::Duration::from_millis(100)).await;
     }
     assert!(
         taught,

@@ -73,11 +73,12 @@
 //! a careful teacher's few examples at a corner now decide, and so does a careless one's noise.
 //! **The study's bar is not met** (by-sight 2.88–2.95 against ≤ 2.6). In the browser
 //! (`crates/cli/tests/by_sight.rs`, whose scripted person drives like an expert), the robot
-//! taught five laps now finishes alone in each of five runs (it looped unfinished at 11.43 with
-//! the 25 nearest): at eq. 4 2.51 in the two on a quiet machine, 3.46 in the three under load,
-//! so issue 19's ≤ 2.8 there is met in two of five. The option keeps the 5 nearest for that,
-//! with the costs above; the decision to keep them was taken after these measurements
-//! (`nearest.md`).
+//! taught five laps now finishes alone in each of eight runs (it looped unfinished at 11.43
+//! with the 25 nearest), at eq. 4 2.51–3.46 depending on how much of lap 6 it learned before it
+//! was let go (3.09 and 2.97 when let go at lap 5's end, the test's protocol now), so issue
+//! 19's ≤ 2.8 there is met in two of eight runs, not robustly. The option keeps the 5 nearest
+//! for the finish, with the costs above; the decision to keep them was taken after these
+//! measurements (`nearest.md`).
 
 use coherence_som::distance;
 
