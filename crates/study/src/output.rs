@@ -4,7 +4,6 @@
 //! Every file is written whole or not at all; the folder itself (staging, replacing an
 //! earlier output) is the caller's.
 
-use std::fs::File;
 use std::path::Path;
 
 use coherence_files::write_atomic;
@@ -82,34 +81,20 @@ pub fn write_dir(
 
 /// Reads back what [`write_dir`] wrote into `dir`: the description and the raw tables.
 pub fn read_dir(dir: &Path) -> Result<(StudyInfo, StudyResults), StudyError> {
-    let open = |f: &str| {
-        let path = dir.join(f);
-        File::open(&path).map_err(|e| StudyError::Table {
-            file: path.display().to_string(),
-            message: format!("cannot open: {e}"),
-        })
-    };
     let info: StudyInfo =
-        serde_json::from_reader(open("study.json")?).map_err(|e| StudyError::Table {
-            file: dir.join("study.json").display().to_string(),
-            message: format!("not a study description: {e}"),
+        serde_json::from_reader(tables::open(dir, "study.json")?).map_err(|e| {
+            StudyError::Table {
+                file: dir.join("study.json").display().to_string(),
+                message: format!("not a study description: {e}"),
+            }
         })?;
-    let name = |f: &str| dir.join(f).display().to_string();
-    let control = match info.control_switch_lap {
-        Some(_) => Some(open("control.csv")?),
-        None => None,
+    let results = StudyResults {
+        laps: tables::read_table(dir, "sessions.csv", true)?,
+        control: tables::read_table(dir, "control.csv", info.control_switch_lap.is_some())?,
+        mqe: tables::read_table(dir, "mqe.csv", true)?,
+        paths: tables::read_table(dir, "paths.csv", true)?,
+        heldout: tables::read_table(dir, "heldout.csv", info.heldout)?,
+        teacher: tables::read_table(dir, "teacher.csv", info.heldout)?,
     };
-    let (heldout, teacher) = if info.heldout {
-        (Some(open("heldout.csv")?), Some(open("teacher.csv")?))
-    } else {
-        (None, None)
-    };
-    let results = tables::read_results(
-        open("sessions.csv")?,
-        [control, heldout, teacher],
-        open("mqe.csv")?,
-        open("paths.csv")?,
-        &name,
-    )?;
     Ok((info, results))
 }

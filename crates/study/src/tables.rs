@@ -2,6 +2,7 @@
 //! description (`study.json`), written into a study folder and read back from any reader, so
 //! that shards can be merged.
 
+use std::fs::File;
 use std::io::{Read, Write};
 use std::path::Path;
 
@@ -230,32 +231,26 @@ pub(crate) fn write_table<T: Serialize>(
     Ok(())
 }
 
-/// Reads the tables back (`control` absent: a study without the positive control;
-/// `heldout` and `teacher` absent: one without `--heldout`); `name(file)` labels errors (e.g.
-/// with the folder).
-pub fn read_results<R: Read>(
-    sessions: R,
-    [control, heldout, teacher]: [Option<R>; 3],
-    mqe: R,
-    paths: R,
-    name: &dyn Fn(&str) -> String,
-) -> Result<StudyResults, StudyError> {
-    Ok(StudyResults {
-        laps: read_rows(sessions, &name("sessions.csv"))?,
-        control: read_optional(control, &name("control.csv"))?,
-        mqe: read_rows(mqe, &name("mqe.csv"))?,
-        paths: read_rows(paths, &name("paths.csv"))?,
-        heldout: read_optional(heldout, &name("heldout.csv"))?,
-        teacher: read_optional(teacher, &name("teacher.csv"))?,
+/// Opens `file` of `dir`, naming it if it cannot.
+pub(crate) fn open(dir: &Path, file: &str) -> Result<File, StudyError> {
+    let path = dir.join(file);
+    File::open(&path).map_err(|e| StudyError::Table {
+        file: path.display().to_string(),
+        message: format!("cannot open: {e}"),
     })
 }
 
-/// The rows of a table a study may leave out: none when it did.
-fn read_optional<R: Read, T: DeserializeOwned>(
-    file: Option<R>,
-    name: &str,
+/// Reads back the table `file` of `dir` that [`write_table`] wrote; none when the study did not
+/// write it (`written` false: a study without the positive control, or without `--heldout`).
+pub(crate) fn read_table<T: DeserializeOwned>(
+    dir: &Path,
+    file: &str,
+    written: bool,
 ) -> Result<Vec<T>, StudyError> {
-    file.map_or(Ok(Vec::new()), |f| read_rows(f, name))
+    if !written {
+        return Ok(Vec::new());
+    }
+    read_rows(open(dir, file)?, &dir.join(file).display().to_string())
 }
 
 /// Joins shards: they must share seed, subjects and laps, cover every shard `0..n` once.

@@ -39,6 +39,18 @@ pub(crate) fn executable(a: Action, sim: &SimConfig) -> Action {
     }
 }
 
+/// What a held stick drives: its command through the case's action noise, clamped to what
+/// the wheels can do. One rule for a session's ticks and for a teacher driving alone, so that
+/// the two drive alike.
+pub(crate) fn stick_command(
+    stick: Joystick,
+    noise: &Noise,
+    rng: &mut SmallRng,
+    sim: &SimConfig,
+) -> Action {
+    executable(noise.corrupt_action(stick.to_action(), rng), sim)
+}
+
 /// Tracks the current period and when it ends.
 #[derive(Debug, Clone)]
 pub(crate) struct Periods {
@@ -256,11 +268,7 @@ impl SessionRun {
         let under_control = stick.is_some();
         let correcting = under_control && correcting.unwrap_or(true);
         let action = match stick {
-            Some(s) => executable(
-                self.noise
-                    .corrupt_action(s.to_action(), &mut self.noise_rng),
-                sim,
-            ),
+            Some(s) => stick_command(s, &self.noise, &mut self.noise_rng, sim),
             None if self.lap == 0 => Action::default(),
             None => executable(self.learner.act_percept(&percept), sim),
         };

@@ -7,7 +7,7 @@ use coherence_sim::{Arena, Pose, Robot, SimConfig};
 use serde::Serialize;
 
 use crate::behavior::Behavior;
-use crate::run::{executable, rngs, to_wheels, Periods};
+use crate::run::{executable, rngs, stick_command, to_wheels, Periods};
 use crate::teacher::{Teacher, View};
 
 /// One period driven alone, by a learned behaviour or by a teacher with no learner.
@@ -115,9 +115,7 @@ impl Solo<'_> {
                         .decide(&view, &mut teacher_rng)
                         .filter(|s| s.engaged())
                     {
-                        Some(s) => {
-                            executable(noise.corrupt_action(s.to_action(), &mut noise_rng), sim)
-                        }
+                        Some(s) => stick_command(s, noise, &mut noise_rng, sim),
                         None => Action::default(),
                     }
                 }
